@@ -1,0 +1,91 @@
+cmake_minimum_required(VERSION 3.20)
+project(adhuc VERSION 0.1.0 LANGUAGES CXX)
+
+# ---- options -----------------------------------------------------------------
+option(ADHUC_WITH_OPENCL  "Build the OpenCL backend (the CPU reference is always built)" ON)
+option(ADHUC_BUILD_TOOLS  "Build the adhuc command-line program" ON)
+option(ADHUC_BUILD_TESTS  "Build the GoogleTest suite" ON)
+option(ADHUC_BUILD_BENCH  "Build the Google Benchmark programs" ON)
+option(ADHUC_WERROR       "Treat warnings in the project's own code as errors" ON)
+option(ADHUC_SANITIZE     "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(cmake/AdhucCompileOptions.cmake)
+include(cmake/EmbedKernels.cmake)
+
+if(ADHUC_WITH_OPENCL)
+  find_package(OpenCL 1.2 REQUIRED)
+endif()
+
+# ---- the library ---------------------------------------------------------------
+set(ADHUC_KERNEL_ABI_HEADER ${CMAKE_CURRENT_SOURCE_DIR}/include/adhuc/kernel_abi.h)
+file(GLOB ADHUC_KERNEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl)
+adhuc_embed_kernels(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp
+  SOURCES ${ADHUC_KERNEL_SOURCES}
+  SHARED_HEADER ${ADHUC_KERNEL_ABI_HEADER})
+
+add_library(adhuc
+  host/error.cpp
+  host/opencl/error_names.cpp
+  host/device.cpp
+  host/backend/backend.cpp
+  host/backend/cpu_backend.cpp
+  host/saliency/spatial_filter.cpp
+  host/conformance/conformance.cpp
+  host/saliency/spatial_filter_op.cpp)
+add_library(adhuc::adhuc ALIAS adhuc)
+target_include_directories(adhuc
+  PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/host)
+adhuc_project_options(adhuc)
+set_target_properties(adhuc PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+
+if(ADHUC_WITH_OPENCL)
+  target_sources(adhuc PRIVATE
+    host/opencl/runtime.cpp
+    host/backend/opencl_backend.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)
+  target_compile_definitions(adhuc PRIVATE ADHUC_HAVE_OPENCL=1
+                                           CL_TARGET_OPENCL_VERSION=120)
+  target_link_libraries(adhuc PRIVATE OpenCL::OpenCL)
+endif()
+
+# ---- programs, tests, benchmarks ---------------------------------------------
+if(ADHUC_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(ADHUC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ADHUC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---- install + CMake package -----------------------------------------------------
+include(CMakePackageConfigHelpers)
+install(TARGETS adhuc EXPORT adhucTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/adhuc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT adhucTargets NAMESPACE adhuc::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/adhuc)
+configure_package_config_file(cmake/adhucConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/adhucConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/adhuc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/adhucConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/adhucConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/adhucConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/adhuc)

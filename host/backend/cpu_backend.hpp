@@ -1,0 +1,21 @@
+#pragma once
+#include <string>
+
+#include "adhuc/backend.hpp"
+
+namespace adhuc {
+
+// The CPU reference path: each operation calls its plain scalar reference.
+class CpuReferenceBackend final : public Backend {
+ public:
+  // `note`, if not empty, is appended to the description (why this path ran).
+  explicit CpuReferenceBackend(std::string note = {}) : note_(std::move(note)) {}
+  BackendKind kind() const noexcept override { return BackendKind::CpuReference; }
+  std::string description() const override;
+  Image<std::int32_t> spatialSaliencyFilter(const saliency::SpatialFilterInput& input) override;
+
+ private:
+  std::string note_;
+};
+
+}  // namespace adhuc

@@ -1,0 +1,57 @@
+#include "adhuc/conformance.hpp"
+
+#include <algorithm>
+
+#include "adhuc/backend.hpp"
+#include "conformance/compare.hpp"
+#include "saliency/spatial_filter_op.hpp"
+
+namespace adhuc::conformance {
+
+bool OperationReport::passed() const {
+  return std::all_of(cases.begin(), cases.end(), [](const CaseResult& c) { return c.passed; });
+}
+
+namespace {
+
+// Runs one problem on the reference and on the device; any exception is a
+// failure of that case, reported with its message.
+template <class Op>
+CaseResult runCase(Backend& device, const typename Op::Problem& problem) {
+  CaseResult r;
+  r.label = problem.label;
+  try {
+    const auto reference = Op::runReference(problem);
+    const auto actual = Op::runOn(device, problem);
+    r.bytesCompared = reference.sizeBytes();
+    if (auto diff = firstDifference(reference, actual)) r.mismatch = *diff;
+    else r.passed = true;
+  } catch (const std::exception& e) {
+    r.mismatch = std::string("exception: ") + e.what();
+  }
+  return r;
+}
+
+template <class Op>
+OperationReport runOperation(Backend& device, const Options& options,
+                             const std::function<void(const std::string&, const CaseResult&)>& onCase) {
+  OperationReport report;
+  report.operation = Op::kName;
+  for (const auto& problem : Op::conformanceProblems(options)) {
+    report.cases.push_back(runCase<Op>(device, problem));
+    if (onCase) onCase(report.operation, report.cases.back());
+  }
+  return report;
+}
+
+}  // namespace
+
+std::vector<std::string> operationNames() { return {saliency::SpatialFilterOp::kName}; }
+
+std::vector<OperationReport> run(
+    Backend& device, const Options& options,
+    const std::function<void(const std::string&, const CaseResult&)>& onCase) {
+  return {runOperation<saliency::SpatialFilterOp>(device, options, onCase)};
+}
+
+}  // namespace adhuc::conformance

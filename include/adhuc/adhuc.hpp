@@ -1,0 +1,9 @@
+#pragma once
+// The public API of the AdHuC engine.
+#include "adhuc/backend.hpp"
+#include "adhuc/conformance.hpp"
+#include "adhuc/device.hpp"
+#include "adhuc/error.hpp"
+#include "adhuc/image.hpp"
+#include "adhuc/saliency/spatial_filter.hpp"
+#include "adhuc/version.hpp"

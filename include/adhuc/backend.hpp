@@ -1,0 +1,36 @@
+#pragma once
+// The backend contract: one interface, two implementations that agree byte for
+// byte. The CPU reference is plain scalar C++ and defines the right answer;
+// the OpenCL backend runs kernels/*.cl. A Backend is not thread-safe: use one
+// per thread.
+#include <memory>
+#include <string>
+
+#include "adhuc/device.hpp"
+#include "adhuc/image.hpp"
+#include "adhuc/saliency/spatial_filter.hpp"
+
+namespace adhuc {
+
+enum class BackendKind { CpuReference, OpenCl };
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual BackendKind kind() const noexcept = 0;
+  // What actually runs, for logs and reports: "CPU reference (scalar C++)" or
+  // "OpenCL 0: <platform> / <device> (<version>)". After an automatic choice
+  // that found no device it also says why.
+  virtual std::string description() const = 0;
+
+  // eq. (1)-(3): pass-through mask times separable Gaussian over the region.
+  // Output: region-sized Q8 image (kernel_abi.h). Throws InvalidArgument.
+  virtual Image<std::int32_t> spatialSaliencyFilter(const saliency::SpatialFilterInput& input) = 0;
+};
+
+// The backend the selection names. Cpu and Auto never fail; OpenCl throws
+// DeviceNotFound (naming the devices that exist) or OpenClError.
+std::unique_ptr<Backend> makeBackend(const DeviceSelection& selection);
+std::unique_ptr<Backend> makeCpuReferenceBackend();
+
+}  // namespace adhuc

@@ -1,0 +1,5 @@
+add_executable(adhuc_cli adhuc/main.cpp)
+set_target_properties(adhuc_cli PROPERTIES OUTPUT_NAME adhuc RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_link_libraries(adhuc_cli PRIVATE adhuc::adhuc)
+adhuc_project_options(adhuc_cli)
+install(TARGETS adhuc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,157 @@
+// adhuc: the engine's command-line program, built on the public API only.
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "adhuc/adhuc.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: adhuc [--device cpu|opencl|opencl:N|auto] <command> [options]
+
+commands:
+  devices                 list the OpenCL platforms and devices, and the default choice
+  conformance [--seed S] [--random-cases N]
+                          run every operation on the CPU reference and on the OpenCL
+                          device, compare whole outputs byte for byte; exit 1 on any
+                          difference, 2 when no OpenCL device can be used
+  version                 print the version
+
+The device can also be chosen with the environment variable ADHUC_DEVICE;
+--device wins over it. Default: auto (OpenCL where a device exists, else the
+CPU reference, and the program says which ran).
+)";
+
+struct Args {
+  std::string device;  // empty: from the environment
+  std::string command;
+  std::vector<std::string> rest;
+};
+
+[[noreturn]] void usageError(const std::string& message) {
+  std::cerr << "adhuc: " << message << "\n\n" << kUsage;
+  std::exit(64);
+}
+
+Args parseArgs(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    if (s == "--device") {
+      if (i + 1 >= argc) usageError("--device needs a value");
+      a.device = argv[++i];
+    } else if (s.starts_with("--device=")) {
+      a.device = s.substr(9);
+    } else if (s == "-h" || s == "--help" || s == "help") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (a.command.empty() && !s.starts_with("-")) {
+      a.command = s;
+    } else {
+      a.rest.push_back(s);
+    }
+  }
+  if (a.command.empty()) usageError("no command given");
+  return a;
+}
+
+adhuc::DeviceSelection selection(const Args& a) {
+  return a.device.empty() ? adhuc::DeviceSelection::fromEnvironment()
+                          : adhuc::DeviceSelection::parse(a.device);
+}
+
+std::uint64_t parseNumber(const std::string& option, const std::string& value) {
+  try {
+    std::size_t used = 0;
+    const unsigned long long v = std::stoull(value, &used);
+    if (used == value.size()) return v;
+  } catch (const std::exception&) {
+  }
+  usageError(option + " needs a non-negative integer, got '" + value + "'");
+}
+
+int cmdDevices(const Args& a) {
+  const adhuc::DeviceListing listing = adhuc::listOpenClDevices();
+  if (listing.devices.empty()) {
+    std::cout << "OpenCL: none (" << listing.problem << ")\n";
+  } else {
+    std::cout << "OpenCL devices:\n";
+    for (const auto& d : listing.devices)
+      std::cout << "  opencl:" << d.index << "  " << d.name << "\n"
+                << "            platform: " << d.platform << " (" << d.platformVersion << ")\n"
+                << "            type: " << d.type << ", " << d.computeUnits << " compute units, "
+                << (d.globalMemoryBytes >> 20) << " MiB, " << d.version << ", driver "
+                << d.driverVersion << "\n";
+    if (!listing.problem.empty()) std::cout << "  (also: " << listing.problem << ")\n";
+  }
+  std::cout << "cpu       CPU reference (scalar C++), always available\n";
+  const auto sel = selection(a);
+  const auto backend = adhuc::makeBackend(sel);
+  std::cout << "--device " << sel.toString() << " runs: " << backend->description() << "\n";
+  return 0;
+}
+
+int cmdConformance(const Args& a) {
+  adhuc::conformance::Options options;
+  for (std::size_t i = 0; i < a.rest.size(); ++i) {
+    const std::string& s = a.rest[i];
+    if ((s == "--seed" || s == "--random-cases") && i + 1 < a.rest.size()) {
+      const std::uint64_t v = parseNumber(s, a.rest[++i]);
+      if (s == "--seed") options.seed = v;
+      else options.randomCases = int(std::min<std::uint64_t>(v, 100000));
+    } else {
+      usageError("conformance: unknown option '" + s + "'");
+    }
+  }
+  auto sel = selection(a);
+  if (sel.kind == adhuc::DeviceSelection::Kind::Cpu) {
+    std::cerr << "adhuc conformance: --device cpu names the reference itself; conformance "
+                 "compares the CPU reference with an OpenCL device (opencl or opencl:N)\n";
+    return 2;
+  }
+  // Conformance is about a device: never fall back to comparing the CPU with itself.
+  if (sel.kind == adhuc::DeviceSelection::Kind::Auto) sel.kind = adhuc::DeviceSelection::Kind::OpenCl;
+  const auto device = adhuc::makeBackend(sel);
+  std::cout << "reference: CPU reference (scalar C++)\n"
+            << "device:    " << device->description() << "\n"
+            << "seed:      " << options.seed << ", random cases: " << options.randomCases << "\n";
+  bool ok = true;
+  for (const auto& op : adhuc::conformance::run(*device, options)) {
+    std::size_t passed = 0, bytes = 0;
+    for (const auto& c : op.cases) {
+      passed += c.passed;
+      bytes += c.bytesCompared;
+      if (!c.passed) std::cout << "  FAIL " << c.label << ": " << c.mismatch << "\n";
+    }
+    std::cout << (op.passed() ? "PASS " : "FAIL ") << op.operation << "  (" << passed << "/"
+              << op.cases.size() << " cases, " << bytes << " bytes compared)\n";
+    ok = ok && op.passed();
+  }
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args a = parseArgs(argc, argv);
+  try {
+    if (a.command == "devices") return cmdDevices(a);
+    if (a.command == "conformance") return cmdConformance(a);
+    if (a.command == "version") {
+      std::cout << "adhuc " << adhuc::kVersionString << "\n";
+      return 0;
+    }
+    usageError("unknown command '" + a.command + "'");
+  } catch (const adhuc::DeviceNotFound& e) {
+    std::cerr << "adhuc " << a.command << ": " << e.what() << "\n";
+    return 2;
+  } catch (const adhuc::InvalidArgument& e) {
+    std::cerr << "adhuc " << a.command << ": " << e.what() << "\n";
+    return 64;
+  } catch (const std::exception& e) {
+    std::cerr << "adhuc " << a.command << ": " << e.what() << "\n";
+    return 1;
+  }
+}
