@@ -1,1 +1,50 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Unit tests of the library, the CLI and the OpenCL runtime.
+add_executable(adhuc_tests
+  test_gaussian_taps.cpp
+  test_spatial_filter_reference.cpp
+  test_device_selection.cpp
+  test_conformance_harness.cpp
+  test_cli.cpp
+  $<$<BOOL:${ADHUC_WITH_OPENCL}>:test_opencl_runtime.cpp>)
+target_link_libraries(adhuc_tests PRIVATE adhuc::adhuc GTest::gtest GTest::gtest_main)
+target_include_directories(adhuc_tests PRIVATE ${PROJECT_SOURCE_DIR}/host)
+target_compile_definitions(adhuc_tests PRIVATE
+  ADHUC_CLI_PATH="$<TARGET_FILE:adhuc_cli>"
+  $<$<BOOL:${ADHUC_WITH_OPENCL}>:ADHUC_HAVE_OPENCL=1 CL_TARGET_OPENCL_VERSION=120>)
+if(ADHUC_WITH_OPENCL)
+  target_link_libraries(adhuc_tests PRIVATE OpenCL::OpenCL)
+endif()
+add_dependencies(adhuc_tests adhuc_cli)
+adhuc_project_options(adhuc_tests)
+gtest_discover_tests(adhuc_tests DISCOVERY_TIMEOUT 60)
+
+# CPU-vs-OpenCL conformance, once per PoCL work-group method: each compiles
+# the kernels differently (docs/bit-exact.md). POCL_KERNEL_CACHE=0 makes every
+# run compile afresh. Other OpenCL drivers ignore these variables.
+add_executable(adhuc_conformance_tests test_conformance.cpp)
+target_link_libraries(adhuc_conformance_tests PRIVATE adhuc::adhuc GTest::gtest GTest::gtest_main)
+adhuc_project_options(adhuc_conformance_tests)
+foreach(method loopvec cbs)
+  gtest_discover_tests(adhuc_conformance_tests
+    TEST_PREFIX "pocl_${method}."
+    PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=${method};POCL_KERNEL_CACHE=0"
+    DISCOVERY_TIMEOUT 60)
+endforeach()
+gtest_discover_tests(adhuc_conformance_tests
+  TEST_PREFIX "pocl_loopvec_width1."
+  PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=loopvec;POCL_VECTORIZER_FORCE_VECTOR_WIDTH=1;POCL_KERNEL_CACHE=0"
+  DISCOVERY_TIMEOUT 60)
+
+# The installed package works for a project outside this tree. Not in the
+# sanitizer build, whose static library needs the sanitizer runtime to link.
+if(NOT ADHUC_SANITIZE)
+  add_test(NAME install_and_consume_package
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_check
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_install.cmake)
+endif()

@@ -1,5 +1,6 @@
 #include "adhuc/saliency/spatial_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -27,15 +28,41 @@ GaussianTaps GaussianTaps::make(double sigma) {
     w[std::size_t(k + t.radius)] = std::exp(-double(k) * double(k) / (2.0 * sigma * sigma));
     sum += w[std::size_t(k + t.radius)];
   }
-  t.q15.resize(w.size());
-  std::int64_t qsum = 0;
-  for (std::size_t i = 0; i < w.size(); ++i) {
-    t.q15[i] = std::int32_t(std::llround(w[i] / sum * ADHUC_TAP_ONE));
-    qsum += t.q15[i];
+  // Quantize to Q15 so the taps sum to exactly 2^15 (a constant image stays
+  // constant) by largest remainders, in symmetric pairs: floor every tap, then
+  // hand the missing units to the taps with the largest fractional parts, the
+  // centre taking the odd one. Every tap is within one unit of w * 2^15, and
+  // the table stays symmetric and non-increasing away from the centre.
+  const int n = int(w.size()), c = t.radius;
+  t.q15.assign(w.size(), 0);
+  std::vector<double> frac(w.size());
+  std::int64_t missing = ADHUC_TAP_ONE;
+  for (int i = 0; i < n; ++i) {
+    const double v = w[std::size_t(i)] / sum * ADHUC_TAP_ONE;
+    t.q15[std::size_t(i)] = std::int32_t(std::floor(v));
+    frac[std::size_t(i)] = v - std::floor(v);
+    missing -= t.q15[std::size_t(i)];
   }
-  // The residual of rounding, at most a few units, goes to the centre tap so
-  // the taps sum to exactly 2^15 (a constant image stays constant).
-  t.q15[std::size_t(t.radius)] += std::int32_t(ADHUC_TAP_ONE - qsum);
+  if (missing % 2 != 0) {
+    t.q15[std::size_t(c)] += 1;
+    missing -= 1;
+  }
+  std::vector<int> order;  // offsets 1..radius by falling fractional part
+  for (int k = 1; k <= t.radius; ++k) order.push_back(k);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return frac[std::size_t(c + a)] > frac[std::size_t(c + b)];
+  });
+  for (std::size_t j = 0; missing > 0 && j < order.size(); ++j, missing -= 2) {
+    t.q15[std::size_t(c + order[j])] += 1;
+    t.q15[std::size_t(c - order[j])] += 1;
+  }
+  // For wide Gaussians the centre and its neighbours can share one floor; if a
+  // neighbour pair got a unit the centre did not, the centre takes both.
+  if (t.q15[std::size_t(c)] < t.q15[std::size_t(c + 1)]) {
+    t.q15[std::size_t(c + 1)] -= 1;
+    t.q15[std::size_t(c - 1)] -= 1;
+    t.q15[std::size_t(c)] += 2;
+  }
   t.validate();
   return t;
 }

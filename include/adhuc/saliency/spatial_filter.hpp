@@ -23,9 +23,9 @@ namespace adhuc::saliency {
 
 // eq. (3) sampled at integer offsets -radius..radius, radius = ceil(3 sigma),
 // normalized to sum 1 over the taps (the continuous 1/(2 pi sigma^2) is the
-// same normalization in the limit), quantized to Q15 in double and rounded
-// once; the rounding residual goes to the centre tap so the sum is exactly
-// 2^15. The 2D kernel is the outer product p(x) p(y).
+// same normalization in the limit), quantized to Q15 in double so that the
+// taps sum to exactly 2^15 (largest remainders, symmetric). The 2D kernel is
+// the outer product p(x) p(y).
 struct GaussianTaps {
   double sigma = 0.0;
   int radius = 0;

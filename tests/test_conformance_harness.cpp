@@ -1,0 +1,67 @@
+// The conformance harness itself must catch a difference and say where it is.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "adhuc/backend.hpp"
+#include "adhuc/conformance.hpp"
+#include "conformance/compare.hpp"
+
+using namespace adhuc;
+
+TEST(FirstDifference, NamesIndexCoordinatesAndBothValues) {
+  Image<std::int32_t> a(4, 3, 7), b(4, 3, 7);
+  EXPECT_FALSE(conformance::firstDifference(a, b).has_value());
+  b.at(1, 2) = 8;
+  b.at(3, 2) = 9;
+  const auto d = conformance::firstDifference(a, b);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_EQ(*d, "first difference at index 9 (x=1 y=2): reference 7, device 8");
+}
+
+TEST(FirstDifference, SizesAndFloatBitsAreCompared) {
+  EXPECT_EQ(*conformance::firstDifference(Image<int>(2, 2), Image<int>(2, 3)),
+            "sizes differ: reference 2x2, device 2x3");
+  Image<float> p(1, 1, 0.0f), n(1, 1, -0.0f);  // equal as numbers, not as bytes
+  const auto d = conformance::firstDifference(p, n);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_NE(d->find("0x80000000"), std::string::npos) << *d;
+  EXPECT_FALSE(conformance::firstDifference(Image<float>(0, 0), Image<float>(0, 0)).has_value());
+}
+
+namespace {
+// A backend that is wrong by one unit at one pixel of every non-empty output.
+class OffByOneBackend final : public Backend {
+ public:
+  BackendKind kind() const noexcept override { return BackendKind::OpenCl; }
+  std::string description() const override { return "deliberately wrong"; }
+  Image<std::int32_t> spatialSaliencyFilter(const saliency::SpatialFilterInput& in) override {
+    auto out = saliency::spatialFilterReference(in);
+    if (!out.empty()) out.data()[out.pixelCount() / 2] += 1;
+    return out;
+  }
+};
+}  // namespace
+
+TEST(ConformanceRun, ReportsEveryWrongCaseAndPassesOnlyEmptyOnes) {
+  OffByOneBackend wrong;
+  conformance::Options options;
+  options.randomCases = 2;
+  const auto reports = conformance::run(wrong, options);
+  ASSERT_EQ(reports.size(), conformance::operationNames().size());
+  for (const auto& op : reports) {
+    EXPECT_FALSE(op.passed());
+    for (const auto& c : op.cases) {
+      if (c.bytesCompared == 0) continue;  // an empty output cannot differ
+      EXPECT_FALSE(c.passed) << c.label;
+      EXPECT_NE(c.mismatch.find("first difference at index"), std::string::npos) << c.mismatch;
+    }
+  }
+}
+
+TEST(ConformanceRun, TheReferenceAgreesWithItself) {
+  auto cpu = makeCpuReferenceBackend();
+  conformance::Options options;
+  options.randomCases = 2;
+  for (const auto& op : conformance::run(*cpu, options)) EXPECT_TRUE(op.passed()) << op.operation;
+}
