@@ -17,9 +17,9 @@ OpenClError::OpenClError(std::string call, int code, const std::string& detail)
 
 ProgramBuildError::ProgramBuildError(const std::string& program, const std::string& device,
                                      int code, std::string log)
-    : OpenClError("clBuildProgram", code,
-                  "program '" + program + "' failed to build for '" + device +
-                      "'; build log:\n" + log),
+    : OpenClError(
+          "clBuildProgram", code,
+          "program '" + program + "' failed to build for '" + device + "'; build log:\n" + log),
       log_(std::move(log)) {}
 
 std::string Rect::toString() const {

@@ -1,50 +1,89 @@
 #pragma OPENCL FP_CONTRACT OFF
 /*
  * Spatial part of the saliency filter, METHOD.md eq. (1)-(3): pass-through
- * mask along depth times a separable Gaussian in x then y. One work-item per
- * output pixel. The buffers hold only the region (row-major, width x height);
- * pixels outside it are zero (docs/conventions.md, border rule). Arithmetic
- * and bounds: kernel_abi.h. The CPU reference is
- * host/saliency/spatial_filter.cpp:spatialFilterReference.
+ * mask along depth times a separable Gaussian in x then y.
+ *
+ * Layout (kernel_abi.h): only the region is uploaded, dense, width x height.
+ * Everything outside it is zero (docs/conventions.md, border rule), realized
+ * as `radius` zero pixels around the data, so no loop has a bounds check. The
+ * intermediate buffers have a row stride `stride`, width rounded up to
+ * ADHUC_SPATIAL_VECTOR_WIDTH, and each work-item computes that many adjacent
+ * outputs of one row with vector integer arithmetic: the same shape suits CPU
+ * SIMD and GPU lanes. Outputs past `width` in a row are computed but never
+ * read back.
+ *
+ * The reference is host/saliency/spatial_filter.cpp:spatialFilterReference.
+ * The order of the integer sums differs from it (taps folded, t_k (a + b));
+ * integer arithmetic without overflow makes that irrelevant.
  */
 #include "adhuc/kernel_abi.h"
 
-/* eq. (1)-(2) and the x pass of eq. (3): exact int32. */
-__kernel void saliency_spatial_x(__global const ushort* restrict channel,
-                                 __global const float* restrict depth,
-                                 const int width, const int height,
-                                 const float near_m, const float far_m,
+#define VW ADHUC_SPATIAL_VECTOR_WIDTH
+#define intV int8
+#define longV long8
+#define vloadV vload8
+#define vstoreV vstore8
+#define convert_intV convert_int8
+#define convert_longV convert_long8
+
+/* eq. (1)-(2): masked samples into a buffer of `height` rows of
+ * radius + stride + radius ints, zero outside the region. One work-item per
+ * element (the mask is cheap; the passes below carry the cost). */
+__kernel void saliency_spatial_mask(__global const ushort* restrict channel,
+                                    __global const float* restrict depth,
+                                    const int width, const int height, const int stride,
+                                    const float near_m, const float far_m,
+                                    const int radius,
+                                    __global int* restrict masked)
+{
+  const int px = (int)get_global_id(0);
+  const int y = (int)get_global_id(1);
+  const int padded = stride + 2 * radius;
+  if (px >= padded || y >= height) return;
+  const int x = px - radius;
+  int v = 0;
+  if (x >= 0 && x < width) {
+    const int i = y * width + x;
+    v = ADHUC_PASSES_THROUGH(depth[i], near_m, far_m) ? (int)channel[i] : 0;
+  }
+  masked[y * padded + px] = v;
+}
+
+/* The x pass of eq. (3), exact int32: 2 t_k <= 2^15 - t_0, so each folded
+ * product t_k (a + b) stays below 2^31, and so does the sum. Output: rows of
+ * `stride` ints, with `radius` zero rows above and below. */
+__kernel void saliency_spatial_x(__global const int* restrict masked,
+                                 const int height, const int stride,
                                  __constant int* taps, const int radius,
                                  __global int* restrict rows)
 {
-  const int x = (int)get_global_id(0);
-  const int y = (int)get_global_id(1);
-  if (x >= width || y >= height) return;
-  const int base = y * width;
-  const int k0 = max(-radius, -x);
-  const int k1 = min(radius, width - 1 - x);
-  adhuc_i32 acc = 0;
-  for (int k = k0; k <= k1; ++k) {
-    const int i = base + x + k;
-    const int sample = ADHUC_PASSES_THROUGH(depth[i], near_m, far_m) ? (int)channel[i] : 0;
-    acc += taps[k + radius] * sample;
+  const int x0 = (int)get_global_id(0) * VW;
+  const int py = (int)get_global_id(1);  /* padded row */
+  if (x0 >= stride || py >= height + 2 * radius) return;
+  const int y = py - radius;
+  intV acc = (intV)(0);
+  if (y >= 0 && y < height) {
+    __global const int* m = masked + y * (stride + 2 * radius) + radius + x0;
+    acc = taps[radius] * vloadV(0, m);
+    for (int k = 1; k <= radius; ++k)
+      acc += taps[radius + k] * (vloadV(0, m - k) + vloadV(0, m + k));
   }
-  rows[base + x] = acc;
+  vstoreV(acc, 0, rows + py * stride + x0);
 }
 
-/* The y pass of eq. (3): exact int64, then the one rounding to Q8. */
+/* The y pass of eq. (3), exact int64, then the one rounding to Q8. */
 __kernel void saliency_spatial_y(__global const int* restrict rows,
-                                 const int width, const int height,
+                                 const int height, const int stride,
                                  __constant int* taps, const int radius,
                                  __global int* restrict out)
 {
-  const int x = (int)get_global_id(0);
+  const int x0 = (int)get_global_id(0) * VW;
   const int y = (int)get_global_id(1);
-  if (x >= width || y >= height) return;
-  const int k0 = max(-radius, -y);
-  const int k1 = min(radius, height - 1 - y);
-  adhuc_i64 acc = 0;
-  for (int k = k0; k <= k1; ++k)
-    acc += (adhuc_i64)taps[k + radius] * (adhuc_i64)rows[(y + k) * width + x];
-  out[y * width + x] = (int)((acc + ADHUC_SPATIAL_ROUND) >> ADHUC_SPATIAL_SHIFT);
+  if (x0 >= stride || y >= height) return;
+  __global const int* c = rows + (y + radius) * stride + x0;
+  longV acc = (long)taps[radius] * convert_longV(vloadV(0, c));
+  for (int k = 1; k <= radius; ++k)
+    acc += (long)taps[radius + k] *
+           (convert_longV(vloadV(0, c - k * stride)) + convert_longV(vloadV(0, c + k * stride)));
+  vstoreV(convert_intV((acc + ADHUC_SPATIAL_ROUND) >> ADHUC_SPATIAL_SHIFT), 0, out + y * stride + x0);
 }

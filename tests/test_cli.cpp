@@ -1,10 +1,10 @@
 // The adhuc program as a user runs it.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <sys/wait.h>
 
 #include "adhuc/device.hpp"
 
@@ -67,8 +67,9 @@ TEST(Cli, NoOpenClPlatformMeansTheCpuPathSaidOutLoud) {
   const Result devices = run("devices", env);
   EXPECT_EQ(devices.status, 0) << devices.output;
   EXPECT_NE(devices.output.find("OpenCL: none"), std::string::npos) << devices.output;
-  EXPECT_NE(devices.output.find("runs: CPU reference (scalar C++); chosen because no OpenCL platform"),
-            std::string::npos)
+  EXPECT_NE(
+      devices.output.find("runs: CPU reference (scalar C++); chosen because no OpenCL platform"),
+      std::string::npos)
       << devices.output;
   const Result conf = run("conformance", env);
   EXPECT_EQ(conf.status, 2) << conf.output;

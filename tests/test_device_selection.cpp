@@ -20,12 +20,14 @@ TEST(DeviceSelection, ParsesEveryAcceptedForm) {
 }
 
 TEST(DeviceSelection, RejectsAnythingElseNamingTheText) {
-  for (const char* bad : {"", "gpu", "opencl:", "opencl:-1", "opencl:1x", "CPU", "opencl:99999999999"}) {
+  for (const char* bad :
+       {"", "gpu", "opencl:", "opencl:-1", "opencl:1x", "CPU", "opencl:99999999999"}) {
     try {
       DeviceSelection::parse(bad);
       ADD_FAILURE() << "accepted '" << bad << "'";
     } catch (const adhuc::InvalidArgument& e) {
-      EXPECT_NE(std::string(e.what()).find("'" + std::string(bad) + "'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("'" + std::string(bad) + "'"), std::string::npos)
+          << e.what();
     }
   }
 }

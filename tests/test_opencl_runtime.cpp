@@ -47,7 +47,8 @@ class OpenClContext : public ::testing::Test {
 
 TEST_F(OpenClContext, BuildFailureCarriesTheCompilerLog) {
   try {
-    ctx_->program("broken", "#pragma OPENCL FP_CONTRACT OFF\n__kernel void k() { undeclared_thing = 1; }\n");
+    ctx_->program("broken",
+                  "#pragma OPENCL FP_CONTRACT OFF\n__kernel void k() { undeclared_thing = 1; }\n");
     FAIL() << "a broken program built";
   } catch (const ProgramBuildError& e) {
     EXPECT_EQ(e.code(), CL_BUILD_PROGRAM_FAILURE);

@@ -48,9 +48,11 @@ TEST(SpatialFilterReference, EqualsDirect2dConvolutionOnRandomInputs) {
     Image<std::uint16_t> c(W, H);
     Image<float> d(W, H);
     for (auto& v : c.pixels()) v = std::uint16_t(rng());
-    for (auto& z : d.pixels()) z = (rng() % 5 == 0) ? 0.0f : float(1.5 + double(rng() % 1000) / 1000.0);
+    for (auto& z : d.pixels())
+      z = (rng() % 5 == 0) ? 0.0f : float(1.5 + double(rng() % 1000) / 1000.0);
     const Rect region{int(rng() % W), int(rng() % H), 0, 0};
-    const Rect r{region.x, region.y, 1 + int(rng() % (W - region.x)), 1 + int(rng() % (H - region.y))};
+    const Rect r{region.x, region.y, 1 + int(rng() % (W - region.x)),
+                 1 + int(rng() % (H - region.y))};
     const GaussianTaps taps = GaussianTaps::make(0.3 + double(rng() % 100) / 10.0);
     const SpatialFilterInput in{c, d, r, PassThroughWindow::around(2.0, 0.25), taps};
     SCOPED_TRACE(r.toString() + " sigma " + std::to_string(taps.sigma));
@@ -58,7 +60,8 @@ TEST(SpatialFilterReference, EqualsDirect2dConvolutionOnRandomInputs) {
     const auto direct = direct2d(in);
     ASSERT_EQ(ref.width(), r.width);
     ASSERT_EQ(ref.height(), r.height);
-    for (std::size_t i = 0; i < ref.pixelCount(); ++i) ASSERT_EQ(ref.data()[i], direct.data()[i]) << i;
+    for (std::size_t i = 0; i < ref.pixelCount(); ++i)
+      ASSERT_EQ(ref.data()[i], direct.data()[i]) << i;
   }
 }
 
@@ -89,7 +92,8 @@ TEST(SpatialFilterReference, ImpulseResponseIsTheOuterProductOfTheTaps) {
       std::int64_t expect = 0;
       if (std::abs(dx) <= 15 && std::abs(dy) <= 15)
         expect = (1000LL * taps.q15[std::size_t(dx + 15)] * taps.q15[std::size_t(dy + 15)] +
-                  (1LL << 21)) >> 22;
+                  (1LL << 21)) >>
+                 22;
       ASSERT_EQ(out.at(x, y), expect) << x << "," << y;
     }
 }
@@ -99,8 +103,15 @@ TEST(SpatialFilterReference, PassThroughIsHalfOpenAndDropsInvalidDepth) {
   const PassThroughWindow win = PassThroughWindow::around(2.0, 0.25);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float inf = std::numeric_limits<float>::infinity();
-  const float depths[] = {win.nearM, 2.0f, std::nextafter(win.farM, 0.0f),  // pass
-                          win.farM, std::nextafter(win.nearM, 0.0f), 0.0f, nan, inf, -inf};
+  const float depths[] = {win.nearM,
+                          2.0f,
+                          std::nextafter(win.farM, 0.0f),  // pass
+                          win.farM,
+                          std::nextafter(win.nearM, 0.0f),
+                          0.0f,
+                          nan,
+                          inf,
+                          -inf};
   const bool passes[] = {true, true, true, false, false, false, false, false, false};
   for (int i = 0; i < 9; ++i) {
     SCOPED_TRACE(i);
@@ -153,11 +164,17 @@ TEST(SpatialFilterReference, ContractViolationsNameTheField) {
     }
     return std::string("no exception");
   };
-  EXPECT_NE(message([&] { spatialFilterReference({c, d, {5, 0, 4, 2}, win, taps}); }).find("region (x=5"),
+  EXPECT_NE(message([&] {
+              spatialFilterReference({c, d, {5, 0, 4, 2}, win, taps});
+            }).find("region (x=5"),
             std::string::npos);
-  EXPECT_NE(message([&] { spatialFilterReference({c, d, {-1, 0, 2, 2}, win, taps}); }).find("region"),
+  EXPECT_NE(message([&] {
+              spatialFilterReference({c, d, {-1, 0, 2, 2}, win, taps});
+            }).find("region"),
             std::string::npos);
-  EXPECT_NE(message([&] { spatialFilterReference({c, small, {0, 0, 2, 2}, win, taps}); }).find("depth is 4x4"),
+  EXPECT_NE(message([&] {
+              spatialFilterReference({c, small, {0, 0, 2, 2}, win, taps});
+            }).find("depth is 4x4"),
             std::string::npos);
   EXPECT_NE(message([&] { PassThroughWindow::around(std::nan(""), 0.25); }).find("centre depth"),
             std::string::npos);

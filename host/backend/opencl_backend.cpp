@@ -2,17 +2,19 @@
 
 #include <array>
 
+#include "adhuc/kernel_abi.h"
+
 namespace adhuc {
 
 namespace {
 
 using opencl::check;
 
-// Work-group shape for 2D image kernels: wide in x so that rows are read
-// contiguously (and PoCL vectorizes along x); the global size is rounded up
-// and the kernels return early outside the image.
-constexpr std::size_t kGroupX = 32;
-constexpr std::size_t kGroupY = 4;
+// Work-group shape for the 2D kernels; the global size is rounded up and the
+// kernels return early outside the image. 16x16 measured best or tied on
+// PoCL here among 4x16 to 32x4 (docs/benchmarks.md) and is a common GPU shape.
+constexpr std::size_t kGroupX = 16;
+constexpr std::size_t kGroupY = 16;
 
 std::size_t roundUp(std::size_t n, std::size_t m) { return (n + m - 1) / m * m; }
 
@@ -21,7 +23,7 @@ void setArg(cl_kernel k, cl_uint index, const T& value) {
   check(clSetKernelArg(k, index, sizeof(T), &value), "clSetKernelArg");
 }
 
-void enqueue2d(opencl::Context& ctx, cl_kernel k, int width, int height) {
+void enqueue2d(opencl::Context& ctx, cl_kernel k, std::size_t width, std::size_t height) {
   std::size_t lx = kGroupX, ly = kGroupY;
   std::size_t kmax = 0;
   check(clGetKernelWorkGroupInfo(k, ctx.device(), CL_KERNEL_WORK_GROUP_SIZE, sizeof kmax, &kmax,
@@ -30,8 +32,7 @@ void enqueue2d(opencl::Context& ctx, cl_kernel k, int width, int height) {
   while (lx * ly > kmax && ly > 1) ly /= 2;
   while (lx * ly > kmax && lx > 1) lx /= 2;
   const std::array<std::size_t, 2> local{lx, ly};
-  const std::array<std::size_t, 2> global{roundUp(std::size_t(width), lx),
-                                          roundUp(std::size_t(height), ly)};
+  const std::array<std::size_t, 2> global{roundUp(width, lx), roundUp(height, ly)};
   check(clEnqueueNDRangeKernel(ctx.queue(), k, 2, nullptr, global.data(), local.data(), 0, nullptr,
                                nullptr),
         "clEnqueueNDRangeKernel");
@@ -68,12 +69,16 @@ Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::Spatial
   Image<std::int32_t> out(std::max(w, 0), std::max(h, 0));
   if (in.region.empty()) return out;
 
+  const std::size_t vw = ADHUC_SPATIAL_VECTOR_WIDTH;
+  const std::size_t r = std::size_t(in.taps.radius);
+  const std::size_t stride = roundUp(std::size_t(w), vw);
   const std::size_t px = std::size_t(w) * std::size_t(h);
   cl_mem channel = channel_.get(ctx_, px * sizeof(std::uint16_t));
   cl_mem depth = depth_.get(ctx_, px * sizeof(float));
   cl_mem taps = taps_.get(ctx_, in.taps.q15.size() * sizeof(std::int32_t));
-  cl_mem rows = rows_.get(ctx_, px * sizeof(std::int32_t));
-  cl_mem result = out_.get(ctx_, px * sizeof(std::int32_t));
+  cl_mem masked = masked_.get(ctx_, (stride + 2 * r) * std::size_t(h) * sizeof(std::int32_t));
+  cl_mem rows = rows_.get(ctx_, stride * (std::size_t(h) + 2 * r) * sizeof(std::int32_t));
+  cl_mem result = out_.get(ctx_, stride * std::size_t(h) * sizeof(std::int32_t));
 
   writeRegion(ctx_, channel, in.channel, in.region);
   writeRegion(ctx_, depth, in.depth, in.region);
@@ -82,32 +87,44 @@ Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::Spatial
                              nullptr, nullptr),
         "clEnqueueWriteBuffer");
 
-  const cl_int cw = w, ch = h, radius = in.taps.radius;
+  const cl_int cw = w, ch = h, cstride = cl_int(stride), radius = in.taps.radius;
+  cl_kernel km = ctx_.kernel("saliency_spatial", "saliency_spatial_mask");
+  setArg(km, 0, channel);
+  setArg(km, 1, depth);
+  setArg(km, 2, cw);
+  setArg(km, 3, ch);
+  setArg(km, 4, cstride);
+  setArg(km, 5, cl_float(in.window.nearM));
+  setArg(km, 6, cl_float(in.window.farM));
+  setArg(km, 7, radius);
+  setArg(km, 8, masked);
+  enqueue2d(ctx_, km, stride + 2 * r, std::size_t(h));
+
   cl_kernel kx = ctx_.kernel("saliency_spatial", "saliency_spatial_x");
-  setArg(kx, 0, channel);
-  setArg(kx, 1, depth);
-  setArg(kx, 2, cw);
-  setArg(kx, 3, ch);
-  setArg(kx, 4, cl_float(in.window.nearM));
-  setArg(kx, 5, cl_float(in.window.farM));
-  setArg(kx, 6, taps);
-  setArg(kx, 7, radius);
-  setArg(kx, 8, rows);
-  enqueue2d(ctx_, kx, w, h);
+  setArg(kx, 0, masked);
+  setArg(kx, 1, ch);
+  setArg(kx, 2, cstride);
+  setArg(kx, 3, taps);
+  setArg(kx, 4, radius);
+  setArg(kx, 5, rows);
+  enqueue2d(ctx_, kx, stride / vw, std::size_t(h) + 2 * r);
 
   cl_kernel ky = ctx_.kernel("saliency_spatial", "saliency_spatial_y");
   setArg(ky, 0, rows);
-  setArg(ky, 1, cw);
-  setArg(ky, 2, ch);
+  setArg(ky, 1, ch);
+  setArg(ky, 2, cstride);
   setArg(ky, 3, taps);
   setArg(ky, 4, radius);
   setArg(ky, 5, result);
-  enqueue2d(ctx_, ky, w, h);
+  enqueue2d(ctx_, ky, stride / vw, std::size_t(h));
 
-  // The blocking read also waits for the writes (the queue is in order).
-  check(clEnqueueReadBuffer(ctx_.queue(), result, CL_TRUE, 0, out.sizeBytes(), out.data(), 0,
-                            nullptr, nullptr),
-        "clEnqueueReadBuffer");
+  // The blocking read also waits for the writes and kernels (in-order queue).
+  const std::array<std::size_t, 3> origin{0, 0, 0};
+  const std::array<std::size_t, 3> extent{std::size_t(w) * sizeof(std::int32_t), std::size_t(h), 1};
+  check(clEnqueueReadBufferRect(ctx_.queue(), result, CL_TRUE, origin.data(), origin.data(),
+                                extent.data(), stride * sizeof(std::int32_t), 0, extent[0], 0,
+                                out.data(), 0, nullptr, nullptr),
+        "clEnqueueReadBufferRect");
   return out;
 }
 

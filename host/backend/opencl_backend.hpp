@@ -20,6 +20,7 @@ class OpenClBackend final : public Backend {
   opencl::ScratchBuffer channel_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer depth_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer taps_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer masked_{CL_MEM_READ_WRITE};
   opencl::ScratchBuffer rows_{CL_MEM_READ_WRITE};
   opencl::ScratchBuffer out_{CL_MEM_WRITE_ONLY};
 };

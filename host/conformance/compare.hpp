@@ -29,17 +29,18 @@ template <class T>
 std::optional<std::string> firstDifference(const Image<T>& reference, const Image<T>& device) {
   if (reference.width() != device.width() || reference.height() != device.height())
     return "sizes differ: reference " + std::to_string(reference.width()) + "x" +
-           std::to_string(reference.height()) + ", device " + std::to_string(device.width()) +
-           "x" + std::to_string(device.height());
+           std::to_string(reference.height()) + ", device " + std::to_string(device.width()) + "x" +
+           std::to_string(device.height());
   if (reference.sizeBytes() == 0 ||
       std::memcmp(reference.data(), device.data(), reference.sizeBytes()) == 0)
     return std::nullopt;
   for (std::size_t i = 0; i < reference.pixelCount(); ++i) {
     if (std::memcmp(&reference.data()[i], &device.data()[i], sizeof(T)) != 0) {
       const int w = std::max(reference.width(), 1);
-      return "first difference at index " + std::to_string(i) + " (x=" + std::to_string(int(i) % w) +
-             " y=" + std::to_string(int(i) / w) + "): reference " +
-             describeValue(reference.data()[i]) + ", device " + describeValue(device.data()[i]);
+      return "first difference at index " + std::to_string(i) +
+             " (x=" + std::to_string(int(i) % w) + " y=" + std::to_string(int(i) / w) +
+             "): reference " + describeValue(reference.data()[i]) + ", device " +
+             describeValue(device.data()[i]);
     }
   }
   return std::nullopt;

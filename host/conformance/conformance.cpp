@@ -24,8 +24,10 @@ CaseResult runCase(Backend& device, const typename Op::Problem& problem) {
     const auto reference = Op::runReference(problem);
     const auto actual = Op::runOn(device, problem);
     r.bytesCompared = reference.sizeBytes();
-    if (auto diff = firstDifference(reference, actual)) r.mismatch = *diff;
-    else r.passed = true;
+    if (auto diff = firstDifference(reference, actual))
+      r.mismatch = *diff;
+    else
+      r.passed = true;
   } catch (const std::exception& e) {
     r.mismatch = std::string("exception: ") + e.what();
   }
@@ -33,8 +35,9 @@ CaseResult runCase(Backend& device, const typename Op::Problem& problem) {
 }
 
 template <class Op>
-OperationReport runOperation(Backend& device, const Options& options,
-                             const std::function<void(const std::string&, const CaseResult&)>& onCase) {
+OperationReport runOperation(
+    Backend& device, const Options& options,
+    const std::function<void(const std::string&, const CaseResult&)>& onCase) {
   OperationReport report;
   report.operation = Op::kName;
   for (const auto& problem : Op::conformanceProblems(options)) {

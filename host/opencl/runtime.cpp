@@ -111,8 +111,8 @@ Context::Context(const DeviceEntry& entry) : info_(entry.info), device_(entry.de
                 "(CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT), which bit-exact results need; "
                 "use another device or --device cpu");
   cl_int err = CL_SUCCESS;
-  const cl_context_properties props[] = {CL_CONTEXT_PLATFORM,
-                                         reinterpret_cast<cl_context_properties>(entry.platform), 0};
+  const cl_context_properties props[] = {
+      CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(entry.platform), 0};
   context_ = ContextHandle(clCreateContext(props, 1, &device_, nullptr, nullptr, &err));
   check(err, "clCreateContext");
   // clCreateCommandQueue is deprecated in 2.0 but is what 1.2 devices have.
@@ -154,8 +154,8 @@ cl_kernel Context::kernel(std::string_view programName, std::string_view kernelN
   const std::string kname(kernelName);
   KernelHandle k(clCreateKernel(prog, kname.c_str(), &err));
   if (err != CL_SUCCESS)
-    throw OpenClError("clCreateKernel", err, "kernel '" + kname + "' of program '" +
-                                                 std::string(programName) + "'");
+    throw OpenClError("clCreateKernel", err,
+                      "kernel '" + kname + "' of program '" + std::string(programName) + "'");
   cl_kernel raw = k.get();
   kernels_.emplace(std::move(key), std::move(k));
   return raw;

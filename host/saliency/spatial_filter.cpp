@@ -72,11 +72,12 @@ void GaussianTaps::validate() const {
     throw InvalidArgument("Gaussian taps: radius " + std::to_string(radius) + " outside [0, " +
                           std::to_string(ADHUC_MAX_SPATIAL_RADIUS) + "]");
   if (q15.size() != std::size_t(2 * radius + 1))
-    throw InvalidArgument("Gaussian taps: " + std::to_string(q15.size()) +
-                          " taps for radius " + std::to_string(radius));
+    throw InvalidArgument("Gaussian taps: " + std::to_string(q15.size()) + " taps for radius " +
+                          std::to_string(radius));
   std::int64_t sum = 0;
   for (std::size_t i = 0; i < q15.size(); ++i) {
-    if (q15[i] < 0) throw InvalidArgument("Gaussian taps: tap " + std::to_string(i) + " is negative");
+    if (q15[i] < 0)
+      throw InvalidArgument("Gaussian taps: tap " + std::to_string(i) + " is negative");
     if (q15[i] != q15[q15.size() - 1 - i])
       throw InvalidArgument("Gaussian taps: not symmetric at tap " + std::to_string(i));
     sum += q15[i];
@@ -108,8 +109,8 @@ void SpatialFilterInput::validate() const {
                           std::to_string(depth.width()) + "x" + std::to_string(depth.height()));
   if (!channel.contains(region))
     throw InvalidArgument("spatial filter: region " + region.toString() + " is not inside the " +
-                          std::to_string(channel.width()) + "x" +
-                          std::to_string(channel.height()) + " frame");
+                          std::to_string(channel.width()) + "x" + std::to_string(channel.height()) +
+                          " frame");
   if (std::isnan(window.nearM) || std::isnan(window.farM) || !(window.nearM < window.farM))
     throw InvalidArgument("spatial filter: pass-through window [" + std::to_string(window.nearM) +
                           ", " + std::to_string(window.farM) + ") is empty or NaN");

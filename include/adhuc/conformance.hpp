@@ -16,21 +16,21 @@ class Backend;
 namespace adhuc::conformance {
 
 struct CaseResult {
-  std::string label;        // e.g. "641x479 region (x=0 y=0 w=641 h=1) sigma=5"
+  std::string label;  // e.g. "641x479 region (x=0 y=0 w=641 h=1) sigma=5"
   bool passed = false;
   std::size_t bytesCompared = 0;
-  std::string mismatch;     // first differing index and both values, when failed
+  std::string mismatch;  // first differing index and both values, when failed
 };
 
 struct OperationReport {
-  std::string operation;    // e.g. "saliency.spatial_filter"
+  std::string operation;  // e.g. "saliency.spatial_filter"
   std::vector<CaseResult> cases;
   bool passed() const;
 };
 
 struct Options {
   std::uint64_t seed = 20260613;
-  int randomCases = 24;     // seeded random sizes and regions, beyond the fixed ones
+  int randomCases = 24;  // seeded random sizes and regions, beyond the fixed ones
 };
 
 // Names of the operations the suite covers.
@@ -38,8 +38,8 @@ std::vector<std::string> operationNames();
 
 // Runs every case of every operation: reference on the CPU, the other on
 // `device`. onCase, if given, is called after each case (for progress output).
-std::vector<OperationReport> run(Backend& device, const Options& options = {},
-                                 const std::function<void(const std::string& operation,
-                                                          const CaseResult&)>& onCase = {});
+std::vector<OperationReport> run(
+    Backend& device, const Options& options = {},
+    const std::function<void(const std::string& operation, const CaseResult&)>& onCase = {});
 
 }  // namespace adhuc::conformance

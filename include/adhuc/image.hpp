@@ -46,7 +46,9 @@ class Image {
   std::size_t pixelCount() const noexcept { return data_.size(); }
   std::size_t sizeBytes() const noexcept { return data_.size() * sizeof(T); }
 
-  T& at(int x, int y) noexcept { return data_[std::size_t(y) * std::size_t(width_) + std::size_t(x)]; }
+  T& at(int x, int y) noexcept {
+    return data_[std::size_t(y) * std::size_t(width_) + std::size_t(x)];
+  }
   const T& at(int x, int y) const noexcept {
     return data_[std::size_t(y) * std::size_t(width_) + std::size_t(x)];
   }

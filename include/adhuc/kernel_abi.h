@@ -29,6 +29,9 @@ typedef int64_t adhuc_i64;
 #define ADHUC_SPATIAL_SHIFT (2 * ADHUC_TAP_FRAC_BITS - ADHUC_SPATIAL_OUT_FRAC_BITS)
 #define ADHUC_SPATIAL_ROUND ((adhuc_i64)1 << (ADHUC_SPATIAL_SHIFT - 1))
 /* Taps are -radius..radius; the radius is ceil(3 sigma), at most this. */
+/* Adjacent outputs one OpenCL work-item computes; device row strides are a
+ * multiple of it (kernels/saliency_spatial.cl). */
+#define ADHUC_SPATIAL_VECTOR_WIDTH 8
 #define ADHUC_MAX_SPATIAL_RADIUS 127
 
 /* eq. (2) pass-through f(z) = H(z - near) - H(z - far) with H(0) = 1, i.e. the

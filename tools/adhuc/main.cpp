@@ -9,7 +9,8 @@
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: adhuc [--device cpu|opencl|opencl:N|auto] <command> [options]
+constexpr const char* kUsage =
+    R"(usage: adhuc [--device cpu|opencl|opencl:N|auto] <command> [options]
 
 commands:
   devices                 list the OpenCL platforms and devices, and the default choice
@@ -99,8 +100,10 @@ int cmdConformance(const Args& a) {
     const std::string& s = a.rest[i];
     if ((s == "--seed" || s == "--random-cases") && i + 1 < a.rest.size()) {
       const std::uint64_t v = parseNumber(s, a.rest[++i]);
-      if (s == "--seed") options.seed = v;
-      else options.randomCases = int(std::min<std::uint64_t>(v, 100000));
+      if (s == "--seed")
+        options.seed = v;
+      else
+        options.randomCases = int(std::min<std::uint64_t>(v, 100000));
     } else {
       usageError("conformance: unknown option '" + s + "'");
     }
@@ -112,7 +115,8 @@ int cmdConformance(const Args& a) {
     return 2;
   }
   // Conformance is about a device: never fall back to comparing the CPU with itself.
-  if (sel.kind == adhuc::DeviceSelection::Kind::Auto) sel.kind = adhuc::DeviceSelection::Kind::OpenCl;
+  if (sel.kind == adhuc::DeviceSelection::Kind::Auto)
+    sel.kind = adhuc::DeviceSelection::Kind::OpenCl;
   const auto device = adhuc::makeBackend(sel);
   std::cout << "reference: CPU reference (scalar C++)\n"
             << "device:    " << device->description() << "\n"
