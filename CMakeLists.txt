@@ -24,6 +24,8 @@ include(cmake/EmbedKernels.cmake)
 if(ADHUC_WITH_OPENCL)
   find_package(OpenCL 1.2 REQUIRED)
 endif()
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)
+find_package(nlohmann_json 3 REQUIRED)
 
 # ---- the library ---------------------------------------------------------------
 set(ADHUC_KERNEL_ABI_HEADER ${CMAKE_CURRENT_SOURCE_DIR}/include/adhuc/kernel_abi.h)
@@ -33,7 +35,9 @@ adhuc_embed_kernels(
   SOURCES ${ADHUC_KERNEL_SOURCES}
   SHARED_HEADER ${ADHUC_KERNEL_ABI_HEADER})
 
-add_library(adhuc
+# A shared library: its dependencies (OpenCL, OpenCV, PCL, ...) stay private,
+# so a user's project needs none of their packages to link against it.
+add_library(adhuc SHARED
   host/error.cpp
   host/opencl/error_names.cpp
   host/device.cpp
@@ -41,13 +45,16 @@ add_library(adhuc
   host/backend/cpu_backend.cpp
   host/saliency/spatial_filter.cpp
   host/conformance/conformance.cpp
-  host/saliency/spatial_filter_op.cpp)
+  host/saliency/spatial_filter_op.cpp
+  host/sources/files.cpp
+  host/sources/armi_dataset.cpp)
 add_library(adhuc::adhuc ALIAS adhuc)
 target_include_directories(adhuc
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/host)
 adhuc_project_options(adhuc)
+target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 set_target_properties(adhuc PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
 if(ADHUC_WITH_OPENCL)

@@ -18,6 +18,8 @@ commands:
                           run every operation on the CPU reference and on the OpenCL
                           device, compare whole outputs byte for byte; exit 1 on any
                           difference, 2 when no OpenCL device can be used
+  dataset check DIR       read a whole ARMI dataset (every frame decoded), print a
+                          summary; exit 1 naming the file and field of the first defect
   version                 print the version
 
 The device can also be chosen with the environment variable ADHUC_DEVICE;
@@ -136,6 +138,28 @@ int cmdConformance(const Args& a) {
   return ok ? 0 : 1;
 }
 
+int cmdDataset(const Args& a) {
+  if (a.rest.size() != 2 || a.rest[0] != "check") usageError("usage: adhuc dataset check DIR");
+  const std::string dir = a.rest[1];
+  const adhuc::armi::DatasetSummary s = adhuc::armi::check(dir);
+  std::cout << dir << ": ARMI dataset (" << adhuc::armi::kFormat << "), " << s.sequences
+            << " sequences, " << s.frames << " frames, " << s.people << " people, "
+            << (s.depthOnly ? "depth only" : "color + depth") << "\n";
+  std::size_t total = 0;
+  std::cout << "instances per activity (train / test / unsplit):\n";
+  for (const auto& [activity, bySplit] : s.instances) {
+    auto count = [&](const char* k) {
+      auto it = bySplit.find(k);
+      return it == bySplit.end() ? std::size_t{0} : it->second;
+    };
+    const std::size_t tr = count("train"), te = count("test"), un = count("unsplit");
+    total += tr + te + un;
+    std::cout << "  " << activity << ": " << tr << " / " << te << " / " << un << "\n";
+  }
+  std::cout << "  all: " << total << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -143,6 +167,7 @@ int main(int argc, char** argv) {
   try {
     if (a.command == "devices") return cmdDevices(a);
     if (a.command == "conformance") return cmdConformance(a);
+    if (a.command == "dataset") return cmdDataset(a);
     if (a.command == "version") {
       std::cout << "adhuc " << adhuc::kVersionString << "\n";
       return 0;
@@ -151,6 +176,9 @@ int main(int argc, char** argv) {
   } catch (const adhuc::DeviceNotFound& e) {
     std::cerr << "adhuc " << a.command << ": " << e.what() << "\n";
     return 2;
+  } catch (const adhuc::DataError& e) {
+    std::cerr << "adhuc " << a.command << ": " << e.what() << "\n";
+    return 1;
   } catch (const adhuc::InvalidArgument& e) {
     std::cerr << "adhuc " << a.command << ": " << e.what() << "\n";
     return 64;

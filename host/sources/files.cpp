@@ -1,0 +1,78 @@
+#include "sources/files.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "adhuc/sources/frame_source.hpp"
+
+namespace adhuc::files {
+
+std::string readText(const std::filesystem::path& path, std::size_t maxBytes) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw DataError(path.string() + ": missing (or not a regular file)");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw DataError(path.string() + ": cannot read its size: " + ec.message());
+  if (size > maxBytes)
+    throw DataError(path.string() + ": " + std::to_string(size) + " bytes, more than the " +
+                    std::to_string(maxBytes) + " allowed");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DataError(path.string() + ": cannot open: " + std::strerror(errno));
+  std::string text(size, '\0');
+  in.read(text.data(), std::streamsize(size));
+  if (in.gcount() != std::streamsize(size)) throw DataError(path.string() + ": short read");
+  return text;
+}
+
+void writeAtomically(const std::filesystem::path& path, std::string_view bytes) {
+  const std::filesystem::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(tmp.string() + ": cannot create: " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw Error(path.string() + ": write failed (" + why + "); the previous file is untouched");
+    }
+    done += std::size_t(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const std::string why = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw Error(path.string() + ": write failed (" + why + "); the previous file is untouched");
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw Error(path.string() + ": cannot replace (" + why + ")");
+  }
+}
+
+nlohmann::json parseJson(const std::filesystem::path& path, std::size_t maxBytes, int maxDepth) {
+  const std::string text = readText(path, maxBytes);
+  // The callback sees every value with its depth; refusing deep nesting keeps
+  // the recursive parser's stack bounded on hostile input.
+  auto limit = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+    if (depth > maxDepth)
+      throw DataError(path.string() + ": nested deeper than " + std::to_string(maxDepth) +
+                      " levels");
+    return true;
+  };
+  try {
+    return nlohmann::json::parse(text, limit);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw DataError(path.string() + ": not valid JSON (byte " + std::to_string(e.byte) +
+                    "): " + e.what());
+  }
+}
+
+}  // namespace adhuc::files

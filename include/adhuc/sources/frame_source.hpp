@@ -1,0 +1,29 @@
+#pragma once
+// Where frames come from: ARMI dataset directories, PCD sequences, UTD-MHAD
+// (imported to ARMI), OpenNI2 and the simulator all yield RgbdFrames through
+// this one interface.
+#include <optional>
+#include <string>
+
+#include "adhuc/frame.hpp"
+
+namespace adhuc {
+
+// A defect in input data. what() names the file, the frame and the field:
+// "s0001/labels.json: frames[3].people[0].box: expected 4 numbers, got 3".
+class DataError : public Error {
+ public:
+  using Error::Error;
+};
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // For messages and reports: the path or the generator and its seed.
+  virtual std::string name() const = 0;
+  virtual const CameraIntrinsics& camera() const = 0;
+  // The next frame, or nullopt at the end. Throws DataError on a defect.
+  virtual std::optional<RgbdFrame> next() = 0;
+};
+
+}  // namespace adhuc
