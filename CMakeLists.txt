@@ -26,6 +26,8 @@ if(ADHUC_WITH_OPENCL)
 endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 
 # ---- the library ---------------------------------------------------------------
 set(ADHUC_KERNEL_ABI_HEADER ${CMAKE_CURRENT_SOURCE_DIR}/include/adhuc/kernel_abi.h)
@@ -47,14 +49,16 @@ add_library(adhuc SHARED
   host/conformance/conformance.cpp
   host/saliency/spatial_filter_op.cpp
   host/sources/files.cpp
-  host/sources/armi_dataset.cpp)
+  host/sources/armi_dataset.cpp
+  host/sources/utd_mhad.cpp)
 add_library(adhuc::adhuc ALIAS adhuc)
 target_include_directories(adhuc
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/host)
 adhuc_project_options(adhuc)
-target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
+                                    PkgConfig::MATIO)
 set_target_properties(adhuc PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
 if(ADHUC_WITH_OPENCL)

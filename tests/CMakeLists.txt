@@ -9,18 +9,24 @@ add_executable(adhuc_tests
   test_conformance_harness.cpp
   test_cli.cpp
   test_armi_dataset.cpp
+  test_utd_mhad.cpp
   $<$<BOOL:${ADHUC_WITH_OPENCL}>:test_opencl_runtime.cpp>)
 target_link_libraries(adhuc_tests PRIVATE adhuc::adhuc GTest::gtest GTest::gtest_main)
 target_include_directories(adhuc_tests PRIVATE ${PROJECT_SOURCE_DIR}/host)
 target_compile_definitions(adhuc_tests PRIVATE
   ADHUC_CLI_PATH="$<TARGET_FILE:adhuc_cli>"
+  ADHUC_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   $<$<BOOL:${ADHUC_WITH_OPENCL}>:ADHUC_HAVE_OPENCL=1 CL_TARGET_OPENCL_VERSION=120>)
 if(ADHUC_WITH_OPENCL)
   target_link_libraries(adhuc_tests PRIVATE OpenCL::OpenCL)
 endif()
 add_dependencies(adhuc_tests adhuc_cli)
 adhuc_project_options(adhuc_tests)
-gtest_discover_tests(adhuc_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(adhuc_tests TEST_FILTER "-*Long.*" DISCOVERY_TIMEOUT 60)
+# Tests named *Long.* take minutes: labelled so a quick run can leave them out
+# (ctest -LE long); tools/test.sh runs them in the Release tree only.
+gtest_discover_tests(adhuc_tests TEST_FILTER "*Long.*" TEST_PREFIX "long." PROPERTIES LABELS long
+                     DISCOVERY_TIMEOUT 60)
 
 # CPU-vs-OpenCL conformance, once per PoCL work-group method: each compiles
 # the kernels differently (docs/bit-exact.md). POCL_KERNEL_CACHE=0 makes every

@@ -2,7 +2,7 @@
 # The whole test suite: set up and build, run every test (conformance under
 # each PoCL work-group method included), show the conformance verdict with the
 # device it ran on, then rebuild with AddressSanitizer + UBSan and run the
-# suite again.
+# suite again (without the tests labelled "long", which ran in build/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="$(nproc)"
@@ -28,4 +28,4 @@ ADHUC_BUILD_DIR=build-asan tools/setup.sh -DADHUC_SANITIZE=ON -DADHUC_BUILD_BENC
 # compiled by PoCL and not instrumented.
 ASAN_OPTIONS="abort_on_error=1" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-  ctest --test-dir build-asan --output-on-failure -j"$jobs"
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE long

@@ -20,6 +20,9 @@ commands:
                           difference, 2 when no OpenCL device can be used
   dataset check DIR       read a whole ARMI dataset (every frame decoded), print a
                           summary; exit 1 naming the file and field of the first defect
+  import utd-mhad DEPTH_FOLDER OUT
+                          turn UTD-MHAD's aA_sS_tT_depth.mat files into a depth-only
+                          ARMI dataset (standard split: odd subjects train)
   version                 print the version
 
 The device can also be chosen with the environment variable ADHUC_DEVICE;
@@ -160,6 +163,19 @@ int cmdDataset(const Args& a) {
   return 0;
 }
 
+int cmdImport(const Args& a) {
+  if (a.rest.size() != 3 || a.rest[0] != "utd-mhad")
+    usageError("usage: adhuc import utd-mhad DEPTH_FOLDER OUT");
+  const auto s =
+      adhuc::utd::importDataset(a.rest[1], a.rest[2], [](std::size_t done, std::size_t total) {
+        std::cerr << "\rimporting " << done << "/" << total << std::flush;
+        if (done == total) std::cerr << "\n";
+      });
+  std::cout << a.rest[2] << ": " << s.sequences << " sequences (" << s.train << " train, " << s.test
+            << " test), " << s.frames << " frames, " << s.activities.size() << " activities\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -168,6 +184,7 @@ int main(int argc, char** argv) {
     if (a.command == "devices") return cmdDevices(a);
     if (a.command == "conformance") return cmdConformance(a);
     if (a.command == "dataset") return cmdDataset(a);
+    if (a.command == "import") return cmdImport(a);
     if (a.command == "version") {
       std::cout << "adhuc " << adhuc::kVersionString << "\n";
       return 0;

@@ -1,0 +1,123 @@
+// UTD-MHAD: the importer on the real files, and damaged files.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "adhuc/sources/utd_mhad.hpp"
+#include "shared_data.hpp"
+
+namespace fs = std::filesystem;
+using namespace adhuc;
+
+namespace {
+struct TempDir {
+  fs::path path =
+      fs::temp_directory_path() / ("adhuc_utd_" + std::to_string(::getpid()) + "_" +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  TempDir() {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+const char* kDepth = "utd-mhad-a1-a13/Depth";
+}  // namespace
+
+TEST(UtdMhad, FileNamesAndActions) {
+  const auto f = utd::parseFileName("a13_s8_t4_depth.mat");
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->action, 13);
+  EXPECT_EQ(f->subject, 8);
+  EXPECT_EQ(f->trial, 4);
+  for (const char* bad : {"a0_s1_t1_depth.mat", "a28_s1_t1_depth.mat", "a1_s9_t1_depth.mat",
+                          "a1_s1_t1_inertial.mat", "a1_s1_t1_depth.mat.bak"})
+    EXPECT_FALSE(utd::parseFileName(bad).has_value()) << bad;
+  EXPECT_EQ(utd::actionName(1), "swipe_left");
+  EXPECT_EQ(utd::actionName(4), "clap");
+  EXPECT_EQ(utd::actionName(27), "squat");
+}
+
+TEST(UtdMhad, ReadsARealDepthFile) {
+  ADHUC_REQUIRE_SHARED_DATA(kDepth);
+  const auto frames = utd::readDepthMat(sharedData(kDepth) / "a1_s1_t1_depth.mat");
+  ASSERT_GE(frames.size(), 41u);
+  ASSERT_LE(frames.size(), 125u);
+  EXPECT_EQ(frames[0].width(), 320);
+  EXPECT_EQ(frames[0].height(), 240);
+  // One person about 2.8 m away, background zeroed.
+  const auto p = utd::personFromNonZero(frames[frames.size() / 2], utd::camera());
+  ASSERT_TRUE(p.has_value());
+  EXPECT_GT(p->center[2], 2.0);
+  EXPECT_LT(p->center[2], 3.6);
+  EXPECT_GT(p->box.height, 100);  // a standing adult fills much of the 240 rows
+}
+
+TEST(UtdMhad, PersonFromNonZeroPixels) {
+  Image<std::uint16_t> d(320, 240, 0);
+  EXPECT_FALSE(utd::personFromNonZero(d, utd::camera()).has_value());
+  for (int y = 50; y < 60; ++y)
+    for (int x = 100; x < 104; ++x) d.at(x, y) = 2000;
+  const auto p = utd::personFromNonZero(d, utd::camera());
+  ASSERT_TRUE(p.has_value());
+  EXPECT_EQ(p->box, (Rect{100, 50, 4, 10}));
+  EXPECT_DOUBLE_EQ(p->center[2], 2.0);
+  EXPECT_NEAR(p->center[0], (101.5 - 159.5) * 2.0 / utd::camera().fx, 1e-12);
+}
+
+TEST(UtdMhad, DamagedFilesAreErrorsNamingTheFile) {
+  ADHUC_REQUIRE_SHARED_DATA(kDepth);
+  TempDir tmp;
+  const fs::path src = sharedData(kDepth) / "a1_s1_t1_depth.mat";
+  const auto size = fs::file_size(src);
+  std::string bytes(size, '\0');
+  std::ifstream(src, std::ios::binary).read(bytes.data(), std::streamsize(size));
+  struct Case {
+    const char* name;
+    std::string content;
+    const char* expect;
+  };
+  for (const Case& c :
+       {Case{"truncated.mat", bytes.substr(0, size / 2), "truncated"},
+        Case{"header_only.mat", bytes.substr(0, 200), "truncated"},
+        Case{"text.mat", std::string("not a mat file at all"), "not a MATLAB MAT file"},
+        Case{"empty.mat", std::string(), "not a MATLAB MAT file"}}) {
+    SCOPED_TRACE(c.name);
+    const fs::path p = tmp.path / c.name;
+    std::ofstream(p, std::ios::binary) << c.content;
+    try {
+      utd::readDepthMat(p);
+      ADD_FAILURE() << "accepted";
+    } catch (const DataError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(p.string()), std::string::npos) << m;
+      EXPECT_NE(m.find(c.expect), std::string::npos) << m;
+    }
+  }
+  EXPECT_THROW(utd::readDepthMat(tmp.path / "absent.mat"), DataError);
+}
+
+// The whole shared folder: 415 sequences, 13 classes, the standard split.
+// About two minutes; labelled "long" (not run under the sanitizers).
+TEST(UtdMhadLong, ImportOfTheSharedFilesGivesTheStandardDataset) {
+  ADHUC_REQUIRE_SHARED_DATA(kDepth);
+  TempDir tmp;
+  const auto s = utd::importDataset(sharedData(kDepth), tmp.path / "utd");
+  EXPECT_EQ(s.sequences, 415u);
+  EXPECT_EQ(s.activities.size(), 13u);
+  EXPECT_EQ(s.train, 207u);  // subjects 1, 3, 5, 7; a8_s1_t4 is missing from the source
+  EXPECT_EQ(s.test, 208u);
+  const auto summary = armi::check(tmp.path / "utd");
+  EXPECT_EQ(summary.sequences, 415u);
+  EXPECT_EQ(summary.frames, s.frames);
+  EXPECT_TRUE(summary.depthOnly);
+  EXPECT_EQ(summary.instances.size(), 13u);
+  EXPECT_EQ(summary.instances.at("draw_x").at("train"), 15u);
+  EXPECT_EQ(summary.instances.at("wave").at("test"), 16u);
+  const auto index = armi::readIndex(tmp.path / "utd");
+  for (const auto& e : index.sequences) {
+    const auto f = utd::parseFileName(e.id + "_depth.mat");
+    ASSERT_TRUE(f.has_value()) << e.id;
+    EXPECT_EQ(e.split, f->subject % 2 ? armi::Split::Train : armi::Split::Test) << e.id;
+  }
+}
