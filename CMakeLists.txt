@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.20)
-project(adhuc VERSION 0.1.0 LANGUAGES CXX)
+# C too: VTK (pulled in by PCL's CMake package) finds MPI::MPI_C only with C enabled.
+project(adhuc VERSION 0.1.0 LANGUAGES C CXX)
 
 # ---- options -----------------------------------------------------------------
 option(ADHUC_WITH_OPENCL  "Build the OpenCL backend (the CPU reference is always built)" ON)
@@ -28,6 +29,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 
 # ---- the library ---------------------------------------------------------------
 set(ADHUC_KERNEL_ABI_HEADER ${CMAKE_CURRENT_SOURCE_DIR}/include/adhuc/kernel_abi.h)
@@ -50,7 +52,8 @@ add_library(adhuc SHARED
   host/saliency/spatial_filter_op.cpp
   host/sources/files.cpp
   host/sources/armi_dataset.cpp
-  host/sources/utd_mhad.cpp)
+  host/sources/utd_mhad.cpp
+  host/sources/pcd_sequence.cpp)
 add_library(adhuc::adhuc ALIAS adhuc)
 target_include_directories(adhuc
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -58,7 +61,9 @@ target_include_directories(adhuc
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/host)
 adhuc_project_options(adhuc)
 target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
-                                    PkgConfig::MATIO)
+                                    PkgConfig::MATIO ${PCL_LIBRARIES})
+target_include_directories(adhuc SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(adhuc PRIVATE ${PCL_DEFINITIONS})
 set_target_properties(adhuc PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
 if(ADHUC_WITH_OPENCL)

@@ -9,5 +9,6 @@
 #include "adhuc/saliency/spatial_filter.hpp"
 #include "adhuc/sources/armi_dataset.hpp"
 #include "adhuc/sources/frame_source.hpp"
+#include "adhuc/sources/pcd_sequence.hpp"
 #include "adhuc/sources/utd_mhad.hpp"
 #include "adhuc/version.hpp"
