@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "adhuc/device.hpp"
@@ -83,4 +84,31 @@ TEST(Cli, BadArgumentsGetAUsageError) {
   const Result env = run("devices", "ADHUC_DEVICE=gpu");
   EXPECT_EQ(env.status, 64) << env.output;
   EXPECT_NE(env.output.find("ADHUC_DEVICE"), std::string::npos) << env.output;
+}
+
+// The issue's own words: `adhuc sim --preset paper --seed 1 --out DIR` writes a
+// dataset that `adhuc dataset check` accepts. A whole scene: about a minute.
+TEST(CliLong, SimulatedSceneIsAcceptedByDatasetCheck) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("adhuc_cli_sim_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const Result sim = run("sim --preset paper --seed 1 --out " + dir.string());
+  ASSERT_EQ(sim.status, 0) << sim.output;
+  const Result check = run("dataset check " + dir.string());
+  EXPECT_EQ(check.status, 0) << check.output;
+  EXPECT_NE(check.output.find("1 sequences"), std::string::npos) << check.output;
+  EXPECT_NE(check.output.find("color + depth"), std::string::npos) << check.output;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, DatasetCheckNamesTheDefect) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("adhuc_cli_bad_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  { std::ofstream(dir / "dataset.json") << "{\"format\": \"armi-dataset/1\", \"activities\": []}"; }
+  const Result r = run("dataset check " + dir.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("dataset.json: activities: empty"), std::string::npos) << r.output;
+  std::filesystem::remove_all(dir);
 }

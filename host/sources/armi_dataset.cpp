@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <future>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
@@ -409,23 +410,28 @@ void DatasetWriter::writeFrame(const RgbdFrame& f) {
     }
   }
   const std::vector<int> params{cv::IMWRITE_PNG_COMPRESSION, pngCompression_};
-  if (!cv::imwrite((dir / "depth" / frameName(nextFrame_)).string(), d, params))
-    throw Error(where + ": cannot write depth PNG (disk full?)");
+  // Color is encoded on a second thread while depth is encoded on this one.
+  std::future<bool> colorWritten;
   if (*color_) {
     if (f.color.width() != camera_.width || f.color.height() != camera_.height)
       throw InvalidArgument(where + ": color and depth sizes differ");
     fs::create_directories(dir / "rgb");
-    cv::Mat c(camera_.height, camera_.width, CV_8UC3);
-    for (int y = 0; y < c.rows; ++y) {
-      auto* row = c.ptr<cv::Vec3b>(y);
-      for (int x = 0; x < c.cols; ++x) {
-        const Rgb8 p = f.color.at(x, y);
-        row[x] = {p.b, p.g, p.r};
+    colorWritten = std::async(std::launch::async, [&] {
+      cv::Mat c(camera_.height, camera_.width, CV_8UC3);
+      for (int y = 0; y < c.rows; ++y) {
+        auto* row = c.ptr<cv::Vec3b>(y);
+        for (int x = 0; x < c.cols; ++x) {
+          const Rgb8 p = f.color.at(x, y);
+          row[x] = {p.b, p.g, p.r};
+        }
       }
-    }
-    if (!cv::imwrite((dir / "rgb" / frameName(nextFrame_)).string(), c, params))
-      throw Error(where + ": cannot write color PNG (disk full?)");
+      return cv::imwrite((dir / "rgb" / frameName(nextFrame_)).string(), c, params);
+    });
   }
+  const bool depthOk = cv::imwrite((dir / "depth" / frameName(nextFrame_)).string(), d, params);
+  const bool colorOk = !colorWritten.valid() || colorWritten.get();
+  if (!depthOk) throw Error(where + ": cannot write depth PNG (disk full?)");
+  if (!colorOk) throw Error(where + ": cannot write color PNG (disk full?)");
   ++nextFrame_;
 }
 

@@ -10,5 +10,6 @@
 #include "adhuc/sources/armi_dataset.hpp"
 #include "adhuc/sources/frame_source.hpp"
 #include "adhuc/sources/pcd_sequence.hpp"
+#include "adhuc/sources/simulator.hpp"
 #include "adhuc/sources/utd_mhad.hpp"
 #include "adhuc/version.hpp"

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "adhuc/adhuc.hpp"
+#include "tools/adhuc/commands.hpp"
 
 namespace {
 
@@ -23,6 +24,12 @@ commands:
   import utd-mhad DEPTH_FOLDER OUT
                           turn UTD-MHAD's aA_sS_tT_depth.mat files into a depth-only
                           ARMI dataset (standard split: odd subjects train)
+  sim [--preset easy|paper|hard] [--seed N] [--out DIR | --preview PNG] [--benchmark]
+      [--players N] [--rounds N] [--no-screens] [--no-robot] [--no-furniture]
+      [--no-illumination-change] [--static-camera] [--no-sensor-noise] [--player-occlusion]
+                          simulate a Simon Says scene: stream it and report frames/s,
+                          write it as an ARMI dataset (--out), picture frames (--preview),
+                          or write the standard benchmark (--benchmark --out DIR)
   version                 print the version
 
 The device can also be chosen with the environment variable ADHUC_DEVICE;
@@ -36,10 +43,28 @@ struct Args {
   std::vector<std::string> rest;
 };
 
+}  // namespace
+
+namespace adhuc::cli {
 [[noreturn]] void usageError(const std::string& message) {
   std::cerr << "adhuc: " << message << "\n\n" << kUsage;
   std::exit(64);
 }
+
+std::uint64_t parseNumber(const std::string& option, const std::string& value) {
+  try {
+    std::size_t used = 0;
+    const unsigned long long v = std::stoull(value, &used);
+    if (used == value.size() && !value.empty() && value[0] != '-') return v;
+  } catch (const std::exception&) {
+  }
+  usageError(option + " needs a non-negative integer, got '" + value + "'");
+}
+}  // namespace adhuc::cli
+
+namespace {
+using adhuc::cli::parseNumber;
+using adhuc::cli::usageError;
 
 Args parseArgs(int argc, char** argv) {
   Args a;
@@ -66,16 +91,6 @@ Args parseArgs(int argc, char** argv) {
 adhuc::DeviceSelection selection(const Args& a) {
   return a.device.empty() ? adhuc::DeviceSelection::fromEnvironment()
                           : adhuc::DeviceSelection::parse(a.device);
-}
-
-std::uint64_t parseNumber(const std::string& option, const std::string& value) {
-  try {
-    std::size_t used = 0;
-    const unsigned long long v = std::stoull(value, &used);
-    if (used == value.size()) return v;
-  } catch (const std::exception&) {
-  }
-  usageError(option + " needs a non-negative integer, got '" + value + "'");
 }
 
 int cmdDevices(const Args& a) {
@@ -185,6 +200,7 @@ int main(int argc, char** argv) {
     if (a.command == "conformance") return cmdConformance(a);
     if (a.command == "dataset") return cmdDataset(a);
     if (a.command == "import") return cmdImport(a);
+    if (a.command == "sim") return adhuc::cli::cmdSim(a.rest);
     if (a.command == "version") {
       std::cout << "adhuc " << adhuc::kVersionString << "\n";
       return 0;

@@ -1,0 +1,361 @@
+#include "adhuc/sources/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "sources/simulator/body.hpp"
+#include "sources/simulator/render.hpp"
+
+namespace adhuc::sim {
+
+namespace {
+
+constexpr float kPi = 3.14159265f;
+constexpr Activity kActivities[] = {Activity::Bend, Activity::Clap, Activity::Flap,
+                                    Activity::Kick, Activity::Walk, Activity::Wave};
+// Cycles per second of each activity at speed 1 (one bend in 2 s, ...).
+float baseFrequency(Activity a) {
+  switch (a) {
+    case Activity::Bend:
+      return 0.45f;
+    case Activity::Clap:
+      return 1.5f;
+    case Activity::Flap:
+      return 1.0f;
+    case Activity::Kick:
+      return 0.7f;
+    case Activity::Walk:
+      return 0.9f;  // strides
+    case Activity::Wave:
+      return 1.6f;
+    case Activity::Stand:
+      return 0.2f;
+  }
+  return 1.0f;
+}
+
+struct Action {
+  Activity activity = Activity::Stand;
+  bool leftSide = false;
+  float frequency = 1.0f, amplitude = 1.0f, phase0 = 0.0f;
+};
+
+struct Player {
+  BodyShape shape;
+  V3 home;  // on the floor
+  float yaw = 0;
+  std::vector<Action> actions;  // one per round
+};
+
+struct Round {
+  std::int64_t start = 0, end = 0;  // activity frames, inclusive
+};
+
+Rgbf randomColor(std::mt19937_64& rng, float lo, float hi) {
+  std::uniform_real_distribution<float> u(lo, hi);
+  return {u(rng), u(rng), u(rng)};
+}
+
+float smoothstep(float e0, float e1, float x) {
+  const float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+  return t * t * (3 - 2 * t);
+}
+
+}  // namespace
+
+const std::vector<std::string>& activities() {
+  static const std::vector<std::string> names = {"bend", "clap", "flap", "kick", "walk", "wave"};
+  return names;
+}
+
+SimConfig SimConfig::preset(const std::string& name) {
+  SimConfig c;
+  if (name == "paper") return c;
+  if (name == "easy") {
+    c.players = 2;
+    c.minDepthM = 2.0, c.maxDepthM = 4.0;
+    c.dynamicBackground = c.robotObstacle = c.furniture = c.illuminationChange = false;
+    c.cameraPanDeg = 0, c.cameraMoveM = 0;
+    c.followProbability = 1.0, c.deviateProbability = 0.0;
+    return c;
+  }
+  if (name == "hard") {
+    c.players = 3;
+    c.minDepthM = 1.5, c.maxDepthM = 5.5;
+    c.playerOcclusion = true;
+    c.speed = 1.35;
+    c.cameraPanDeg = 18, c.cameraMoveM = 0.6;
+    c.followProbability = 0.8, c.deviateProbability = 0.12;
+    return c;
+  }
+  throw InvalidArgument("simulator: no preset \"" + name + "\" (easy, paper, hard)");
+}
+
+std::vector<std::string> SimConfig::presetNames() { return {"easy", "paper", "hard"}; }
+
+struct SceneSimulator::Impl {
+  SimConfig config;
+  std::uint64_t seed;
+  CameraIntrinsics camera;
+  Room room;
+  std::vector<Box> boxes;
+  std::vector<Player> players;
+  std::vector<Round> rounds;
+  std::int64_t frames = 0, cursor = 0;
+  float cameraHeight = 1.15f, cameraPitch = 0.1f;
+  float robotZ = 1.3f, robotSpan = 1.4f, robotPeriod = 9.0f;
+  armi::SequenceLabels labels;
+
+  Impl(const SimConfig& c, std::uint64_t s) : config(c), seed(s) {
+    if (c.players != 0 && (c.players < 1 || c.players > 8))
+      throw InvalidArgument("simulator: players must be 1-8 (0: 2-3 by seed)");
+    if (c.rounds < 1 || c.rounds > 1000 || !(c.roundSeconds > 0.5) || !(c.restSeconds >= 0))
+      throw InvalidArgument("simulator: rounds 1-1000, roundSeconds > 0.5, restSeconds >= 0");
+    if (!(c.minDepthM >= 1.0) || !(c.maxDepthM > c.minDepthM) || c.maxDepthM > 6.5)
+      throw InvalidArgument("simulator: need 1 <= minDepthM < maxDepthM <= 6.5");
+    std::mt19937_64 rng(mix64(s ^ 0xada5eed));
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    room.halfWidth = 3.0f + 1.0f * u(rng);
+    room.backZ = std::max(c.maxDepthM + 1.2, 6.0) + 1.0f * u(rng);
+    room.height = 2.6f + 0.4f * u(rng);
+    cameraHeight = 1.05f + 0.2f * u(rng);
+    cameraPitch = 0.08f + 0.06f * u(rng);
+
+    // Players: height, build, clothing, place.
+    const int n = c.players ? c.players : 2 + int(rng() % 2);
+    for (int i = 0; i < n; ++i) {
+      Player p;
+      p.shape.height = 1.0f + 0.9f * u(rng);
+      p.shape.build = 0.85f + 0.4f * u(rng);
+      p.shape.shirt = randomColor(rng, 0.1f, 0.9f);
+      p.shape.pants = randomColor(rng, 0.05f, 0.5f);
+      const float tone = 0.35f + 0.55f * u(rng);
+      p.shape.skin = {tone, tone * 0.78f, tone * 0.62f};
+      p.shape.hair = randomColor(rng, 0.02f, 0.35f);
+      p.shape.shoes = randomColor(rng, 0.05f, 0.3f);
+      p.yaw = (u(rng) - 0.5f) * 0.6f;
+      // Depth, then a lateral place in view and clear of the others (or,
+      // with playerOcclusion, partly behind one of them).
+      for (int attempt = 0; attempt < 200; ++attempt) {
+        const float z = float(c.minDepthM + (c.maxDepthM - c.minDepthM) * u(rng));
+        const float half = 0.52f * z - 0.35f;  // stay in the 640-px-wide view
+        const float x = (2 * u(rng) - 1) * std::max(0.1f, half);
+        bool ok = true;
+        for (const auto& o : players) {
+          const float dx = std::abs(o.home.x - x), dz = std::abs(o.home.z - z);
+          const bool apart = dx > 0.75f;
+          const bool behind = c.playerOcclusion && dz > 1.0f && dx > 0.25f;
+          ok = ok && (apart || behind);
+        }
+        if (ok || attempt == 199) {
+          p.home = {x, 0, z};
+          break;
+        }
+      }
+      players.push_back(p);
+    }
+
+    // Rounds of Simon says: a command, and what each player does.
+    const std::int64_t rest = std::int64_t(std::lround(c.restSeconds * camera.fps));
+    const std::int64_t len = std::int64_t(std::lround(c.roundSeconds * camera.fps));
+    std::int64_t t = rest;
+    // Simon's commands: each block of six rounds calls every activity once,
+    // in a shuffled order, so scenes are balanced across activities.
+    std::vector<Activity> commands;
+    while (int(commands.size()) < c.rounds) {
+      std::vector<Activity> block(std::begin(kActivities), std::end(kActivities));
+      std::shuffle(block.begin(), block.end(), rng);
+      commands.insert(commands.end(), block.begin(), block.end());
+    }
+    for (int r = 0; r < c.rounds; ++r) {
+      const std::int64_t jitter = std::int64_t(rng() % std::uint64_t(camera.fps / 2 + 1));
+      rounds.push_back({t, t + len + jitter - 1});
+      t += len + jitter + rest;
+      const Activity command = commands[std::size_t(r)];
+      for (auto& p : players) {
+        Action a;
+        const float roll = u(rng);
+        if (roll < c.followProbability)
+          a.activity = command;
+        else if (roll < c.followProbability + c.deviateProbability)
+          a.activity = kActivities[rng() % 6];
+        else
+          a.activity = Activity::Stand;  // fails to follow: no instance
+        a.leftSide = rng() % 2;
+        a.frequency = baseFrequency(a.activity) * float(c.speed) * (0.75f + 0.55f * u(rng));
+        a.amplitude = 0.6f + 0.4f * u(rng);
+        a.phase0 = u(rng);
+        p.actions.push_back(a);
+      }
+    }
+    frames = t;
+
+    for (std::size_t i = 0; i < players.size(); ++i) {
+      armi::PersonSegments ps;
+      ps.id = int(i) + 1;
+      for (std::size_t r = 0; r < rounds.size(); ++r)
+        if (players[i].actions[r].activity != Activity::Stand)
+          ps.segments.push_back(
+              {activityName(players[i].actions[r].activity), rounds[r].start, rounds[r].end});
+      labels.people.push_back(ps);
+    }
+
+    // The room's furniture and screens.
+    const float W = room.halfWidth, Z = room.backZ;
+    if (c.dynamicBackground) {
+      boxes.push_back(
+          {{-0.75f, -1.95f, Z - 0.07f}, {0.75f, -1.1f, Z}, {0.05f, 0.05f, 0.06f}, 0});  // TV
+    }
+    if (c.furniture) {
+      boxes.push_back(
+          {{-W, -0.74f, Z - 3.0f}, {-W + 0.75f, 0.0f, Z - 1.4f}, {0.45f, 0.3f, 0.18f}});  // desk
+      boxes.push_back(
+          {{W - 0.45f, -1.9f, Z - 2.6f}, {W, 0.0f, Z - 1.6f}, {0.5f, 0.42f, 0.3f}});  // shelf
+      // A low box between the camera and one player: partial occlusion.
+      const Player& p = players[rng() % players.size()];
+      const float bz = std::max(1.0f, p.home.z - 0.9f);
+      boxes.push_back({{p.home.x - 0.35f, -0.55f, bz},
+                       {p.home.x + 0.35f, 0.0f, bz + 0.4f},
+                       {0.3f, 0.45f, 0.6f}});
+    }
+    if (c.dynamicBackground) {
+      for (int m = 0; m < 2; ++m) {
+        const float z0 = Z - 2.7f + 0.75f * m;
+        boxes.push_back({{-W + 0.1f, -1.12f, z0},
+                         {-W + 0.6f, -0.78f, z0 + 0.06f},
+                         {0.05f, 0.05f, 0.05f},
+                         1 + m});
+      }
+    }
+    robotZ = float(1.1 + 0.4 * u(rng));
+    robotPeriod = 7.0f + 4.0f * u(rng);
+  }
+
+  SceneFrame sceneAt(std::int64_t f) const {
+    SceneFrame s;
+    s.frame = f;
+    s.room = room;
+    s.boxes = boxes;
+    const float t = float(f) / float(camera.fps);
+    const float pan = float(config.cameraPanDeg) * kPi / 180.0f * std::sin(2 * kPi * t / 11.0f);
+    const float move = float(config.cameraMoveM) * std::sin(2 * kPi * t / 17.0f + 1.0f);
+    s.camera = yawPitch(pan, cameraPitch, {0.0f, -cameraHeight, move});
+    s.illumination = 1.0f;
+    if (config.illuminationChange)
+      s.illumination = 1.0f + 0.18f * std::sin(2 * kPi * t / 13.0f) -
+                       (std::fmod(t, 20.0f) > 14.0f ? 0.25f : 0.0f);
+    for (std::size_t i = 0; i < players.size(); ++i) {
+      const Player& p = players[i];
+      Motion m;
+      V3 root = p.home;
+      float yaw = p.yaw;
+      for (std::size_t r = 0; r < rounds.size(); ++r) {
+        const Round& rd = rounds[r];
+        const Action& a = p.actions[r];
+        if (f < rd.start - 10 || f > rd.end + 10) continue;
+        const float local = float(f - rd.start) / float(camera.fps);
+        const float dur = float(rd.end - rd.start + 1) / float(camera.fps);
+        m.activity = a.activity;
+        m.leftSide = a.leftSide;
+        m.amplitude = a.amplitude;
+        m.phase = a.phase0 + a.frequency * local;
+        // Ease in and out over 0.3 s at the segment's ends.
+        m.envelope =
+            smoothstep(-0.05f, 0.3f, local) * (1 - smoothstep(dur - 0.3f, dur + 0.05f, local));
+        if (a.activity == Activity::Walk) {
+          // Walk sideways and back, facing the way of travel.
+          const float span = 0.5f * a.amplitude;
+          const float w = 2 * kPi * local / std::max(dur, 1.0f);
+          root.x += span * std::sin(w) * m.envelope;
+          const float dir = std::cos(w) >= 0 ? 1.0f : -1.0f;
+          yaw = p.yaw + m.envelope * dir * kPi / 2;
+          m.phase = a.phase0 + 2.0f * span * std::abs(std::sin(w)) + a.frequency * local;
+        }
+        break;
+      }
+      if (m.activity == Activity::Stand) m.phase = 0.2f * t + float(i);
+      const std::size_t before = s.capsules.size();
+      poseBody(p.shape, root, yaw, m, s.capsules);
+      s.owner.insert(s.owner.end(), s.capsules.size() - before, int(i));
+    }
+    if (config.robotObstacle) {
+      const float t2 = 2 * kPi * t / robotPeriod;
+      const V3 root{robotSpan * std::sin(t2), 0, robotZ};
+      const std::size_t before = s.capsules.size();
+      poseRobot(root, std::cos(t2) >= 0 ? -kPi / 2 : kPi / 2, t * 1.6f, s.capsules);
+      s.owner.insert(s.owner.end(), s.capsules.size() - before, -1);
+    }
+    return s;
+  }
+};
+
+SceneSimulator::SceneSimulator(const SimConfig& config, std::uint64_t seed)
+    : impl_(std::make_unique<Impl>(config, seed)) {}
+SceneSimulator::~SceneSimulator() = default;
+
+std::string SceneSimulator::name() const { return "simulator seed " + std::to_string(impl_->seed); }
+const CameraIntrinsics& SceneSimulator::camera() const { return impl_->camera; }
+std::int64_t SceneSimulator::frameCount() const { return impl_->frames; }
+const armi::SequenceLabels& SceneSimulator::segments() const { return impl_->labels; }
+
+std::optional<RgbdFrame> SceneSimulator::next() {
+  Impl& s = *impl_;
+  if (s.cursor >= s.frames) return std::nullopt;
+  const std::int64_t f = s.cursor++;
+  RgbdFrame out;
+  out.index = f;
+  out.timestampS = double(f) / s.camera.fps;
+  out.camera = s.camera;
+  std::vector<PersonPixels> people;
+  SensorModel sensor;
+  sensor.noise = s.config.sensorNoise;
+  render(s.sceneAt(f), s.camera, sensor, s.seed, out, people);
+  std::vector<PersonTruth> truth;
+  for (std::size_t i = 0; i < s.players.size(); ++i) {
+    const PersonPixels& q = people[i];
+    if (q.visible == 0) continue;  // not in view
+    PersonTruth t;
+    t.id = int(i) + 1;
+    t.box = {q.x0, q.y0, q.x1 - q.x0 + 1, q.y1 - q.y0 + 1};
+    const double n = double(q.visible);
+    t.center = {q.sx / n, q.sy / n, q.sz / n};
+    t.visible = q.covered ? double(q.visible) / double(q.covered) : 0.0;
+    truth.push_back(t);
+  }
+  out.truth = std::move(truth);
+  return out;
+}
+
+std::vector<std::uint64_t> benchmarkSeeds() {
+  std::vector<std::uint64_t> seeds;
+  for (std::uint64_t s = 1; s <= 40; ++s) seeds.push_back(1000 + s);
+  return seeds;
+}
+
+void writeDataset(const SimConfig& config, const std::vector<std::uint64_t>& seeds, bool split,
+                  const std::filesystem::path& out,
+                  const std::function<void(std::int64_t, std::int64_t)>& onFrame) {
+  if (seeds.empty()) throw InvalidArgument("simulator: no seeds");
+  std::int64_t total = 0, done = 0;
+  for (auto s : seeds) total += SceneSimulator(config, s).frameCount();
+  armi::DatasetWriter writer(out, activities());
+  writer.setPngCompression(1);  // sensor noise makes color nearly incompressible: favour speed
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    SceneSimulator sim(config, seeds[i]);
+    const std::string id = "sim" + std::to_string(seeds[i]);
+    std::optional<armi::Split> sp;
+    if (split) sp = i % 2 == 0 ? armi::Split::Train : armi::Split::Test;
+    writer.beginSequence(id, sp, sim.camera());
+    armi::SequenceLabels labels = sim.segments();
+    while (auto f = sim.next()) {
+      writer.writeFrame(*f);
+      labels.frames[f->index] = *f->truth;
+      if (onFrame) onFrame(++done, total);
+    }
+    writer.endSequence(labels);
+  }
+  writer.commit();
+}
+
+}  // namespace adhuc::sim

@@ -1,0 +1,14 @@
+#pragma once
+// Shared helpers of the adhuc program's commands.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace adhuc::cli {
+
+[[noreturn]] void usageError(const std::string& message);
+std::uint64_t parseNumber(const std::string& option, const std::string& value);
+
+int cmdSim(const std::vector<std::string>& args);
+
+}  // namespace adhuc::cli
