@@ -31,6 +31,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 find_package(Threads REQUIRED)
+pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 
 # ---- the library ---------------------------------------------------------------
 set(ADHUC_KERNEL_ABI_HEADER ${CMAKE_CURRENT_SOURCE_DIR}/include/adhuc/kernel_abi.h)
@@ -57,7 +58,8 @@ add_library(adhuc SHARED
   host/sources/pcd_sequence.cpp
   host/sources/simulator/body.cpp
   host/sources/simulator/render.cpp
-  host/sources/simulator/simulator.cpp)
+  host/sources/simulator/simulator.cpp
+  host/sources/openni2.cpp)
 add_library(adhuc::adhuc ALIAS adhuc)
 target_include_directories(adhuc
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -65,7 +67,7 @@ target_include_directories(adhuc
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/host)
 adhuc_project_options(adhuc)
 target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
-                                    PkgConfig::MATIO ${PCL_LIBRARIES} Threads::Threads)
+                                    PkgConfig::MATIO PkgConfig::OPENNI2 ${PCL_LIBRARIES} Threads::Threads)
 target_include_directories(adhuc SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(adhuc PRIVATE ${PCL_DEFINITIONS})
 set_target_properties(adhuc PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "adhuc/sources/armi_dataset.hpp"
+#include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace adhuc;
@@ -15,18 +16,6 @@ using namespace adhuc::armi;
 namespace {
 
 const std::vector<std::string> kActivities{"bend", "clap", "flap", "kick", "walk", "wave"};
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() /
-           ("adhuc_armi_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
 
 RgbdFrame makeFrame(const CameraIntrinsics& cam, std::int64_t index, bool color,
                     std::mt19937& rng) {

@@ -6,21 +6,12 @@
 
 #include "adhuc/sources/utd_mhad.hpp"
 #include "shared_data.hpp"
+#include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace adhuc;
 
 namespace {
-struct TempDir {
-  fs::path path =
-      fs::temp_directory_path() / ("adhuc_utd_" + std::to_string(::getpid()) + "_" +
-                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  TempDir() {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
 const char* kDepth = "utd-mhad-a1-a13/Depth";
 }  // namespace
 

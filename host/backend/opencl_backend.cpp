@@ -18,9 +18,11 @@ constexpr std::size_t kGroupY = 16;
 
 std::size_t roundUp(std::size_t n, std::size_t m) { return (n + m - 1) / m * m; }
 
-template <class T>
-void setArg(cl_kernel k, cl_uint index, const T& value) {
-  check(clSetKernelArg(k, index, sizeof(T), &value), "clSetKernelArg");
+// Sets every argument of `k`, in order.
+template <class... Args>
+void setArgs(cl_kernel k, const Args&... args) {
+  cl_uint index = 0;
+  (check(clSetKernelArg(k, index++, sizeof(Args), &args), "clSetKernelArg"), ...);
 }
 
 void enqueue2d(opencl::Context& ctx, cl_kernel k, std::size_t width, std::size_t height) {
@@ -89,33 +91,16 @@ Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::Spatial
 
   const cl_int cw = w, ch = h, cstride = cl_int(stride), radius = in.taps.radius;
   cl_kernel km = ctx_.kernel("saliency_spatial", "saliency_spatial_mask");
-  setArg(km, 0, channel);
-  setArg(km, 1, depth);
-  setArg(km, 2, cw);
-  setArg(km, 3, ch);
-  setArg(km, 4, cstride);
-  setArg(km, 5, cl_float(in.window.nearM));
-  setArg(km, 6, cl_float(in.window.farM));
-  setArg(km, 7, radius);
-  setArg(km, 8, masked);
+  setArgs(km, channel, depth, cw, ch, cstride, cl_float(in.window.nearM), cl_float(in.window.farM),
+          radius, masked);
   enqueue2d(ctx_, km, stride + 2 * r, std::size_t(h));
 
   cl_kernel kx = ctx_.kernel("saliency_spatial", "saliency_spatial_x");
-  setArg(kx, 0, masked);
-  setArg(kx, 1, ch);
-  setArg(kx, 2, cstride);
-  setArg(kx, 3, taps);
-  setArg(kx, 4, radius);
-  setArg(kx, 5, rows);
+  setArgs(kx, masked, ch, cstride, taps, radius, rows);
   enqueue2d(ctx_, kx, stride / vw, std::size_t(h) + 2 * r);
 
   cl_kernel ky = ctx_.kernel("saliency_spatial", "saliency_spatial_y");
-  setArg(ky, 0, rows);
-  setArg(ky, 1, ch);
-  setArg(ky, 2, cstride);
-  setArg(ky, 3, taps);
-  setArg(ky, 4, radius);
-  setArg(ky, 5, result);
+  setArgs(ky, rows, ch, cstride, taps, radius, result);
   enqueue2d(ctx_, ky, stride / vw, std::size_t(h));
 
   // The blocking read also waits for the writes and kernels (in-order queue).

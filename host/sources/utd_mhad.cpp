@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <mutex>
-#include <regex>
 
 namespace fs = std::filesystem;
 
@@ -30,10 +30,28 @@ struct MatFile {
 }  // namespace
 
 std::optional<FileName> parseFileName(const std::string& name) {
-  static const std::regex re(R"(a([0-9]{1,2})_s([0-9])_t([0-9])_depth\.mat)");
-  std::smatch m;
-  if (!std::regex_match(name, m, re)) return std::nullopt;
-  FileName f{std::stoi(m[1]), std::stoi(m[2]), std::stoi(m[3])};
+  // aA_sS_tT_depth.mat, A 1-2 digits, S and T one digit each.
+  std::size_t i = 0;
+  auto digits = [&](std::size_t maxLen) -> std::optional<int> {
+    const std::size_t start = i;
+    while (i < name.size() && i - start < maxLen && name[i] >= '0' && name[i] <= '9') ++i;
+    if (i == start) return std::nullopt;
+    return std::stoi(name.substr(start, i - start));
+  };
+  auto literal = [&](const char* text) {
+    const std::size_t n = std::strlen(text);
+    if (name.compare(i, n, text) != 0) return false;
+    i += n;
+    return true;
+  };
+  if (!literal("a")) return std::nullopt;
+  const auto a = digits(2);
+  if (!a || !literal("_s")) return std::nullopt;
+  const auto s = digits(1);
+  if (!s || !literal("_t")) return std::nullopt;
+  const auto t = digits(1);
+  if (!t || !literal("_depth.mat") || i != name.size()) return std::nullopt;
+  FileName f{*a, *s, *t};
   if (f.action < 1 || f.action > 27 || f.subject < 1 || f.subject > 8 || f.trial < 1 || f.trial > 4)
     return std::nullopt;
   return f;

@@ -9,6 +9,7 @@
 #include "adhuc/saliency/spatial_filter.hpp"
 #include "adhuc/sources/armi_dataset.hpp"
 #include "adhuc/sources/frame_source.hpp"
+#include "adhuc/sources/openni2.hpp"
 #include "adhuc/sources/pcd_sequence.hpp"
 #include "adhuc/sources/simulator.hpp"
 #include "adhuc/sources/utd_mhad.hpp"
