@@ -33,19 +33,28 @@ gtest_discover_tests(adhuc_tests TEST_FILTER "*Long.*" TEST_PREFIX "long." PROPE
 
 # CPU-vs-OpenCL conformance, once per PoCL work-group method: each compiles
 # the kernels differently (docs/bit-exact.md). POCL_KERNEL_CACHE=0 makes every
-# run compile afresh. Other OpenCL drivers ignore these variables.
+# run compile afresh. Debian 12's PoCL 3.1 has two methods, loopvec and
+# workitemrepl ("cbs" arrived in PoCL 4 and 3.1 silently runs "auto" for it);
+# workitemrepl only replicates work-groups up to POCL_FULL_REPLICATION_THRESHOLD
+# work-items (default 128) and loops beyond, so the threshold is raised to
+# our 16x16 groups. Full replication compiles slowly (about 80 s here), so that
+# run is labelled "long". Other OpenCL drivers ignore these variables.
 add_executable(adhuc_conformance_tests test_conformance.cpp)
 target_link_libraries(adhuc_conformance_tests PRIVATE adhuc::adhuc GTest::gtest GTest::gtest_main)
 adhuc_project_options(adhuc_conformance_tests)
-foreach(method loopvec cbs)
-  gtest_discover_tests(adhuc_conformance_tests
-    TEST_PREFIX "pocl_${method}."
-    PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=${method};POCL_KERNEL_CACHE=0"
-    DISCOVERY_TIMEOUT 60)
-endforeach()
+gtest_discover_tests(adhuc_conformance_tests
+  TEST_PREFIX "pocl_loopvec."
+  PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=loopvec;POCL_KERNEL_CACHE=0"
+  DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(adhuc_conformance_tests
   TEST_PREFIX "pocl_loopvec_width1."
   PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=loopvec;POCL_VECTORIZER_FORCE_VECTOR_WIDTH=1;POCL_KERNEL_CACHE=0"
+  DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(adhuc_conformance_tests
+  TEST_PREFIX "pocl_workitemrepl."
+  TEST_FILTER "Conformance.SaliencySpatialFilter"
+  PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=workitemrepl;POCL_FULL_REPLICATION_THRESHOLD=256;POCL_KERNEL_CACHE=0"
+             LABELS long
   DISCOVERY_TIMEOUT 60)
 
 # The installed package works for a project outside this tree. Not in the

@@ -16,16 +16,27 @@ echo "== tests (build/)"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
 echo "== adhuc conformance, per PoCL work-group method"
-for method in loopvec cbs; do
+# Debian 12's PoCL 3.1 knows loopvec and workitemrepl (not cbs, PoCL 4); a
+# method it does not know falls back to "auto" with a warning, which fails
+# this step so that a method is never claimed without having run.
+for method in loopvec workitemrepl; do
   echo "-- POCL_WORK_GROUP_METHOD=$method"
-  POCL_WORK_GROUP_METHOD=$method POCL_KERNEL_CACHE=0 build/bin/adhuc conformance --device opencl
+  out=$(POCL_WORK_GROUP_METHOD=$method POCL_FULL_REPLICATION_THRESHOLD=256 POCL_KERNEL_CACHE=0 \
+        build/bin/adhuc conformance --device opencl 2>&1) || { echo "$out"; exit 1; }
+  echo "$out"
+  if grep -q "Unknown work group generation method" <<<"$out"; then
+    echo "PoCL does not know POCL_WORK_GROUP_METHOD=$method" >&2
+    exit 1
+  fi
 done
 
 echo "== tests under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)"
 ADHUC_BUILD_DIR=build-asan tools/setup.sh -DADHUC_SANITIZE=ON -DADHUC_BUILD_BENCH=OFF \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo
-# LeakSanitizer is on (ASan's default here); PoCL's kernels themselves are
-# compiled by PoCL and not instrumented.
+# LeakSanitizer is on (ASan's default here), with suppressions for leaks
+# inside OpenNI2's drivers only (tests/lsan.supp); PoCL's kernels themselves
+# are compiled by PoCL and not instrumented.
 ASAN_OPTIONS="abort_on_error=1" \
+LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE long

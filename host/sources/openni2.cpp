@@ -268,6 +268,9 @@ namespace {
 void initializeOpenNi() {
   static std::once_flag once;
   static openni::Status status = openni::STATUS_OK;
+  // Initialized once and never shut down: OpenNI2 is process-wide, and
+  // unloading its drivers at exit would hide what they still hold from the
+  // leak checker's suppressions (tests/lsan.supp).
   std::call_once(once, [] { status = openni::OpenNI::initialize(); });
   if (status != openni::STATUS_OK)
     throw Error(std::string("OpenNI2 failed to initialize: ") + openni::OpenNI::getExtendedError());

@@ -295,9 +295,9 @@ void render(const SceneFrame& sc, const CameraIntrinsics& cam, const SensorModel
     // Missing depth: the projector's shadow left of foreground edges (width
     // f b (1/z_f - 1/z_b), baseline b = 7.5 cm), and random drop-outs on
     // depth edges.
+    std::vector<float> ideal(static_cast<std::size_t>(W));
     for (int y = ya; y < yb; ++y) {
       float* row = &out.depthM.at(0, y);
-      std::vector<float> ideal(static_cast<std::size_t>(W));
       for (int x = 0; x < W; ++x) {
         float il;
         rayDir(x, y, il);
