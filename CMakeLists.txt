@@ -29,7 +29,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
-find_package(PCL 1.12 REQUIRED COMPONENTS common io)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation)
 find_package(Threads REQUIRED)
 pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 
@@ -59,7 +59,9 @@ add_library(adhuc SHARED
   host/sources/simulator/body.cpp
   host/sources/simulator/render.cpp
   host/sources/simulator/simulator.cpp
-  host/sources/openni2.cpp)
+  host/sources/openni2.cpp
+  host/localization/plane_removal.cpp
+  host/localization/localizer.cpp)
 add_library(adhuc::adhuc ALIAS adhuc)
 target_include_directories(adhuc
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

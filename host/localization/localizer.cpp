@@ -1,0 +1,282 @@
+// Depth of interest, candidates and the geometric rejectors (METHOD.md
+// sections 1-2); decisions in docs/localization.md.
+#include "adhuc/localization/localizer.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace adhuc::localization {
+
+const char* rejectorName(Rejector r) {
+  switch (r) {
+    case Rejector::TooFewPoints:
+      return "too_few_points";
+    case Rejector::Height:
+      return "height";
+    case Rejector::Size:
+      return "size";
+    case Rejector::SurfaceNormal:
+      return "surface_normal";
+  }
+  return "?";
+}
+
+OrganizedCloud OrganizedCloud::fromFrame(const RgbdFrame& f, int step) {
+  if (step < 1) throw InvalidArgument("OrganizedCloud: step must be >= 1");
+  OrganizedCloud c;
+  c.step = step;
+  c.width = (f.depthM.width() + step - 1) / step;
+  c.height = (f.depthM.height() + step - 1) / step;
+  c.points.assign(std::size_t(c.width) * std::size_t(c.height), Vec3{0, 0, 0});
+  const CameraIntrinsics& k = f.camera;
+  for (int v = 0; v < c.height; ++v)
+    for (int u = 0; u < c.width; ++u) {
+      const int x = u * step, y = v * step;
+      const float z = f.depthM.at(x, y);
+      if (!(z > 0) || !std::isfinite(z)) continue;  // no reading
+      c.points[std::size_t(v) * std::size_t(c.width) + std::size_t(u)] = {
+          float((x - k.cx) * z / k.fx), float((y - k.cy) * z / k.fy), z};
+    }
+  return c;
+}
+
+DepthOfInterest::DepthOfInterest() : DepthOfInterest(Parameters{}) {}
+DepthOfInterest::DepthOfInterest(Parameters p) : p_(p) {}
+
+std::vector<DepthInterval> DepthOfInterest::find(const std::vector<float>& depths) const {
+  const int bins = int(std::ceil((p_.maxDepthM - p_.minDepthM) / p_.binM)) + 1;
+  std::vector<double> hist(std::size_t(bins), 0.0), density(std::size_t(bins), 0.0);
+  for (float z : depths) {
+    if (!(z >= p_.minDepthM && z <= p_.maxDepthM)) continue;
+    hist[std::size_t(std::lround((z - p_.minDepthM) / p_.binM))] += 1;
+  }
+  // The Parzen-window density, binned: the histogram convolved with a
+  // Gaussian of sigma = bandwidth (to 3 sigma).
+  const int r = int(std::ceil(3 * p_.bandwidthM / p_.binM));
+  std::vector<double> kernel(std::size_t(2 * r + 1));
+  for (int k = -r; k <= r; ++k) {
+    const double t = k * p_.binM / p_.bandwidthM;
+    kernel[std::size_t(k + r)] = std::exp(-0.5 * t * t);
+  }
+  for (int i = 0; i < bins; ++i)
+    for (int k = -r; k <= r; ++k)
+      if (i + k >= 0 && i + k < bins)
+        density[std::size_t(i)] += kernel[std::size_t(k + r)] * hist[std::size_t(i + k)];
+  std::vector<DepthInterval> out;
+  const int within = std::max(1, int(std::lround(p_.bandwidthM / p_.binM)));
+  for (int i = 0; i < bins; ++i) {
+    const double d = density[std::size_t(i)];
+    // A local maximum; plateaus count once, at their first bin.
+    const bool left = i == 0 || d > density[std::size_t(i - 1)];
+    const bool right = i == bins - 1 || d >= density[std::size_t(i + 1)];
+    if (!left || !right || d <= 0) continue;
+    double mass = 0;
+    for (int k = std::max(0, i - within); k <= std::min(bins - 1, i + within); ++k)
+      mass += hist[std::size_t(k)];
+    if (mass < p_.minPoints) continue;
+    const float c = p_.minDepthM + float(i) * p_.binM;
+    out.push_back({c, c - p_.widthM / 2, c + p_.widthM / 2, float(mass)});
+  }
+  return out;
+}
+
+Localizer::Localizer() : Localizer(Parameters{}) {}
+Localizer::Localizer(Parameters p) : p_(p), planes_(p.planes), doi_(p.depthOfInterest) {}
+
+namespace {
+
+Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+float dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// Across-the-view direction in the ground plane (the camera's x without its
+// vertical part), or the camera's x if there is no ground.
+Vec3 lateralAxis(const std::optional<Plane>& ground) {
+  Vec3 x{1, 0, 0};
+  if (!ground) return x;
+  const float k = dot(x, ground->normal);
+  Vec3 l = sub(x, {ground->normal[0] * k, ground->normal[1] * k, ground->normal[2] * k});
+  const float n = std::sqrt(dot(l, l));
+  return n > 1e-6f ? Vec3{l[0] / n, l[1] / n, l[2] / n} : x;
+}
+
+void measure(Candidate& c, const OrganizedCloud& cloud, const std::optional<Plane>& ground,
+             const Vec3& lateral) {
+  c.min = {1e9f, 1e9f, 1e9f}, c.max = {-1e9f, -1e9f, -1e9f};
+  double s[3] = {0, 0, 0};
+  float lo = 1e9f, hi = -1e9f, top = -1e9f, lowest = 1e9f;
+  int u0 = 1 << 30, v0 = 1 << 30, u1 = -1, v1 = -1;
+  for (int i : c.points) {
+    const Vec3& q = cloud.points[std::size_t(i)];
+    for (int a = 0; a < 3; ++a)
+      c.min[std::size_t(a)] = std::min(c.min[std::size_t(a)], q[std::size_t(a)]),
+      c.max[std::size_t(a)] = std::max(c.max[std::size_t(a)], q[std::size_t(a)]),
+      s[a] += q[std::size_t(a)];
+    const float l = dot(q, lateral);
+    lo = std::min(lo, l), hi = std::max(hi, l);
+    const float h = ground ? ground->distance(q) : -q[1];
+    top = std::max(top, h), lowest = std::min(lowest, h);
+    const int u = i % cloud.width, v = i / cloud.width;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  const double n = double(c.points.size());
+  c.centroid = {float(s[0] / n), float(s[1] / n), float(s[2] / n)};
+  c.widthM = hi - lo;
+  // Actual height: from the highest point to the ground; without a ground,
+  // the blob's own vertical extent (the height rejector is then skipped).
+  c.topHeightM = ground ? top : top - lowest;
+  c.box = {u0 * cloud.step, v0 * cloud.step, (u1 - u0 + 1) * cloud.step,
+           (v1 - v0 + 1) * cloud.step};
+}
+
+float planarity(const Candidate& c, const OrganizedCloud& cloud) {
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  const Eigen::Vector3d m(c.centroid[0], c.centroid[1], c.centroid[2]);
+  for (int i : c.points) {
+    const Vec3& q = cloud.points[std::size_t(i)];
+    const Eigen::Vector3d d = Eigen::Vector3d(q[0], q[1], q[2]) - m;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov / double(c.points.size()));
+  const auto ev = es.eigenvalues();  // ascending
+  return ev[2] > 0 ? float(ev[0] / ev[2]) : 0.0f;
+}
+
+}  // namespace
+
+LocalizationResult Localizer::localize(const RgbdFrame& frame) {
+  LocalizationResult res;
+  const OrganizedCloud cloud = OrganizedCloud::fromFrame(frame, p_.gridStep);
+  const PlaneRemoval::Result planes = planes_.apply(cloud);
+  res.ground = planes.ground;
+  res.ceiling = planes.ceiling;
+  res.heightSkipped = !planes.ground;
+
+  std::vector<float> depths;
+  depths.reserve(cloud.points.size());
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    if (cloud.points[i][2] > 0 && !planes.removed[i]) depths.push_back(cloud.points[i][2]);
+  res.intervals = doi_.find(depths);
+
+  // Each remaining point joins the depth of interest whose maximum is
+  // nearest, if within half the width (intervals may overlap).
+  const std::size_t n = cloud.points.size();
+  std::vector<int> doiOf(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float z = cloud.points[i][2];
+    if (!(z > 0) || planes.removed[i]) continue;
+    float best = 1e9f;
+    for (std::size_t k = 0; k < res.intervals.size(); ++k) {
+      const float dz = std::abs(z - res.intervals[k].centreM);
+      if (dz <= p_.depthOfInterest.widthM / 2 && dz < best) best = dz, doiOf[i] = int(k);
+    }
+  }
+  // Candidates: 8-connected blobs of grid points in one depth of interest
+  // whose neighbours' depths differ by less than the jump.
+  std::vector<int> label(n, -1), stack;
+  std::vector<Candidate> blobs;
+  for (std::size_t s = 0; s < n; ++s) {
+    if (doiOf[s] < 0 || label[s] >= 0) continue;
+    Candidate c;
+    c.interval = doiOf[s];
+    label[s] = int(blobs.size());
+    stack.assign(1, int(s));
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      c.points.push_back(i);
+      const int u = i % cloud.width, v = i / cloud.width;
+      const float z = cloud.points[std::size_t(i)][2];
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if ((!du && !dv) || uu < 0 || vv < 0 || uu >= cloud.width || vv >= cloud.height) continue;
+          const std::size_t j = std::size_t(vv) * std::size_t(cloud.width) + std::size_t(uu);
+          if (label[j] >= 0 || doiOf[j] != c.interval) continue;
+          if (std::abs(cloud.points[j][2] - z) > p_.neighbourJumpM + 0.02f * z) continue;
+          label[j] = label[s];
+          stack.push_back(int(j));
+        }
+    }
+    blobs.push_back(std::move(c));
+  }
+
+  const Vec3 lateral = lateralAxis(res.ground);
+  auto reject = [&](Candidate&& c, Rejector r) {
+    ++res.rejections[std::size_t(r)];
+    res.rejectedBy.push_back(r);
+    res.rejected.push_back(std::move(c));
+  };
+  std::vector<Candidate> queue;
+  for (auto& c : blobs) {
+    if (int(c.points.size()) < p_.minPoints) {
+      reject(std::move(c), Rejector::TooFewPoints);
+      continue;
+    }
+    measure(c, cloud, res.ground, lateral);
+    queue.push_back(std::move(c));
+  }
+  // Blobs wider than one person are people side by side: split them at
+  // their heads (maxima of the height profile across the view).
+  std::vector<Candidate> split;
+  for (auto& c : queue) {
+    if (c.widthM <= p_.maxPersonWidthM || !res.ground) {
+      split.push_back(std::move(c));
+      continue;
+    }
+    const float bin = 0.05f;
+    float lo = 1e9f;
+    for (int i : c.points) lo = std::min(lo, dot(cloud.points[std::size_t(i)], lateral));
+    const int nb = int(c.widthM / bin) + 1;
+    std::vector<float> prof(std::size_t(nb), -1e9f);
+    for (int i : c.points) {
+      const Vec3& q = cloud.points[std::size_t(i)];
+      const int b = std::clamp(int((dot(q, lateral) - lo) / bin), 0, nb - 1);
+      prof[std::size_t(b)] = std::max(prof[std::size_t(b)], res.ground->distance(q));
+    }
+    std::vector<float> heads;  // lateral positions of head peaks
+    const int w = 4;           // +-0.2 m
+    for (int b = 0; b < nb; ++b) {
+      bool peak = prof[std::size_t(b)] > 0.5f * c.topHeightM;
+      for (int k = std::max(0, b - w); k <= std::min(nb - 1, b + w) && peak; ++k)
+        peak = k == b || prof[std::size_t(k)] < prof[std::size_t(b)] ||
+               (k > b && prof[std::size_t(k)] == prof[std::size_t(b)]);
+      if (peak && (heads.empty() || lo + (b + 0.5f) * bin - heads.back() > 0.35f))
+        heads.push_back(lo + (b + 0.5f) * bin);
+    }
+    if (heads.size() < 2) {
+      split.push_back(std::move(c));
+      continue;
+    }
+    std::vector<Candidate> parts(heads.size());
+    for (int i : c.points) {
+      const float l = dot(cloud.points[std::size_t(i)], lateral);
+      std::size_t best = 0;
+      for (std::size_t h = 1; h < heads.size(); ++h)
+        if (std::abs(l - heads[h]) < std::abs(l - heads[best])) best = h;
+      parts[best].points.push_back(i);
+    }
+    for (auto& p : parts) {
+      if (int(p.points.size()) < p_.minPoints) continue;
+      p.interval = c.interval;
+      measure(p, cloud, res.ground, lateral);
+      split.push_back(std::move(p));
+    }
+  }
+  // The rejector cascade, cheap first.
+  for (auto& c : split) {
+    if (res.ground && (c.topHeightM < p_.minHeightM || c.topHeightM > p_.maxHeightM)) {
+      reject(std::move(c), Rejector::Height);
+    } else if (c.widthM * c.topHeightM > p_.maxSizeM2) {
+      reject(std::move(c), Rejector::Size);
+    } else if (planarity(c, cloud) < p_.planarityRatio) {
+      reject(std::move(c), Rejector::SurfaceNormal);
+    } else {
+      res.people.push_back(std::move(c));
+    }
+  }
+  return res;
+}
+
+}  // namespace adhuc::localization

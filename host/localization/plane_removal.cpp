@@ -1,0 +1,92 @@
+// Ground and ceiling removal, METHOD.md sec. 1 step 1, with PCL's RANSAC.
+#include <pcl/ModelCoefficients.h>
+#include <pcl/console/print.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <cmath>
+
+#include "adhuc/localization/localizer.hpp"
+
+namespace adhuc::localization {
+
+namespace {
+
+// RANSAC for a plane within maxTilt of the camera's vertical among `idx`.
+std::optional<Plane> fitPlane(const OrganizedCloud& cloud, const std::vector<int>& idx,
+                              const PlaneRemoval::Parameters& p) {
+  if (int(idx.size()) < p.minInliers) return std::nullopt;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr pts(new pcl::PointCloud<pcl::PointXYZ>);
+  pts->reserve(idx.size());
+  for (int i : idx) {
+    const Vec3& q = cloud.points[std::size_t(i)];
+    pts->push_back({q[0], q[1], q[2]});
+  }
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setAxis(Eigen::Vector3f(0, 1, 0));  // the camera's vertical (y is down)
+  seg.setEpsAngle(p.maxTiltDeg * float(M_PI) / 180.0f);
+  seg.setDistanceThreshold(p.inlierDistanceM);
+  seg.setMaxIterations(p.iterations);
+  seg.setInputCloud(pts);
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients c;
+  seg.segment(inliers, c);
+  if (int(inliers.indices.size()) < p.minInliers || c.values.size() != 4) return std::nullopt;
+  Plane pl;
+  const float n =
+      std::sqrt(c.values[0] * c.values[0] + c.values[1] * c.values[1] + c.values[2] * c.values[2]);
+  if (!(n > 0)) return std::nullopt;
+  pl.normal = {c.values[0] / n, c.values[1] / n, c.values[2] / n};
+  pl.d = c.values[3] / n;
+  if (pl.normal[1] > 0) {  // make the normal point up (-y)
+    pl.normal = {-pl.normal[0], -pl.normal[1], -pl.normal[2]};
+    pl.d = -pl.d;
+  }
+  return pl;
+}
+
+}  // namespace
+
+PlaneRemoval::PlaneRemoval() : PlaneRemoval(Parameters{}) {}
+PlaneRemoval::PlaneRemoval(Parameters p) : p_(p) {}
+
+PlaneRemoval::Result PlaneRemoval::apply(const OrganizedCloud& cloud) {
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // RANSAC's degenerate-sample notes
+  Result r;
+  r.removed.assign(cloud.points.size(), 0);
+  // Candidates: points below the camera for the ground, above for the
+  // ceiling; near last frame's plane first (a moving camera moves it little).
+  auto search = [&](std::optional<Plane>& last, bool below) -> std::optional<Plane> {
+    std::vector<int> near, side;
+    for (std::size_t i = 0; i < cloud.points.size(); i += 2) {  // every 2nd grid point is plenty
+      const Vec3& q = cloud.points[i];
+      if (q[2] <= 0) continue;
+      if (below ? q[1] > 0.3f : q[1] < -0.3f) side.push_back(int(i));
+      if (last && std::abs(last->distance(q)) < p_.trackDistanceM) near.push_back(int(i));
+    }
+    std::optional<Plane> found = last ? fitPlane(cloud, near, p_) : std::nullopt;
+    if (!found) found = fitPlane(cloud, side, p_);
+    // A ground below the camera (camera 0.2-3 m above it), a ceiling above it.
+    if (found && (below ? !(found->d > 0.2f && found->d < 3.0f) : !(found->d < -0.3f)))
+      found.reset();
+    last = found;
+    return found;
+  };
+  r.ground = search(lastGround_, true);
+  r.ceiling = search(lastCeiling_, false);
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Vec3& q = cloud.points[i];
+    if (q[2] <= 0) continue;
+    const bool onGround = r.ground && r.ground->distance(q) < p_.inlierDistanceM;  // and below it
+    const bool onCeiling = r.ceiling && r.ceiling->distance(q) > -p_.inlierDistanceM;
+    r.removed[i] = onGround || onCeiling;
+  }
+  return r;
+}
+
+}  // namespace adhuc::localization

@@ -1,0 +1,140 @@
+#pragma once
+// Human localization, METHOD.md section 1 and the geometric half of the
+// rejector cascade (section 2): ground and ceiling planes removed by RANSAC,
+// depths of interest from a Parzen-window density of the remaining depths,
+// connected blobs inside each depth of interest as candidates, then the
+// height, size and surface-normal rejectors. Each stage is its own class with
+// the paper's parameters as defaults (docs/localization.md).
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "adhuc/frame.hpp"
+
+namespace adhuc::localization {
+
+using Vec3 = std::array<float, 3>;
+
+// The frame's valid depth pixels as 3D points (camera frame), on a grid of
+// every `step`-th pixel: point (u, v) of the grid is pixel (u step, v step).
+struct OrganizedCloud {
+  int width = 0, height = 0, step = 1;
+  std::vector<Vec3> points;  // width x height; z = 0 where there is no reading
+  const Vec3& at(int u, int v) const {
+    return points[std::size_t(v) * std::size_t(width) + std::size_t(u)];
+  }
+  static OrganizedCloud fromFrame(const RgbdFrame& frame, int step);
+};
+
+// n . p + d = 0, unit n pointing up (away from the floor, toward the room).
+struct Plane {
+  Vec3 normal{0, -1, 0};
+  float d = 0;
+  float distance(const Vec3& p) const {
+    return normal[0] * p[0] + normal[1] * p[1] + normal[2] * p[2] + d;
+  }
+};
+
+// Ground and ceiling by RANSAC (PCL's sample consensus, a plane within
+// maxTiltDeg of the camera's vertical), each searched first near last
+// frame's plane so that it follows a moving camera.
+class PlaneRemoval {
+ public:
+  struct Parameters {
+    float inlierDistanceM = 0.05f;  // a point this close to a plane belongs to it
+    float maxTiltDeg = 35.0f;       // camera roll/pitch the planes may have
+    float trackDistanceM = 0.25f;   // last frame's plane is searched within this
+    int iterations = 150;
+    int minInliers = 400;  // fewer: no such plane in view
+  };
+  struct Result {
+    std::optional<Plane> ground, ceiling;
+    std::vector<std::uint8_t> removed;  // per cloud point: on the ground or ceiling
+  };
+  PlaneRemoval();
+  explicit PlaneRemoval(Parameters p);
+  Result apply(const OrganizedCloud& cloud);
+  void reset() { lastGround_.reset(), lastCeiling_.reset(); }
+
+ private:
+  Parameters p_;
+  std::optional<Plane> lastGround_, lastCeiling_;
+};
+
+struct DepthInterval {
+  float centreM = 0, nearM = 0, farM = 0;
+  float mass = 0;  // points near the maximum
+};
+
+// METHOD.md sec. 1: a Parzen-window (Gaussian kernel) density of the
+// remaining depths; each local maximum is a depth of interest, the interval
+// of width 1.0 m centred on it.
+class DepthOfInterest {
+ public:
+  struct Parameters {
+    float widthM = 1.0f;                       // paper sec. IV
+    float bandwidthM = 0.15f;                  // kernel sigma (docs/localization.md)
+    float binM = 0.02f;                        // density sampled every 2 cm
+    float minDepthM = 0.5f, maxDepthM = 8.0f;  // Kinect range
+    int minPoints = 60;  // a maximum needs this many points within +-bandwidth
+  };
+  DepthOfInterest();
+  explicit DepthOfInterest(Parameters p);
+  std::vector<DepthInterval> find(const std::vector<float>& depthsM) const;
+  const Parameters& parameters() const { return p_; }
+
+ private:
+  Parameters p_;
+};
+
+struct Candidate {
+  std::vector<int> points;  // indices into the cloud
+  Vec3 centroid{}, min{}, max{};
+  float topHeightM = 0;  // highest point above the ground (actual height)
+  float widthM = 0;      // extent across the view
+  Rect box;              // in full-resolution pixels
+  int interval = -1;     // which depth of interest
+};
+
+enum class Rejector { TooFewPoints, Height, Size, SurfaceNormal };
+const char* rejectorName(Rejector r);
+
+struct LocalizationResult {
+  std::optional<Plane> ground, ceiling;
+  std::vector<DepthInterval> intervals;
+  std::vector<Candidate> people;     // accepted
+  std::vector<Candidate> rejected;   // for training negatives and pictures
+  std::vector<Rejector> rejectedBy;  // parallel to `rejected`
+  std::array<int, 4> rejections{};   // per Rejector
+  bool heightSkipped = false;        // no ground plane: the height rejector did not run
+};
+
+// The whole geometric localizer for one frame.
+class Localizer {
+ public:
+  struct Parameters {
+    int gridStep = 2;  // work on every 2nd pixel (320x240 points)
+    float neighbourJumpM =
+        0.08f;            // grid neighbours join a blob if their depths differ less (+2% of z)
+    int minPoints = 120;  // smaller blobs are noise
+    float minHeightM = 0.4f, maxHeightM = 2.3f;  // paper sec. IV
+    float maxSizeM2 = 4.0f;                      // paper sec. IV
+    float planarityRatio = 0.002f;  // smallest/largest variance below this: a plane (wall, desk)
+    float maxPersonWidthM = 0.9f;   // wider blobs are split at heads (touching people)
+    PlaneRemoval::Parameters planes;
+    DepthOfInterest::Parameters depthOfInterest;
+  };
+  Localizer();
+  explicit Localizer(Parameters p);
+  LocalizationResult localize(const RgbdFrame& frame);
+  const Parameters& parameters() const { return p_; }
+
+ private:
+  Parameters p_;
+  PlaneRemoval planes_;
+  DepthOfInterest doi_;
+};
+
+}  // namespace adhuc::localization

@@ -1,0 +1,150 @@
+// The geometric localizer (METHOD.md sections 1-2): depth of interest, plane
+// removal, candidates, and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "adhuc/localization/localizer.hpp"
+#include "adhuc/sources/simulator.hpp"
+
+using namespace adhuc;
+using namespace adhuc::localization;
+
+namespace {
+
+// A floor seen by a camera `height` m above it, pitched down by `pitchDeg`,
+// with an upright cylinder 0.5 m across and 1.7 m tall (person-sized, curved
+// like a body) standing 3 m ahead.
+RgbdFrame floorScene(float height, float pitchDeg, bool withObject) {
+  RgbdFrame f;
+  f.depthM = Image<float>(f.camera.width, f.camera.height, 0.0f);
+  const float p = pitchDeg * float(M_PI) / 180.0f;
+  for (int y = 0; y < f.camera.height; ++y)
+    for (int x = 0; x < f.camera.width; ++x) {
+      // Ray in the camera frame, then into a level frame (y down).
+      const float rx = float((x - f.camera.cx) / f.camera.fx),
+                  ry = float((y - f.camera.cy) / f.camera.fy);
+      const float ly = ry * std::cos(p) + std::sin(p), lz = -ry * std::sin(p) + std::cos(p);
+      float t = ly > 1e-4f ? height / ly : 1e9f;  // floor at level y = height
+      if (withObject) {  // x^2 + (z - 3)^2 = 0.25^2 along the ray (rx, ly, lz) t
+        const float a = rx * rx + lz * lz, b = -6.0f * lz, c = 9.0f - 0.0625f;
+        const float disc = b * b - 4 * a * c;
+        if (disc >= 0) {
+          const float to = (-b - std::sqrt(disc)) / (2 * a), oy = ly * to;
+          if (to > 0 && oy > height - 1.7f && oy < height && to < t) t = to;
+        }
+      }
+      if (t < 20) f.depthM.at(x, y) = t;  // depth = ray parameter, since the camera ray has z = 1
+    }
+  return f;
+}
+
+}  // namespace
+
+TEST(DepthOfInterest, EachDensityMaximumIsAMetreWideInterval) {
+  std::mt19937 rng(1);
+  std::normal_distribution<float> a(2.0f, 0.05f), b(4.0f, 0.08f);
+  std::vector<float> z;
+  for (int i = 0; i < 800; ++i) z.push_back(a(rng)), z.push_back(b(rng));
+  const auto found = DepthOfInterest().find(z);
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_NEAR(found[0].centreM, 2.0f, 0.05f);
+  EXPECT_NEAR(found[1].centreM, 4.0f, 0.05f);
+  EXPECT_FLOAT_EQ(found[0].farM - found[0].nearM, 1.0f);
+  EXPECT_TRUE(DepthOfInterest().find({}).empty());
+  EXPECT_TRUE(DepthOfInterest().find({3.0f, 3.1f, 5.0f}).empty());  // too few points for a maximum
+}
+
+TEST(PlaneRemoval, FindsTheFloorUnderAPitchedCameraAndRemovesIt) {
+  for (float pitch : {0.0f, 12.0f, 25.0f}) {
+    SCOPED_TRACE(pitch);
+    const RgbdFrame f = floorScene(1.2f, pitch, true);
+    const OrganizedCloud cloud = OrganizedCloud::fromFrame(f, 2);
+    PlaneRemoval planes;
+    const auto r = planes.apply(cloud);
+    ASSERT_TRUE(r.ground.has_value());
+    EXPECT_NEAR(r.ground->d, 1.2f, 0.03f);  // the camera's height above it
+    // Floor points go, the slab's points stay.
+    std::size_t floorLeft = 0, slabRemoved = 0;
+    for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+      const auto& q = cloud.points[i];
+      if (q[2] <= 0) continue;
+      const float h = r.ground->distance(q);
+      if (h < 0.02f && !r.removed[i]) ++floorLeft;
+      if (h > 0.2f && r.removed[i]) ++slabRemoved;
+    }
+    EXPECT_EQ(floorLeft, 0u);
+    EXPECT_EQ(slabRemoved, 0u);
+    EXPECT_FALSE(r.ceiling.has_value());
+    // The next frame, the camera pitched 3 degrees more: the plane follows.
+    const auto r2 = planes.apply(OrganizedCloud::fromFrame(floorScene(1.2f, pitch + 3, true), 2));
+    ASSERT_TRUE(r2.ground.has_value());
+    EXPECT_NEAR(r2.ground->d, 1.2f, 0.03f);
+  }
+}
+
+TEST(Localizer, APersonSizedObjectOnTheFloorIsACandidateWithItsActualHeight) {
+  Localizer loc;
+  const auto r = loc.localize(floorScene(1.2f, 10.0f, true));
+  ASSERT_TRUE(r.ground.has_value());
+  ASSERT_EQ(r.people.size(), 1u);
+  EXPECT_NEAR(r.people[0].topHeightM, 1.7f, 0.05f);
+  EXPECT_NEAR(r.people[0].widthM, 0.5f, 0.05f);
+  EXPECT_NEAR(r.people[0].centroid[2], 2.85f, 0.1f);  // the near surface of the cylinder
+}
+
+// Every person at least half visible in simulated frames (easy preset) has a
+// candidate within 0.5 m of its centre. (Precision needs the HOG rejector.)
+TEST(Localizer, FindsEveryMostlyVisibleSimulatedPerson) {
+  auto cfg = sim::SimConfig::preset("easy");
+  cfg.rounds = 1;
+  cfg.roundSeconds = 4.0;
+  sim::SceneSimulator s(cfg, 4);
+  Localizer loc;
+  int frames = 0, people = 0, found = 0;
+  while (auto f = s.next()) {
+    if (frames++ % 15) continue;
+    const auto r = loc.localize(*f);
+    for (const auto& t : *f->truth) {
+      if (t.visible.value_or(0) < 0.5) continue;
+      ++people;
+      for (const auto& c : r.people) {
+        const double dx = c.centroid[0] - t.center[0], dz = c.centroid[2] - t.center[2];
+        if (dx * dx + dz * dz < 0.25) {
+          ++found;
+          break;
+        }
+      }
+    }
+  }
+  EXPECT_GT(people, 10);
+  EXPECT_EQ(found, people);
+}
+
+TEST(Localizer, BadFramesGiveNoPeopleAndNoCrash) {
+  Localizer loc;
+  RgbdFrame empty;
+  empty.depthM = Image<float>(640, 480, 0.0f);
+  auto r = loc.localize(empty);
+  EXPECT_TRUE(r.people.empty());
+  EXPECT_FALSE(r.ground.has_value());
+  EXPECT_TRUE(r.heightSkipped);
+
+  RgbdFrame nan;
+  nan.depthM = Image<float>(640, 480, std::numeric_limits<float>::quiet_NaN());
+  EXPECT_TRUE(loc.localize(nan).people.empty());
+
+  // No floor in view: the height rejector cannot run and says so.
+  RgbdFrame wall;
+  wall.depthM = Image<float>(640, 480, 2.0f);
+  r = loc.localize(wall);
+  EXPECT_TRUE(r.heightSkipped);
+  EXPECT_TRUE(r.people.empty());  // a flat wall: the surface-normal rejector
+  EXPECT_GT(r.rejections[std::size_t(Rejector::SurfaceNormal)] +
+                r.rejections[std::size_t(Rejector::Size)],
+            0);
+
+  EXPECT_THROW(OrganizedCloud::fromFrame(wall, 0), InvalidArgument);
+}
