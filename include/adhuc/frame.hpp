@@ -31,6 +31,8 @@ struct Rgb8 {
   std::uint8_t r = 0, g = 0, b = 0;
   bool operator==(const Rgb8&) const = default;
 };
+// Color images are packed R, G, B bytes (what PNG, OpenNI2 and PCL use).
+static_assert(sizeof(Rgb8) == 3, "Rgb8 must be three packed bytes");
 
 // Ground truth for one person in one frame (ARMI labels.json frames[].people[]).
 struct PersonTruth {
