@@ -57,7 +57,6 @@ int cmdSim(const std::vector<std::string>& args) {
   std::uint64_t seed = 1;
   bool benchmark = false;
   std::vector<std::int64_t> previewFrames = {15, 75, 135};
-  sim::SimConfig config = sim::SimConfig::preset("paper");
   std::vector<std::function<void(sim::SimConfig&)>> edits;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -104,7 +103,7 @@ int cmdSim(const std::vector<std::string>& args) {
       usageError("sim: unknown option '" + a + "'");
   }
   if (benchmark) preset = "paper";
-  config = sim::SimConfig::preset(preset);
+  sim::SimConfig config = sim::SimConfig::preset(preset);
   for (auto& e : edits) e(config);
 
   if (benchmark) {

@@ -157,6 +157,7 @@ void render(const SceneFrame& sc, const CameraIntrinsics& cam, const SensorModel
   out.color = Image<Rgb8>(W, H);
   std::vector<Hit> hits(std::size_t(W) * H);
   std::vector<std::uint8_t> covered(std::size_t(W) * H, 0);
+  std::vector<float> idealDepth(std::size_t(W) * H, 0.0f);  // noise-free z, for the sensor's edges
   const V3 ro = sc.camera.t;
   const Project proj{sc.camera, cam};
 
@@ -262,6 +263,7 @@ void render(const SceneFrame& sc, const CameraIntrinsics& cam, const SensorModel
         float il;
         rayDir(x, y, il);
         const float z = h.t * il;  // depth along the optical axis
+        idealDepth[k] = z;
         for (int p = 0; p < kMaxPeople; ++p)
           if (covered[k] & (1u << p)) ++pp[std::size_t(p)].covered;
         if (h.object >= 0) {
@@ -295,16 +297,11 @@ void render(const SceneFrame& sc, const CameraIntrinsics& cam, const SensorModel
     // Missing depth: the projector's shadow left of foreground edges (width
     // f b (1/z_f - 1/z_b), baseline b = 7.5 cm), and random drop-outs on
     // depth edges.
-    std::vector<float> ideal(static_cast<std::size_t>(W));
     for (int y = ya; y < yb; ++y) {
       float* row = &out.depthM.at(0, y);
-      for (int x = 0; x < W; ++x) {
-        float il;
-        rayDir(x, y, il);
-        ideal[std::size_t(x)] = hits[std::size_t(y) * W + x].t * il;
-      }
+      const float* ideal = &idealDepth[std::size_t(y) * W];
       for (int x = 1; x < W; ++x) {
-        const float zb = ideal[std::size_t(x - 1)], zf = ideal[std::size_t(x)];
+        const float zb = ideal[x - 1], zf = ideal[x];
         const float jump = std::abs(zb - zf);
         if (jump > 0.04f * std::min(zb, zf) + 0.02f &&
             unitFloat(hash4(fseed, std::uint64_t(y) * W + x, 5, 0)) < 0.35f)
@@ -312,7 +309,7 @@ void render(const SceneFrame& sc, const CameraIntrinsics& cam, const SensorModel
         if (zb - zf > 0.1f) {
           const int w = int(float(cam.fx) * 0.075f * (1.0f / zf - 1.0f / zb));
           for (int k = std::max(0, x - w); k < x; ++k)
-            if (ideal[std::size_t(k)] > zf + 0.05f) row[k] = 0.0f;
+            if (ideal[k] > zf + 0.05f) row[k] = 0.0f;
         }
       }
     }
