@@ -25,11 +25,11 @@ include(cmake/EmbedKernels.cmake)
 if(ADHUC_WITH_OPENCL)
   find_package(OpenCL 1.2 REQUIRED)
 endif()
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc objdetect)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
-find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation people)
 find_package(Threads REQUIRED)
 pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 
@@ -40,6 +40,10 @@ adhuc_embed_kernels(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp
   SOURCES ${ADHUC_KERNEL_SOURCES}
   SHARED_HEADER ${ADHUC_KERNEL_ABI_HEADER})
+adhuc_embed_text(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp
+  INPUT ${CMAKE_CURRENT_SOURCE_DIR}/models/hog_rejector_sim.json
+  FUNCTION embeddedSimRejectorModel)
 
 # A shared library: its dependencies (OpenCL, OpenCV, PCL, ...) stay private,
 # so a user's project needs none of their packages to link against it.
@@ -60,15 +64,22 @@ add_library(adhuc SHARED
   host/sources/simulator/render.cpp
   host/sources/simulator/simulator.cpp
   host/sources/openni2.cpp
+  host/sources/open.cpp
   host/localization/plane_removal.cpp
-  host/localization/localizer.cpp)
+  host/localization/localizer.cpp
+  host/localization/hog_rejector.cpp
+  host/localization/rejector_training.cpp
+  host/tracking/online_boosting.cpp
+  host/tracking/tracker.cpp
+  host/evaluation/tracking_metrics.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp)
 add_library(adhuc::adhuc ALIAS adhuc)
 target_include_directories(adhuc
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/host)
 adhuc_project_options(adhuc)
-target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
+target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc opencv_objdetect nlohmann_json::nlohmann_json
                                     PkgConfig::MATIO PkgConfig::OPENNI2 ${PCL_LIBRARIES} Threads::Threads)
 target_include_directories(adhuc SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(adhuc PRIVATE ${PCL_DEFINITIONS})

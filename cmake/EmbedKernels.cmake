@@ -17,3 +17,20 @@ function(adhuc_embed_kernels)
     COMMENT "Embedding OpenCL kernels"
     VERBATIM)
 endfunction()
+
+# adhuc_embed_text(OUTPUT file.cpp INPUT data.json FUNCTION name)
+#
+# Writes `const std::string& adhuc::name()` returning the file's text: data
+# the library ships (the default HOG model) without files at run time.
+set(ADHUC_EMBED_TEXT_SCRIPT ${CMAKE_CURRENT_LIST_DIR}/embed_text_script.cmake)
+
+function(adhuc_embed_text)
+  cmake_parse_arguments(ARG "" "OUTPUT;INPUT;FUNCTION" "" ${ARGN})
+  add_custom_command(
+    OUTPUT ${ARG_OUTPUT}
+    COMMAND ${CMAKE_COMMAND} "-DOUTPUT=${ARG_OUTPUT}" "-DINPUT=${ARG_INPUT}"
+            "-DFUNCTION=${ARG_FUNCTION}" -P ${ADHUC_EMBED_TEXT_SCRIPT}
+    DEPENDS ${ARG_INPUT} ${ADHUC_EMBED_TEXT_SCRIPT}
+    COMMENT "Embedding ${ARG_INPUT}"
+    VERBATIM)
+endfunction()

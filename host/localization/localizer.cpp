@@ -3,7 +3,10 @@
 #include "adhuc/localization/localizer.hpp"
 
 #include <Eigen/Eigenvalues>
+
+#include "adhuc/localization/hog_rejector.hpp"
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 
@@ -19,6 +22,8 @@ const char* rejectorName(Rejector r) {
       return "size";
     case Rejector::SurfaceNormal:
       return "surface_normal";
+    case Rejector::Hog:
+      return "hog";
   }
   return "?";
 }
@@ -83,7 +88,11 @@ std::vector<DepthInterval> DepthOfInterest::find(const std::vector<float>& depth
 }
 
 Localizer::Localizer() : Localizer(Parameters{}) {}
-Localizer::Localizer(Parameters p) : p_(p), planes_(p.planes), doi_(p.depthOfInterest) {}
+Localizer::Localizer(Parameters p)
+    : p_(p),
+      planes_(p.planes),
+      doi_(p.depthOfInterest),
+      hog_(p.useHog ? (p.hog ? p.hog : HogModel::simDefault()) : nullptr) {}
 
 namespace {
 
@@ -147,8 +156,16 @@ float planarity(const Candidate& c, const OrganizedCloud& cloud) {
 
 LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   LocalizationResult res;
-  const OrganizedCloud cloud = OrganizedCloud::fromFrame(frame, p_.gridStep);
+  using Clock = std::chrono::steady_clock;
+  auto mark = Clock::now();
+  auto lap = [&](std::size_t stage) {
+    const auto now = Clock::now();
+    res.stageMs[stage] += std::chrono::duration<double, std::milli>(now - mark).count();
+    mark = now;
+  };
+  OrganizedCloud cloud = OrganizedCloud::fromFrame(frame, p_.gridStep);
   const PlaneRemoval::Result planes = planes_.apply(cloud);
+  lap(0);
   res.ground = planes.ground;
   res.ceiling = planes.ceiling;
   res.heightSkipped = !planes.ground;
@@ -158,6 +175,7 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   for (std::size_t i = 0; i < cloud.points.size(); ++i)
     if (cloud.points[i][2] > 0 && !planes.removed[i]) depths.push_back(cloud.points[i][2]);
   res.intervals = doi_.find(depths);
+  lap(1);
 
   // Each remaining point joins the depth of interest whose maximum is
   // nearest, if within half the width (intervals may overlap).
@@ -221,7 +239,9 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   // their heads (maxima of the height profile across the view).
   std::vector<Candidate> split;
   for (auto& c : queue) {
-    if (c.widthM <= p_.maxPersonWidthM || !res.ground) {
+    // A plane (a wall, a desk front) is never people side by side: its
+    // pieces must not be split into person-sized candidates.
+    if (c.widthM <= p_.maxPersonWidthM || !res.ground || planarity(c, cloud) < p_.planarityRatio) {
       split.push_back(std::move(c));
       continue;
     }
@@ -235,16 +255,34 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
       const int b = std::clamp(int((dot(q, lateral) - lo) / bin), 0, nb - 1);
       prof[std::size_t(b)] = std::max(prof[std::size_t(b)], res.ground->distance(q));
     }
-    std::vector<float> heads;  // lateral positions of head peaks
-    const int w = 4;           // +-0.2 m
+    // Head peaks: local maxima over +-0.2 m; two neighbouring peaks are two
+    // people only if the profile between them drops by at least
+    // headProminenceM below both (a neck and shoulders), so that a raised
+    // or stretched arm is never a head.
+    std::vector<int> peaks;
+    const int w = 4;  // +-0.2 m
     for (int b = 0; b < nb; ++b) {
       bool peak = prof[std::size_t(b)] > 0.5f * c.topHeightM;
       for (int k = std::max(0, b - w); k <= std::min(nb - 1, b + w) && peak; ++k)
         peak = k == b || prof[std::size_t(k)] < prof[std::size_t(b)] ||
                (k > b && prof[std::size_t(k)] == prof[std::size_t(b)]);
-      if (peak && (heads.empty() || lo + (b + 0.5f) * bin - heads.back() > 0.35f))
-        heads.push_back(lo + (b + 0.5f) * bin);
+      if (!peak) continue;
+      if (!peaks.empty()) {
+        const int a = peaks.back();
+        float valley = 1e9f;
+        for (int k = a + 1; k < b; ++k) valley = std::min(valley, prof[std::size_t(k)]);
+        const bool apart = (b - a) * bin > 0.2f &&
+                           valley < std::min(prof[std::size_t(a)], prof[std::size_t(b)]) -
+                                        p_.headProminenceM;
+        if (!apart) {  // one person: keep the higher peak
+          if (prof[std::size_t(b)] > prof[std::size_t(a)]) peaks.back() = b;
+          continue;
+        }
+      }
+      peaks.push_back(b);
     }
+    std::vector<float> heads;  // lateral positions of head peaks
+    for (int b : peaks) heads.push_back(lo + (float(b) + 0.5f) * bin);
     if (heads.size() < 2) {
       split.push_back(std::move(c));
       continue;
@@ -264,18 +302,69 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
       split.push_back(std::move(p));
     }
   }
-  // The rejector cascade, cheap first.
+  // Parts of one body: blobs whose centroids nearly coincide on the ground
+  // (a depth jump or an interval edge cut an arm or the legs off) join the
+  // larger one.
+  std::sort(split.begin(), split.end(),
+            [](const Candidate& a, const Candidate& b) { return a.points.size() > b.points.size(); });
+  std::vector<Candidate> merged;
   for (auto& c : split) {
+    Candidate* into = nullptr;
+    for (auto& m : merged) {
+      Vec3 d = sub(c.centroid, m.centroid);
+      if (res.ground) {
+        const float k = dot(d, res.ground->normal);
+        d = sub(d, {res.ground->normal[0] * k, res.ground->normal[1] * k, res.ground->normal[2] * k});
+      } else {
+        d[1] = 0;
+      }
+      if (dot(d, d) < p_.mergeDistanceM * p_.mergeDistanceM) {
+        into = &m;
+        break;
+      }
+    }
+    if (!into) {
+      merged.push_back(std::move(c));
+      continue;
+    }
+    into->points.insert(into->points.end(), c.points.begin(), c.points.end());
+    measure(*into, cloud, res.ground, lateral);
+  }
+  lap(2);
+  // The rejector cascade, cheap first.
+  if (!hog_)
+    res.hogSkipped = "disabled";
+  else if (!frame.hasColor())
+    res.hogSkipped = "depth only";
+  else if (!res.ground && hog_->window.metresTall > 0)
+    res.hogSkipped = "no ground";
+  // A candidate whose window cannot be formed (it projects behind the
+  // camera) is not judged by HOG.
+  auto hogAccepts = [&](Candidate& c) {
+    lap(3);
+    const Image<Rgb8> window = projectCandidate(frame, cloud, c, res.ground, hog_->window);
+    if (!window.empty()) c.hogScore = hogScore(*hog_, window);
+    lap(4);
+    return window.empty() || c.hogScore >= hog_->threshold;
+  };
+  for (auto& c : merged) {
     if (res.ground && (c.topHeightM < p_.minHeightM || c.topHeightM > p_.maxHeightM)) {
       reject(std::move(c), Rejector::Height);
     } else if (c.widthM * c.topHeightM > p_.maxSizeM2) {
       reject(std::move(c), Rejector::Size);
     } else if (planarity(c, cloud) < p_.planarityRatio) {
       reject(std::move(c), Rejector::SurfaceNormal);
+    } else if (res.hogSkipped.empty() && !hogAccepts(c)) {
+      reject(std::move(c), Rejector::Hog);
     } else {
       res.people.push_back(std::move(c));
     }
   }
+  lap(3);
+  // Left to right, so that output order is stable.
+  std::sort(res.people.begin(), res.people.end(),
+            [](const Candidate& a, const Candidate& b) { return a.box.x < b.box.x; });
+  res.cloud = std::move(cloud);
   return res;
 }
 

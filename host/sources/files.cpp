@@ -1,4 +1,5 @@
 #include "sources/files.hpp"
+#include "adhuc/files.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -57,22 +58,29 @@ void writeAtomically(const std::filesystem::path& path, std::string_view bytes) 
   }
 }
 
-nlohmann::json parseJson(const std::filesystem::path& path, std::size_t maxBytes, int maxDepth) {
-  const std::string text = readText(path, maxBytes);
+nlohmann::json parseJsonText(const std::string& text, const std::string& name, int maxDepth) {
   // The callback sees every value with its depth; refusing deep nesting keeps
   // the recursive parser's stack bounded on hostile input.
   auto limit = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
     if (depth > maxDepth)
-      throw DataError(path.string() + ": nested deeper than " + std::to_string(maxDepth) +
-                      " levels");
+      throw DataError(name + ": nested deeper than " + std::to_string(maxDepth) + " levels");
     return true;
   };
   try {
     return nlohmann::json::parse(text, limit);
   } catch (const nlohmann::json::parse_error& e) {
-    throw DataError(path.string() + ": not valid JSON (byte " + std::to_string(e.byte) +
-                    "): " + e.what());
+    throw DataError(name + ": not valid JSON (byte " + std::to_string(e.byte) + "): " + e.what());
   }
 }
 
+nlohmann::json parseJson(const std::filesystem::path& path, std::size_t maxBytes, int maxDepth) {
+  return parseJsonText(readText(path, maxBytes), path.string(), maxDepth);
+}
+
 }  // namespace adhuc::files
+
+namespace adhuc {
+void writeFileAtomically(const std::filesystem::path& path, std::string_view bytes) {
+  files::writeAtomically(path, bytes);
+}
+}  // namespace adhuc

@@ -16,6 +16,7 @@ std::string readText(const std::filesystem::path& path, std::size_t maxBytes);
 void writeAtomically(const std::filesystem::path& path, std::string_view bytes);
 
 // Parses JSON with a nesting limit; DataError naming the file and the byte.
+nlohmann::json parseJsonText(const std::string& text, const std::string& name, int maxDepth = 32);
 nlohmann::json parseJson(const std::filesystem::path& path, std::size_t maxBytes = 256u << 20,
                          int maxDepth = 32);
 

@@ -10,5 +10,8 @@ namespace adhuc::cli {
 std::uint64_t parseNumber(const std::string& option, const std::string& value);
 
 int cmdSim(const std::vector<std::string>& args);
+int cmdTrack(const std::vector<std::string>& args);
+int cmdEvalTracking(const std::vector<std::string>& args);
+int cmdTrainRejector(const std::vector<std::string>& args);
 
 }  // namespace adhuc::cli

@@ -30,7 +30,26 @@ commands:
                           simulate a Simon Says scene: stream it and report frames/s,
                           write it as an ARMI dataset (--out), picture frames (--preview),
                           or write the standard benchmark (--benchmark --out DIR)
+  track SOURCE [--out TRACKS.json] [--draw DIR] [--rejector SPEC] [--frames N] [--split S]
+                          find and follow every person: per frame each person's id, box
+                          and 3D centre as JSON (stdout or --out); --draw writes pictures
+  eval-tracking SOURCE [--json FILE] [--rejector SPEC] [--frames N] [--split train|test|all]
+                          score localization + tracking against ground truth: precision,
+                          recall, MOTA, IDF1, identity switches, rejections per stage and
+                          time per stage
+  train-rejector SOURCE -o MODEL.json [--every N] [--split train|test|all]
+                          train the HOG rejector's linear SVM on a labelled source's
+                          candidates (default split: train)
   version                 print the version
+
+Common options: --frames N (per sequence), --sequences N (the first N), --split,
+--confirm N (hits in a row before a new person is reported; default 3, 1 for a
+single point cloud).
+SOURCE: sim:PRESET[:SEED[-LAST]] (easy, paper, hard), sim:benchmark, an ARMI dataset
+folder, a .pcd file, a folder of .pcd files or of PCL grabber frames, an .oni file,
+or openni2[:URI] for a live device.
+--rejector SPEC: sim (the shipped model, default), opencv (OpenCV's pedestrian
+model), pcl:YAML (PCL's trained SVM), a model file from train-rejector, or none.
 
 The device can also be chosen with the environment variable ADHUC_DEVICE;
 --device wins over it. Default: auto (OpenCL where a device exists, else the
@@ -201,6 +220,9 @@ int main(int argc, char** argv) {
     if (a.command == "dataset") return cmdDataset(a);
     if (a.command == "import") return cmdImport(a);
     if (a.command == "sim") return adhuc::cli::cmdSim(a.rest);
+    if (a.command == "track") return adhuc::cli::cmdTrack(a.rest);
+    if (a.command == "eval-tracking") return adhuc::cli::cmdEvalTracking(a.rest);
+    if (a.command == "train-rejector") return adhuc::cli::cmdTrainRejector(a.rest);
     if (a.command == "version") {
       std::cout << "adhuc " << adhuc::kVersionString << "\n";
       return 0;

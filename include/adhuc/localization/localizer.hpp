@@ -7,6 +7,7 @@
 // the paper's parameters as defaults (docs/localization.md).
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,8 @@
 #include "adhuc/frame.hpp"
 
 namespace adhuc::localization {
+
+struct HogModel;  // hog_rejector.hpp
 
 using Vec3 = std::array<float, 3>;
 
@@ -44,7 +47,7 @@ class PlaneRemoval {
  public:
   struct Parameters {
     float inlierDistanceM = 0.05f;  // a point this close to a plane belongs to it
-    float maxTiltDeg = 35.0f;       // camera roll/pitch the planes may have
+    float maxTiltDeg = 60.0f;       // camera roll/pitch the planes may have
     float trackDistanceM = 0.25f;   // last frame's plane is searched within this
     int iterations = 150;
     int minInliers = 400;  // fewer: no such plane in view
@@ -96,9 +99,11 @@ struct Candidate {
   float widthM = 0;      // extent across the view
   Rect box;              // in full-resolution pixels
   int interval = -1;     // which depth of interest
+  float hogScore = 0;    // the HOG rejector's score, if it ran (LocalizationResult::hogSkipped)
 };
 
-enum class Rejector { TooFewPoints, Height, Size, SurfaceNormal };
+enum class Rejector { TooFewPoints, Height, Size, SurfaceNormal, Hog };
+inline constexpr std::size_t kRejectorCount = 5;
 const char* rejectorName(Rejector r);
 
 struct LocalizationResult {
@@ -107,9 +112,17 @@ struct LocalizationResult {
   std::vector<Candidate> people;     // accepted
   std::vector<Candidate> rejected;   // for training negatives and pictures
   std::vector<Rejector> rejectedBy;  // parallel to `rejected`
-  std::array<int, 4> rejections{};   // per Rejector
-  bool heightSkipped = false;        // no ground plane: the height rejector did not run
+  std::array<int, kRejectorCount> rejections{};  // per Rejector
+  bool heightSkipped = false;  // no ground plane: the height rejector did not run
+  // The HOG rejector did not run: "depth only" (no color), "no ground" (a
+  // metric window needs it) or "disabled"; empty when it ran.
+  std::string hogSkipped;
+  OrganizedCloud cloud;  // the points the candidates index
+  // Wall time of each stage, milliseconds (names: kStageNames).
+  std::array<double, 5> stageMs{};
 };
+inline constexpr std::array<const char*, 5> kStageNames{"planes", "depth_of_interest", "candidates",
+                                                        "geometric_rejectors", "hog"};
 
 // The whole geometric localizer for one frame.
 class Localizer {
@@ -122,7 +135,15 @@ class Localizer {
     float minHeightM = 0.4f, maxHeightM = 2.3f;  // paper sec. IV
     float maxSizeM2 = 4.0f;                      // paper sec. IV
     float planarityRatio = 0.002f;  // smallest/largest variance below this: a plane (wall, desk)
-    float maxPersonWidthM = 0.9f;   // wider blobs are split at heads (touching people)
+    float maxPersonWidthM = 0.7f;   // wider blobs are split at heads (touching people)
+    float headProminenceM = 0.15f;  // a head rises this far above the shoulders beside it
+    // Blobs whose centroids are closer than this on the ground are parts of
+    // one body (an arm or a leg cut off by a depth jump or an interval edge).
+    float mergeDistanceM = 0.3f;
+    // The HOG rejector: on by default with `hog` (null: the shipped model,
+    // HogModel::simDefault()); useHog = false stops the cascade before it.
+    bool useHog = true;
+    std::shared_ptr<const HogModel> hog;
     PlaneRemoval::Parameters planes;
     DepthOfInterest::Parameters depthOfInterest;
   };
@@ -130,11 +151,15 @@ class Localizer {
   explicit Localizer(Parameters p);
   LocalizationResult localize(const RgbdFrame& frame);
   const Parameters& parameters() const { return p_; }
+  const HogModel* hogModel() const { return hog_.get(); }  // null: no HOG stage
+  // Forgets the planes followed from earlier frames (a new sequence).
+  void reset() { planes_.reset(); }
 
  private:
   Parameters p_;
   PlaneRemoval planes_;
   DepthOfInterest doi_;
+  std::shared_ptr<const HogModel> hog_;
 };
 
 }  // namespace adhuc::localization

@@ -1,0 +1,371 @@
+// The HOG + linear SVM rejector (METHOD.md sec. 2, rejector 4); decisions in
+// docs/localization.md.
+#include "adhuc/localization/hog_rejector.hpp"
+
+#include <pcl/people/hog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
+#include <sstream>
+
+#include "localization/embedded_models.hpp"
+#include "sources/files.hpp"
+#include "sources/json_fields.hpp"
+
+namespace adhuc::localization {
+
+namespace {
+
+constexpr const char* kModelFormat = "adhuc-hog-rejector/1";
+
+cv::HOGDescriptor dalalTriggs(int width, int height) {
+  return cv::HOGDescriptor(cv::Size(width, height), cv::Size(16, 16), cv::Size(8, 8),
+                           cv::Size(8, 8), 9);
+}
+
+const char* descriptorName(HogDescriptor d) {
+  return d == HogDescriptor::Pcl ? "pcl" : "dalal-triggs";
+}
+
+}  // namespace
+
+std::size_t HogModel::featureCount() const {
+  if (descriptor == HogDescriptor::Pcl) return 3024;  // (16-2) x (8-2) blocks x 36
+  return dalalTriggs(window.width, window.height).getDescriptorSize();
+}
+
+std::string HogModel::toJson() const {
+  nlohmann::json j;
+  j["format"] = kModelFormat;
+  j["name"] = name;
+  j["descriptor"] = descriptorName(descriptor);
+  j["window"] = {{"width", window.width},
+                 {"height", window.height},
+                 {"metres_tall", window.metresTall},
+                 {"person_fraction", window.personFraction},
+                 {"mask_background", window.maskBackground}};
+  j["bias"] = bias;
+  j["threshold"] = threshold;
+  j["weights"] = weights;
+  return j.dump(1);
+}
+
+void HogModel::save(const std::filesystem::path& path) const {
+  files::writeAtomically(path, toJson() + "\n");
+}
+
+namespace {
+
+HogModel fromJson(const nlohmann::json& j, const std::string& file) {
+  using namespace jsonf;
+  const Where top{file, ""};
+  const auto& format = require(j, "format", top);
+  if (!format.is_string() || format.get<std::string>() != kModelFormat)
+    top.field("format").fail(std::string("expected \"") + kModelFormat + "\", got " +
+                             format.dump());
+  HogModel m;
+  if (const auto* n = optional(j, "name"); n && n->is_string()) m.name = n->get<std::string>();
+  const auto& d = require(j, "descriptor", top);
+  if (d == "dalal-triggs")
+    m.descriptor = HogDescriptor::DalalTriggs;
+  else if (d == "pcl")
+    m.descriptor = HogDescriptor::Pcl;
+  else
+    top.field("descriptor").fail("expected \"dalal-triggs\" or \"pcl\", got " + d.dump());
+  const Where w = top.field("window");
+  const auto& win = require(j, "window", top);
+  m.window.width = int(integer(require(win, "width", w), w.field("width"), 8, 1024));
+  m.window.height = int(integer(require(win, "height", w), w.field("height"), 8, 1024));
+  m.window.metresTall = float(number(require(win, "metres_tall", w), w.field("metres_tall")));
+  m.window.personFraction =
+      float(number(require(win, "person_fraction", w), w.field("person_fraction")));
+  const auto& mask = require(win, "mask_background", w);
+  if (!mask.is_boolean()) w.field("mask_background").fail("expected true or false");
+  m.window.maskBackground = mask.get<bool>();
+  if (m.window.metresTall < 0 || (m.window.metresTall == 0 && !(m.window.personFraction > 0 &&
+                                                                m.window.personFraction <= 1)))
+    w.fail("needs metres_tall > 0, or metres_tall 0 and person_fraction in (0, 1]");
+  if (m.descriptor == HogDescriptor::DalalTriggs &&
+      (m.window.width % 8 || m.window.height % 8 || m.window.width < 16 || m.window.height < 16))
+    w.fail("a dalal-triggs window needs sides that are multiples of 8, at least 16");
+  if (m.descriptor == HogDescriptor::Pcl && (m.window.width != 64 || m.window.height != 128))
+    w.fail("the pcl descriptor needs a 64x128 window");
+  m.bias = float(number(require(j, "bias", top), top.field("bias")));
+  m.threshold = float(number(require(j, "threshold", top), top.field("threshold")));
+  const auto& ws = require(j, "weights", top);
+  if (!ws.is_array()) top.field("weights").fail("expected an array of numbers");
+  if (ws.size() != m.featureCount())
+    top.field("weights").fail("expected " + std::to_string(m.featureCount()) +
+                              " numbers for this descriptor and window, got " +
+                              std::to_string(ws.size()));
+  m.weights.reserve(ws.size());
+  for (std::size_t i = 0; i < ws.size(); ++i)
+    m.weights.push_back(float(number(ws[i], top.field("weights").item(i))));
+  return m;
+}
+
+}  // namespace
+
+HogModel HogModel::load(const std::filesystem::path& path) {
+  return fromJson(files::parseJson(path, 64u << 20), path.string());
+}
+
+std::shared_ptr<const HogModel> HogModel::simDefault() {
+  static const std::shared_ptr<const HogModel> model = std::make_shared<const HogModel>(
+      fromJson(files::parseJsonText(embeddedSimRejectorModel(), "models/hog_rejector_sim.json"),
+               "models/hog_rejector_sim.json"));
+  return model;
+}
+
+HogModel HogModel::pcl(const std::filesystem::path& yaml) {
+  // PCL's file: "window_height: 128", "window_width: 64", "b: 4.1", "weights: [...]".
+  const std::string text = files::readText(yaml, 16u << 20);
+  HogModel m;
+  m.name = "pcl:" + yaml.string();
+  m.descriptor = HogDescriptor::Pcl;
+  m.window = {64, 128, 0.0f, 0.75f, true};
+  auto fail = [&](const std::string& what) { throw DataError(yaml.string() + ": " + what); };
+  auto valueOf = [&](const std::string& key) -> std::string {
+    const std::size_t at = text.find(key + ":");
+    if (at == std::string::npos) fail(key + ": missing");
+    const std::size_t start = at + key.size() + 1;
+    return text.substr(start, text.find('\n', start) - start);
+  };
+  auto parseFloat = [&](const std::string& s, const std::string& key) {
+    try {
+      std::size_t used = 0;
+      const float v = std::stof(s, &used);
+      if (!std::isfinite(v)) fail(key + ": not finite");
+      return v;
+    } catch (const std::logic_error&) {
+      fail(key + ": expected a number, got '" + s + "'");
+    }
+    return 0.0f;  // not reached: fail() throws
+  };
+  if (std::lround(parseFloat(valueOf("window_height"), "window_height")) != 128 ||
+      std::lround(parseFloat(valueOf("window_width"), "window_width")) != 64)
+    fail("window_height/window_width: PCL's HOG needs a 64x128 window");
+  // PCL: confidence = w . hog - b.
+  m.bias = -parseFloat(valueOf("b"), "b");
+  std::string list = valueOf("weights");
+  const std::size_t open = list.find('['), close = list.find(']');
+  if (open == std::string::npos || close == std::string::npos || close < open)
+    fail("weights: expected [n, n, ...] on one line");
+  std::stringstream ss(list.substr(open + 1, close - open - 1));
+  std::string item;
+  while (std::getline(ss, item, ','))
+    m.weights.push_back(parseFloat(item, "weights[" + std::to_string(m.weights.size()) + "]"));
+  if (m.weights.size() != m.featureCount())
+    fail("weights: expected " + std::to_string(m.featureCount()) + " numbers, got " +
+         std::to_string(m.weights.size()));
+  // PCL's people detector keeps clusters above -1.5 (its tutorials' default).
+  m.threshold = -1.5f;
+  return m;
+}
+
+HogModel HogModel::openCvPedestrian() {
+  HogModel m;
+  m.name = "opencv";
+  m.descriptor = HogDescriptor::DalalTriggs;
+  m.window = {64, 128, 0.0f, 0.75f, true};
+  const std::vector<float> d = cv::HOGDescriptor::getDefaultPeopleDetector();
+  m.weights.assign(d.begin(), d.end() - 1);
+  m.bias = d.back();
+  m.threshold = 0.0f;  // cv::HOGDescriptor::detect's default hit threshold
+  return m;
+}
+
+HogModel HogModel::fromSpec(const std::string& spec) {
+  if (spec == "sim") return *simDefault();
+  if (spec == "opencv") return openCvPedestrian();
+  if (spec.starts_with("pcl:")) return pcl(spec.substr(4));
+  if (spec.empty() || spec == "pcl")
+    throw InvalidArgument("HOG model: expected sim, opencv, pcl:YAML or a model file, got '" +
+                          spec + "'");
+  return load(spec);
+}
+
+Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud,
+                             const Candidate& c, const std::optional<Plane>& ground,
+                             const PersonWindow& w) {
+  if (!frame.hasColor() || c.points.empty()) return {};
+  const CameraIntrinsics& k = frame.camera;
+  auto row = [&](const Vec3& p) { return k.fy * p[1] / p[2] + k.cy; };
+  // The window's vertical span in pixels (top and bottom rows) and centre column.
+  double top = 0, bottom = 0;
+  const double col = k.fx * c.centroid[0] / c.centroid[2] + k.cx;
+  if (w.metresTall > 0) {
+    if (!ground) return {};
+    // The ground point below the centroid, and the point metresTall above it.
+    const float h = ground->distance(c.centroid);
+    const Vec3& n = ground->normal;
+    const Vec3 foot{c.centroid[0] - n[0] * h, c.centroid[1] - n[1] * h, c.centroid[2] - n[2] * h};
+    const Vec3 head{foot[0] + n[0] * w.metresTall, foot[1] + n[1] * w.metresTall,
+                    foot[2] + n[2] * w.metresTall};
+    if (!(foot[2] > 0.1f && head[2] > 0.1f)) return {};
+    top = row(head), bottom = row(foot);
+  } else {
+    // Scaled to the candidate: its actual height (top point down to the
+    // ground, or its own extent without a ground) is personFraction of it.
+    const double personPx = c.topHeightM * k.fy / c.centroid[2];
+    double headRow = 1e30;
+    for (int i : c.points) headRow = std::min(headRow, double((i / cloud.width) * cloud.step));
+    const double centre = headRow + personPx / 2;
+    const double span = personPx / w.personFraction;
+    top = centre - span / 2, bottom = centre + span / 2;
+  }
+  const double scale = (bottom - top) / w.height;  // frame pixels per window pixel
+  if (!(scale > 1e-3) || !std::isfinite(scale)) return {};
+  const double left = col - scale * w.width / 2;
+  // The blob's mask on the grid around its box.
+  std::vector<std::uint8_t> mask;
+  const int gu0 = c.box.x / cloud.step, gv0 = c.box.y / cloud.step;
+  const int gw = c.box.width / cloud.step + 1, gh = c.box.height / cloud.step + 1;
+  if (w.maskBackground) {
+    mask.assign(std::size_t(gw) * std::size_t(gh), 0);
+    for (int i : c.points) {
+      const int u = i % cloud.width - gu0, v = i / cloud.width - gv0;
+      if (u >= 0 && v >= 0 && u < gw && v < gh)
+        mask[std::size_t(v) * std::size_t(gw) + std::size_t(u)] = 1;
+    }
+  }
+  auto inMask = [&](int x, int y) {
+    if (!w.maskBackground) return true;
+    const int u = x / cloud.step - gu0, v = y / cloud.step - gv0;
+    return u >= 0 && v >= 0 && u < gw && v < gh &&
+           mask[std::size_t(v) * std::size_t(gw) + std::size_t(u)] != 0;
+  };
+  // Each window pixel is the mean of an n x n grid of frame pixels over its
+  // footprint (an area filter, sampled so that its cost does not grow with
+  // nearness); samples outside the frame or the blob count as black.
+  const int n = std::clamp(int(std::ceil(scale / 2)), 1, 4);
+  const int fw = frame.color.width(), fh = frame.color.height();
+  Image<Rgb8> out(w.width, w.height);
+  for (int i = 0; i < w.height; ++i) {
+    int ys[4];
+    for (int b = 0; b < n; ++b) ys[b] = int(std::floor(top + (i + (b + 0.5) / n) * scale));
+    for (int j = 0; j < w.width; ++j) {
+      unsigned r = 0, g = 0, bl = 0;
+      for (int a = 0; a < n; ++a) {
+        const int x = int(std::floor(left + (j + (a + 0.5) / n) * scale));
+        if (x < 0 || x >= fw) continue;
+        for (int b = 0; b < n; ++b) {
+          const int y = ys[b];
+          if (y < 0 || y >= fh || !inMask(x, y)) continue;
+          const Rgb8& p = frame.color.at(x, y);
+          r += p.r, g += p.g, bl += p.b;
+        }
+      }
+      const unsigned d = unsigned(n * n);
+      out.at(j, i) = Rgb8{std::uint8_t((r + d / 2) / d), std::uint8_t((g + d / 2) / d),
+                          std::uint8_t((bl + d / 2) / d)};
+    }
+  }
+  return out;
+}
+
+std::vector<float> hogFeatures(const Image<Rgb8>& window, HogDescriptor descriptor) {
+  const int W = window.width(), H = window.height();
+  if (descriptor == HogDescriptor::Pcl) {
+    if (W != 64 || H != 128) throw InvalidArgument("pcl HOG: the window must be 64x128");
+    // PCL's layout: column-major planes r, g, b in [0, 1] (PersonClassifier::evaluate).
+    std::vector<float> planar(std::size_t(W) * std::size_t(H) * 3);
+    const std::size_t plane = std::size_t(W) * std::size_t(H);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const Rgb8& p = window.at(x, y);
+        const std::size_t i = std::size_t(y) + std::size_t(H) * std::size_t(x);
+        planar[i] = p.r / 255.0f, planar[i + plane] = p.g / 255.0f,
+        planar[i + 2 * plane] = p.b / 255.0f;
+      }
+    std::vector<float> out(3024, 0.0f);
+    pcl::people::HOG().compute(planar.data(), out.data());
+    return out;
+  }
+  cv::Mat m(H, W, CV_8UC3);
+  for (int y = 0; y < H; ++y) {
+    auto* r = m.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < W; ++x) {
+      const Rgb8& p = window.at(x, y);
+      r[x] = cv::Vec3b(p.b, p.g, p.r);
+    }
+  }
+  std::vector<float> out;
+  dalalTriggs(W, H).compute(m, out);
+  return out;
+}
+
+float hogScore(const HogModel& model, const Image<Rgb8>& window) {
+  const std::vector<float> f = hogFeatures(window, model.descriptor);
+  if (f.size() != model.weights.size())
+    throw InvalidArgument("HOG model " + model.name + ": " + std::to_string(model.weights.size()) +
+                          " weights for " + std::to_string(f.size()) + " features");
+  double s = model.bias;
+  for (std::size_t i = 0; i < f.size(); ++i) s += double(model.weights[i]) * f[i];
+  return float(s);
+}
+
+LinearSvm trainLinearSvm(const std::vector<std::vector<float>>& x, const std::vector<int>& y,
+                         const LinearSvmTraining& o) {
+  const std::size_t n = x.size();
+  if (n == 0 || y.size() != n) throw InvalidArgument("trainLinearSvm: no samples, or labels differ");
+  const std::size_t d = x[0].size();
+  std::size_t pos = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (x[i].size() != d) throw InvalidArgument("trainLinearSvm: samples of different sizes");
+    if (y[i] != 1 && y[i] != -1) throw InvalidArgument("trainLinearSvm: labels must be +1 or -1");
+    pos += y[i] == 1;
+  }
+  if (pos == 0 || pos == n) throw InvalidArgument("trainLinearSvm: needs both classes");
+  // Per-class C, so that each class weighs as much in total.
+  const double cPos = o.c * double(n) / (2.0 * double(pos));
+  const double cNeg = o.c * double(n) / (2.0 * double(n - pos));
+  std::vector<double> w(d + 1, 0.0), alpha(n, 0.0), qii(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double s = 1.0;  // the bias feature
+    for (float v : x[i]) s += double(v) * v;
+    qii[i] = s;
+  }
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::uint64_t state = o.seed * 0x9E3779B97F4A7C15ull + 1;
+  auto rnd = [&]() {  // splitmix64: the same sweeps on every machine
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  };
+  LinearSvm out;
+  for (int epoch = 0; epoch < o.maxEpochs; ++epoch) {
+    for (std::size_t i = n; i > 1; --i) std::swap(order[i - 1], order[rnd() % i]);
+    double maxPg = -1e300, minPg = 1e300;
+    for (std::size_t i : order) {
+      const double yi = y[i], ci = y[i] == 1 ? cPos : cNeg;
+      double wx = w[d];
+      for (std::size_t k = 0; k < d; ++k) wx += w[k] * x[i][k];
+      const double g = yi * wx - 1.0;
+      double pg = g;
+      if (alpha[i] == 0) pg = std::min(g, 0.0);
+      else if (alpha[i] == ci) pg = std::max(g, 0.0);
+      maxPg = std::max(maxPg, pg), minPg = std::min(minPg, pg);
+      if (pg == 0) continue;
+      const double old = alpha[i];
+      alpha[i] = std::clamp(old - g / qii[i], 0.0, ci);
+      const double step = (alpha[i] - old) * yi;
+      for (std::size_t k = 0; k < d; ++k) w[k] += step * x[i][k];
+      w[d] += step;
+    }
+    out.epochs = epoch + 1;
+    if (maxPg - minPg < o.tolerance) break;
+  }
+  out.weights.assign(w.begin(), w.end() - 1);
+  out.bias = float(w[d]);
+  return out;
+}
+
+}  // namespace adhuc::localization

@@ -1,0 +1,102 @@
+// Training the HOG rejector: include/adhuc/localization/rejector_training.hpp.
+#include "adhuc/localization/rejector_training.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace adhuc::localization {
+
+namespace {
+
+float distance(const Vec3& a, const std::array<double, 3>& b) {
+  const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+  return float(std::sqrt(dx * dx + dy * dy + dz * dz));
+}
+
+}  // namespace
+
+void collectRejectorSamples(FrameSource& source, const RejectorTraining& o,
+                            RejectorSamples& samples) {
+  Localizer::Parameters lp;
+  lp.useHog = false;  // every candidate the geometric stages keep, and their rejects
+  Localizer localizer(lp);
+  HogModel geometry;
+  geometry.window = o.window;
+  for (std::int64_t n = 0;; ++n) {
+    std::optional<RgbdFrame> f = source.next();
+    if (!f) break;
+    // The planes are followed from frame to frame even where no sample is taken.
+    const bool use = n % std::max(1, o.every) == 0;
+    if (!use) {
+      localizer.localize(*f);
+      continue;
+    }
+    if (!f->truth)
+      throw DataError(source.name() + ": frame " + std::to_string(f->index) +
+                      ": truth: no ground truth persons (needed for training)");
+    if (!f->hasColor())
+      throw DataError(source.name() + ": frame " + std::to_string(f->index) +
+                      ": color: the HOG rejector trains on color frames");
+    const LocalizationResult r = localizer.localize(*f);
+    ++samples.frames;
+    auto add = [&](const Candidate& c) {
+      float nearest = 1e9f;
+      bool positive = false;
+      for (const auto& t : *f->truth) {
+        const float d = distance(c.centroid, t.center);
+        nearest = std::min(nearest, d);
+        positive = positive || (d <= o.positiveDistanceM && t.visible.value_or(1.0) >= o.minVisible);
+      }
+      if (!positive && nearest <= o.negativeDistanceM) {
+        ++samples.ignored;
+        return;
+      }
+      const Image<Rgb8> w = projectCandidate(*f, r.cloud, c, r.ground, o.window);
+      if (w.empty()) return;
+      samples.x.push_back(hogFeatures(w, HogDescriptor::DalalTriggs));
+      samples.y.push_back(positive ? 1 : -1);
+      ++(positive ? samples.positives : samples.negatives);
+    };
+    for (const auto& c : r.people) add(c);
+    // Rejects of the surface-normal and size stages are the clutter the
+    // HOG stage must also refuse if the geometry is borderline.
+    for (std::size_t i = 0; i < r.rejected.size(); ++i)
+      if (r.rejectedBy[i] == Rejector::SurfaceNormal || r.rejectedBy[i] == Rejector::Size)
+        add(r.rejected[i]);
+  }
+}
+
+TrainedRejector trainRejector(const RejectorSamples& s, const RejectorTraining& o,
+                              const std::string& name) {
+  if (s.positives == 0 || s.negatives == 0)
+    throw InvalidArgument("train-rejector: needs positive and negative samples (got " +
+                          std::to_string(s.positives) + " and " + std::to_string(s.negatives) +
+                          ")");
+  const LinearSvm svm = trainLinearSvm(s.x, s.y, o.svm);
+  TrainedRejector out;
+  out.model.name = name;
+  out.model.descriptor = HogDescriptor::DalalTriggs;
+  out.model.window = o.window;
+  out.model.weights = svm.weights;
+  out.model.bias = svm.bias;
+  std::vector<float> pos, neg;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    double v = svm.bias;
+    for (std::size_t k = 0; k < s.x[i].size(); ++k) v += double(svm.weights[k]) * s.x[i][k];
+    (s.y[i] == 1 ? pos : neg).push_back(float(v));
+  }
+  // The threshold keeps targetRecall of the training positives: a person
+  // lost here is lost to every later stage, while a false candidate still
+  // has to survive the tracker's confirmation.
+  std::sort(pos.begin(), pos.end());
+  const std::size_t k = std::min(pos.size() - 1,
+                                 std::size_t(std::floor((1.0 - o.targetRecall) * double(pos.size()))));
+  out.model.threshold = std::min(0.0f, pos[k]);
+  const auto tp = std::count_if(pos.begin(), pos.end(), [&](float v) { return v >= out.model.threshold; });
+  const auto fp = std::count_if(neg.begin(), neg.end(), [&](float v) { return v >= out.model.threshold; });
+  out.trainRecall = double(tp) / double(pos.size());
+  out.trainPrecision = tp + fp ? double(tp) / double(tp + fp) : 1.0;
+  return out;
+}
+
+}  // namespace adhuc::localization

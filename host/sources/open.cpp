@@ -1,0 +1,154 @@
+// Naming inputs: include/adhuc/sources/open.hpp.
+#include "adhuc/sources/open.hpp"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "adhuc/error.hpp"
+#include "adhuc/sources/openni2.hpp"
+#include "adhuc/sources/pcd_sequence.hpp"
+#include "adhuc/sources/simulator.hpp"
+
+namespace adhuc {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// One organized PCD file as a one-frame sequence.
+class SingleCloudSource final : public FrameSource {
+ public:
+  explicit SingleCloudSource(fs::path file)
+      : file_(std::move(file)), frame_(pcd::readOrganizedPcd(file_).frame) {}
+  std::string name() const override { return file_.string(); }
+  const CameraIntrinsics& camera() const override { return frame_.camera; }
+  std::optional<RgbdFrame> next() override {
+    if (done_) return std::nullopt;
+    done_ = true;
+    return frame_;
+  }
+
+ private:
+  fs::path file_;
+  RgbdFrame frame_;
+  bool done_ = false;
+};
+
+std::uint64_t seedNumber(const std::string& spec, const std::string& s) {
+  try {
+    std::size_t used = 0;
+    const unsigned long long v = std::stoull(s, &used);
+    if (used == s.size() && !s.empty() && s[0] != '-') return v;
+  } catch (const std::exception&) {
+  }
+  throw InvalidArgument("source '" + spec + "': expected a seed number, got '" + s + "'");
+}
+
+bool keep(std::optional<armi::Split> split, std::optional<armi::Split> only) {
+  if (!only) return true;
+  return split ? *split == *only : *only == armi::Split::Test;
+}
+
+}  // namespace
+
+std::vector<SequenceOpener> openSequences(const std::string& spec,
+                                          std::optional<armi::Split> only) {
+  std::vector<SequenceOpener> out;
+  if (spec.starts_with("sim:")) {
+    const std::string rest = spec.substr(4);
+    if (rest == "benchmark") {
+      const auto seeds = sim::benchmarkSeeds();
+      const sim::SimConfig config = sim::SimConfig::preset("paper");
+      for (std::size_t i = 0; i < seeds.size(); ++i) {
+        const auto split = i % 2 == 0 ? armi::Split::Train : armi::Split::Test;
+        if (!keep(split, only)) continue;
+        const std::uint64_t seed = seeds[i];
+        out.push_back({"sim:paper:" + std::to_string(seed), split, std::nullopt, [config, seed]() {
+                         return std::unique_ptr<FrameSource>(new sim::SceneSimulator(config, seed));
+                       }});
+      }
+      return out;
+    }
+    const std::size_t colon = rest.find(':');
+    const std::string preset = rest.substr(0, colon);
+    const auto names = sim::SimConfig::presetNames();
+    if (std::find(names.begin(), names.end(), preset) == names.end())
+      throw InvalidArgument("source '" + spec + "': unknown preset '" + preset +
+                            "' (easy, paper, hard or benchmark)");
+    std::uint64_t first = 1, last = 1;
+    if (colon != std::string::npos) {
+      const std::string seeds = rest.substr(colon + 1);
+      const std::size_t dash = seeds.find('-');
+      first = seedNumber(spec, seeds.substr(0, dash));
+      last = dash == std::string::npos ? first : seedNumber(spec, seeds.substr(dash + 1));
+      if (last < first || last - first >= 10000)
+        throw InvalidArgument("source '" + spec + "': seed range must be FIRST-LAST, at most 10000");
+    }
+    const sim::SimConfig config = sim::SimConfig::preset(preset);
+    if (!keep(std::nullopt, only)) return out;
+    for (std::uint64_t seed = first; seed <= last; ++seed)
+      out.push_back({"sim:" + preset + ":" + std::to_string(seed), std::nullopt, std::nullopt, [config, seed]() {
+                       return std::unique_ptr<FrameSource>(new sim::SceneSimulator(config, seed));
+                     }});
+    return out;
+  }
+  if (spec == "openni2" || spec.starts_with("openni2:")) {
+    const std::string uri = spec == "openni2" ? "device" : "device:" + spec.substr(8);
+    out.push_back({spec, std::nullopt, std::nullopt, [uri]() {
+                     return std::unique_ptr<FrameSource>(new openni2::OpenNi2Source(uri));
+                   }});
+    return out;
+  }
+  const fs::path p(spec);
+  std::error_code ec;
+  if (!fs::exists(p, ec)) throw InvalidArgument("source '" + spec + "': no such file or folder");
+  if (fs::is_regular_file(p)) {
+    const std::string ext = p.extension().string();
+    if (ext == ".pcd") {
+      out.push_back({spec, std::nullopt, 1, [p]() {
+                       return std::unique_ptr<FrameSource>(new SingleCloudSource(p));
+                     }});
+    } else if (ext == ".oni") {
+      out.push_back({spec, std::nullopt, std::nullopt, [spec]() {
+                       return std::unique_ptr<FrameSource>(new openni2::OpenNi2Source(spec));
+                     }});
+    } else {
+      throw InvalidArgument("source '" + spec + "': not a .pcd or .oni file");
+    }
+    return out;
+  }
+  if (fs::exists(p / "dataset.json")) {
+    const armi::DatasetIndex index = armi::readIndex(p);
+    for (const auto& s : index.sequences) {
+      if (!keep(s.split, only)) continue;
+      const fs::path dir = p / s.id;
+      const auto activities = index.activities;
+      out.push_back({dir.string(), s.split, std::nullopt, [dir, activities]() {
+                       return std::unique_ptr<FrameSource>(
+                           new armi::SequenceSource(dir, activities));
+                     }});
+    }
+    return out;
+  }
+  bool pcds = false, grabber = false;
+  for (const auto& e : fs::directory_iterator(p)) {
+    const std::string n = e.path().filename().string();
+    pcds = pcds || e.path().extension() == ".pcd";
+    grabber = grabber || (n.starts_with("frame_") && n.find("_depth.") != std::string::npos);
+  }
+  if (grabber) {
+    out.push_back({spec, std::nullopt, std::nullopt, [p]() {
+                     return std::unique_ptr<FrameSource>(new pcd::GrabberSequenceSource(p));
+                   }});
+  } else if (pcds) {
+    out.push_back({spec, std::nullopt, std::nullopt, [p]() {
+                     return std::unique_ptr<FrameSource>(new pcd::PcdSequenceSource(p));
+                   }});
+  } else {
+    throw InvalidArgument("source '" + spec +
+                          "': a folder with no dataset.json, *.pcd or frame_*_depth.* files");
+  }
+  return out;
+}
+
+}  // namespace adhuc

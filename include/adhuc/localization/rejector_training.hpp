@@ -1,0 +1,43 @@
+#pragma once
+// Training the HOG rejector from labelled sequences (`adhuc train-rejector`):
+// every candidate the geometric stages produce becomes a window; those on a
+// ground-truth person are positives, those far from every person negatives
+// (the TV, furniture, the robot, walls), the rest (body parts, people mostly
+// hidden) are left out. Decisions: docs/localization.md.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "adhuc/localization/hog_rejector.hpp"
+#include "adhuc/sources/frame_source.hpp"
+
+namespace adhuc::localization {
+
+struct RejectorTraining {
+  PersonWindow window;                 // the engine's default window
+  int every = 10;                      // use every n-th frame
+  float positiveDistanceM = 0.3f;      // candidate centroid to the person's centroid
+  float negativeDistanceM = 0.8f;      // negatives are farther than this from everyone
+  float minVisible = 0.5f;             // positives: persons at least this visible
+  LinearSvmTraining svm;
+  float targetRecall = 0.99f;  // the threshold keeps this share of training positives
+};
+
+struct RejectorSamples {
+  std::vector<std::vector<float>> x;
+  std::vector<int> y;  // +1 person, -1 not
+  std::int64_t frames = 0, positives = 0, negatives = 0, ignored = 0;
+};
+
+// Adds the samples of one sequence; DataError if a used frame has no ground truth.
+void collectRejectorSamples(FrameSource& source, const RejectorTraining& options,
+                            RejectorSamples& samples);
+
+struct TrainedRejector {
+  HogModel model;
+  double trainPrecision = 0, trainRecall = 0;  // at the chosen threshold
+};
+TrainedRejector trainRejector(const RejectorSamples& samples, const RejectorTraining& options,
+                              const std::string& name);
+
+}  // namespace adhuc::localization

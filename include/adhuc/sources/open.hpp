@@ -1,0 +1,34 @@
+#pragma once
+// One way to name an input on the command line or in a program:
+//   sim:PRESET[:SEED[-LAST]]  simulated scenes (presets easy, paper, hard)
+//   sim:benchmark             the project's ARMI benchmark scenes (docs/benchmark.md)
+//   DIR with dataset.json     every sequence of an ARMI dataset
+//   FILE.pcd                  one organized point cloud (one frame)
+//   DIR of *.pcd              a PCD sequence
+//   DIR of frame_*_depth.*    a PCL grabber recording (TIFF or PCLZF)
+//   FILE.oni, or openni2[:URI] an OpenNI2 recording or device
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "adhuc/sources/armi_dataset.hpp"
+#include "adhuc/sources/frame_source.hpp"
+
+namespace adhuc {
+
+struct SequenceOpener {
+  std::string name;
+  std::optional<armi::Split> split;            // where the input says
+  std::optional<std::int64_t> frames;          // where known before opening
+  std::function<std::unique_ptr<FrameSource>()> open;  // opened when needed
+};
+
+// The sequences `spec` names, optionally only those of one split (inputs
+// without a split are then kept only for Split::Test, as test material).
+// InvalidArgument for a spec that names nothing; DataError for a bad input.
+std::vector<SequenceOpener> openSequences(const std::string& spec,
+                                          std::optional<armi::Split> only = std::nullopt);
+
+}  // namespace adhuc

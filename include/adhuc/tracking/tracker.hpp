@@ -1,0 +1,92 @@
+#pragma once
+// Following people over time (METHOD.md sec. 2): loose association (a
+// candidate within 0.5 m of a person's predicted position), then tight
+// association by each person's color appearance model, learned and updated
+// online with online AdaBoost; track birth, death and re-identification
+// after short occlusions. The output per person per frame is the
+// affiliation region A_h that the feature stages work inside.
+// Decisions: docs/localization.md.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "adhuc/frame.hpp"
+#include "adhuc/localization/localizer.hpp"
+#include "adhuc/tracking/online_boosting.hpp"
+
+namespace adhuc::tracking {
+
+using localization::Vec3;
+
+// A_h = {x, y, z, t, s_x, s_y, s_z}: the cube holding person h in frame t.
+struct AffiliationRegion {
+  int id = 0;              // the person's identity, stable over time
+  std::int64_t frame = 0;  // t
+  Vec3 center{};           // cube centre (x, y, z), metres, camera frame
+  Vec3 size{};             // s_x, s_y, s_z, metres
+  Vec3 centroid{};         // mean of the person's points (what ground truth centres are)
+  Rect box;                // the person's pixels in the image
+  float heightM = 0;       // actual height above the ground (0 when no ground is seen)
+  int candidate = -1;      // index into LocalizationResult::people of this frame
+};
+
+// The appearance a person's model learns from: color in three horizontal
+// bands of the body (head and shoulders, torso, legs), background masked;
+// for depth-only frames, the body's shape only. Same length either way.
+std::vector<float> appearanceFeatures(const RgbdFrame& frame, const localization::OrganizedCloud& cloud,
+                                      const localization::Candidate& c);
+inline constexpr int kAppearanceFeatures = 3 * 12 + 5;
+
+class Tracker {
+ public:
+  struct Parameters {
+    float looseDistanceM = 0.5f;  // paper: loose match within 0.5 m
+    // Tight association: cost = distance / looseDistance - appearanceWeight
+    // x confidence, so a strong appearance match beats a slightly nearer one.
+    float appearanceWeight = 0.5f;
+    int confirmFrames = 3;    // a new track is reported after this many hits in a row
+    int maxLostFrames = 45;   // a missed track may be re-identified for 1.5 s
+    float reidSpeedMps = 1.5f;  // how far a hidden person may have walked, per second
+    float reidMaxDistanceM = 2.0f;
+    float reidMinConfidence = 0.0f;  // appearance needed to re-identify
+    float velocityDamping = 0.7f;    // of the constant-velocity prediction
+    OnlineBoostedClassifier::Parameters appearance;
+  };
+  struct Track {
+    int id = 0;
+    Vec3 position{}, velocity{};  // centroid, metres and metres per frame
+    int hits = 0, misses = 0;     // consecutive
+    bool confirmed = false;
+    std::int64_t lastFrame = 0;
+    OnlineBoostedClassifier model{kAppearanceFeatures};
+  };
+  struct Counts {
+    std::int64_t births = 0, deaths = 0, reidentified = 0;
+  };
+
+  Tracker();
+  explicit Tracker(Parameters p);
+  // The affiliation regions of this frame's confirmed people.
+  std::vector<AffiliationRegion> update(const RgbdFrame& frame,
+                                        const localization::LocalizationResult& people);
+  void reset();
+  const std::vector<Track>& tracks() const { return tracks_; }
+  const Counts& counts() const { return counts_; }
+  const Parameters& parameters() const { return p_; }
+
+ private:
+  Parameters p_;
+  std::vector<Track> tracks_;
+  int nextId_ = 1;
+  Counts counts_;
+  std::optional<localization::Plane> ground_;
+  float groundDistance(const Vec3& a, const Vec3& b) const;
+};
+
+// Minimum-cost assignment of rows to columns (Hungarian method, O(n^3)) over
+// a rows x cols cost matrix; entries >= `forbidden` are never assigned.
+// Returns, per row, its column or -1.
+std::vector<int> assignMinCost(const std::vector<std::vector<double>>& cost, double forbidden);
+
+}  // namespace adhuc::tracking

@@ -1,0 +1,285 @@
+// The HOG rejector (METHOD.md sec. 2, rejector 4), its models and training,
+// and the whole localizer's golden results on real data.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "adhuc/files.hpp"
+#include "adhuc/localization/hog_rejector.hpp"
+#include "adhuc/localization/rejector_training.hpp"
+#include "adhuc/sources/pcd_sequence.hpp"
+#include "adhuc/sources/simulator.hpp"
+#include "shared_data.hpp"
+#include "temp_dir.hpp"
+
+using namespace adhuc;
+using namespace adhuc::localization;
+
+namespace {
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(HogModel, TheShippedModelLoadsAndFitsItsWindow) {
+  const auto m = HogModel::simDefault();
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->window.width, 64);
+  EXPECT_EQ(m->window.height, 96);
+  EXPECT_EQ(m->weights.size(), m->featureCount());
+  EXPECT_EQ(m->featureCount(), 2772u);  // 7 x 11 blocks of 2 x 2 cells x 9 bins
+  EXPECT_GT(m->window.metresTall, 0.0f);
+  const HogModel cv = HogModel::openCvPedestrian();
+  EXPECT_EQ(cv.weights.size(), 3780u);
+  EXPECT_EQ(cv.weights.size(), cv.featureCount());
+}
+
+TEST(HogModel, SaveLoadRoundTripsAndDefectsNameTheField) {
+  TempDir tmp;
+  HogModel m = *HogModel::simDefault();
+  m.threshold = -0.25f;
+  m.save(tmp.path / "m.json");
+  const HogModel back = HogModel::load(tmp.path / "m.json");
+  EXPECT_EQ(back.weights, m.weights);
+  EXPECT_EQ(back.bias, m.bias);
+  EXPECT_EQ(back.threshold, -0.25f);
+  EXPECT_EQ(back.window.height, 96);
+
+  auto write = [&](const std::string& text) {
+    writeFileAtomically(tmp.path / "bad.json", text);
+    return errorOf([&] { HogModel::load(tmp.path / "bad.json"); });
+  };
+  std::string text = m.toJson();
+  EXPECT_NE(write("{}").find("format: missing"), std::string::npos);
+  EXPECT_NE(write(R"({"format": "adhuc-hog-rejector/9"})").find("format: expected"),
+            std::string::npos);
+  nlohmann::json j = nlohmann::json::parse(text);
+  j["weights"] = {1, 2};
+  EXPECT_NE(write(j.dump()).find("weights: expected 2772 numbers"), std::string::npos);
+  j = nlohmann::json::parse(text);
+  j["window"]["width"] = 60;
+  EXPECT_NE(write(j.dump()).find("window: a dalal-triggs window needs sides"), std::string::npos);
+  EXPECT_NE(write(text.substr(0, text.size() / 2)).find("not valid JSON"), std::string::npos);
+  EXPECT_NE(errorOf([&] { HogModel::load(tmp.path / "absent.json"); }).find("absent.json"),
+            std::string::npos);
+  EXPECT_THROW(HogModel::fromSpec("pcl"), InvalidArgument);
+}
+
+TEST(HogModel, ReadsPclsTrainedSvm) {
+  ADHUC_REQUIRE_SHARED_DATA("pcl/trainedLinearSVMForPeopleDetectionWithHOG.yaml");
+  const HogModel m =
+      HogModel::pcl(sharedData("pcl/trainedLinearSVMForPeopleDetectionWithHOG.yaml"));
+  EXPECT_EQ(m.weights.size(), 3024u);
+  EXPECT_FLOAT_EQ(m.bias, -4.1021f);  // PCL subtracts b
+  EXPECT_EQ(m.descriptor, HogDescriptor::Pcl);
+  TempDir tmp;
+  writeFileAtomically(tmp.path / "p.yaml", "window_height: 128\nwindow_width: 64\nb: 1\nweights: [1, x]\n");
+  EXPECT_NE(errorOf([&] { HogModel::pcl(tmp.path / "p.yaml"); }).find("weights[1]"),
+            std::string::npos);
+}
+
+TEST(LinearSvm, SeparatesSeparableDataAndIsDeterministic) {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n(0, 0.3f);
+  std::vector<std::vector<float>> x;
+  std::vector<int> y;
+  for (int i = 0; i < 400; ++i) {
+    const int c = i % 3 == 0 ? 1 : -1;  // unbalanced classes
+    x.push_back({n(rng) + c * 1.0f, n(rng), n(rng) - c * 0.5f});
+    y.push_back(c);
+  }
+  LinearSvmTraining o;
+  o.c = 1.0;
+  const LinearSvm a = trainLinearSvm(x, y, o), b = trainLinearSvm(x, y, o);
+  EXPECT_EQ(a.weights, b.weights);
+  EXPECT_EQ(a.bias, b.bias);
+  int right = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    double s = a.bias;
+    for (std::size_t k = 0; k < 3; ++k) s += a.weights[k] * x[i][k];
+    right += (s > 0) == (y[i] > 0);
+  }
+  EXPECT_GE(right, 396);
+  EXPECT_THROW(trainLinearSvm({{1.0f}}, {1}), InvalidArgument);  // one class only
+}
+
+// The window is metric: its bottom row is the ground, and a 0.6 m object
+// fills only the bottom quarter of a 2.4 m window, wherever it stands.
+TEST(ProjectCandidate, PlacesTheCandidateByItsRealSize) {
+  RgbdFrame f;
+  f.color = Image<Rgb8>(640, 480, Rgb8{0, 0, 0});
+  f.depthM = Image<float>(640, 480, 0.0f);
+  const float camHeight = 1.0f, z = 3.0f, objTop = 0.6f;
+  // A white box 0.4 m wide, 0.6 m tall, standing on the floor 3 m ahead
+  // (level camera 1 m above the floor; y is down).
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x) {
+      const double X = (x - f.camera.cx) * z / f.camera.fx, Y = (y - f.camera.cy) * z / f.camera.fy;
+      if (std::abs(X) < 0.2 && Y < camHeight && Y > camHeight - objTop) {
+        f.depthM.at(x, y) = z;
+        f.color.at(x, y) = Rgb8{255, 255, 255};
+      }
+    }
+  const OrganizedCloud cloud = OrganizedCloud::fromFrame(f, 2);
+  Candidate c;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    if (cloud.points[i][2] > 0) c.points.push_back(int(i));
+  c.centroid = {0.0f, camHeight - objTop / 2, z};
+  int u0 = 1 << 20, v0 = 1 << 20, u1 = 0, v1 = 0;
+  for (int i : c.points)
+    u0 = std::min(u0, i % cloud.width), u1 = std::max(u1, i % cloud.width),
+    v0 = std::min(v0, i / cloud.width), v1 = std::max(v1, i / cloud.width);
+  c.box = {u0 * 2, v0 * 2, (u1 - u0 + 1) * 2, (v1 - v0 + 1) * 2};
+  Plane ground;
+  ground.normal = {0, -1, 0};
+  ground.d = camHeight;  // n.p + d = 0 at y = camHeight
+  const PersonWindow w;  // 64x96, 2.4 m
+  const Image<Rgb8> win = projectCandidate(f, cloud, c, ground, w);
+  ASSERT_EQ(win.width(), 64);
+  ASSERT_EQ(win.height(), 96);
+  int top = 96, bottom = -1, left = 64, right = -1;
+  for (int y = 0; y < 96; ++y)
+    for (int x = 0; x < 64; ++x)
+      if (win.at(x, y).r > 128)
+        top = std::min(top, y), bottom = std::max(bottom, y), left = std::min(left, x),
+        right = std::max(right, x);
+  EXPECT_NEAR(bottom, 95, 1);                   // on the ground row
+  EXPECT_NEAR(bottom - top + 1, 96 * 0.25, 2);  // 0.6 of 2.4 m
+  EXPECT_NEAR(right - left + 1, 64 * 0.4 / 1.6, 2);
+  EXPECT_NEAR((left + right) / 2.0, 31.5, 1.5);  // centred
+  // No color: no window (the cascade then skips HOG and says so).
+  RgbdFrame depthOnly = f;
+  depthOnly.color = {};
+  EXPECT_TRUE(projectCandidate(depthOnly, cloud, c, ground, w).empty());
+  EXPECT_TRUE(projectCandidate(f, cloud, c, std::nullopt, w).empty());
+}
+
+TEST(Localizer, DepthOnlyFramesSkipTheHogStageAndSayWhy) {
+  RgbdFrame f;
+  f.depthM = Image<float>(640, 480, 2.0f);
+  Localizer loc;
+  EXPECT_EQ(loc.localize(f).hogSkipped, "depth only");
+  Localizer::Parameters p;
+  p.useHog = false;
+  EXPECT_EQ(Localizer(p).localize(f).hogSkipped, "disabled");
+}
+
+// Golden: PCL's five_people.pcd holds exactly five people.
+TEST(LocalizerGolden, FivePeopleInPclsFivePeopleFrame) {
+  ADHUC_REQUIRE_SHARED_DATA("pcl/five_people.pcd");
+  const RgbdFrame f = pcd::readOrganizedPcd(sharedData("pcl/five_people.pcd")).frame;
+  Localizer loc;
+  const auto r = loc.localize(f);
+  ASSERT_TRUE(r.ground.has_value());
+  ASSERT_EQ(r.people.size(), 5u);
+  for (const auto& c : r.people) {
+    EXPECT_GT(c.topHeightM, 1.5f);  // adults
+    EXPECT_LT(c.topHeightM, 2.0f);
+    EXPECT_GT(c.box.height, 300);
+  }
+  // Boxes of different people do not nest.
+  for (std::size_t i = 1; i < r.people.size(); ++i)
+    EXPECT_GE(r.people[i].box.x + r.people[i].box.width / 2,
+              r.people[i - 1].box.x + r.people[i - 1].box.width);
+}
+
+// Golden: PCL's grabber frames show a room with no people.
+TEST(LocalizerGolden, NobodyInPclsGrabberFrames) {
+  for (const char* kind : {"tiff", "pclzf"}) {
+    const std::string rel = std::string("pcl/grabber_sequences/") + kind;
+    if (!std::filesystem::exists(sharedData(rel))) GTEST_SKIP() << sharedData(rel) << " is absent";
+    pcd::GrabberSequenceSource src(sharedData(rel));
+    Localizer loc;
+    int frames = 0;
+    while (auto f = src.next()) {
+      ++frames;
+      EXPECT_TRUE(loc.localize(*f).people.empty()) << kind << " frame " << f->index;
+    }
+    EXPECT_EQ(frames, 3);
+  }
+}
+
+// The cascade with the shipped model on simulated clutter: over a stretch
+// of a benchmark test scene, most people at least half visible are found and
+// almost nothing else is (the full figures: docs/localization.md).
+TEST(LocalizerGolden, SimulatedSceneRecallAndPrecision) {
+  const auto seeds = sim::benchmarkSeeds();
+  sim::SceneSimulator s(sim::SimConfig::preset("paper"), seeds[1]);  // a test scene
+  Localizer loc;
+  int people = 0, found = 0, reported = 0, right = 0;
+  for (int n = 0; n < 120; ++n) {
+    auto f = s.next();
+    ASSERT_TRUE(f.has_value());
+    const auto r = loc.localize(*f);
+    if (n % 4) continue;
+    for (const auto& t : *f->truth) {
+      if (t.visible.value_or(0) < 0.5) continue;
+      ++people;
+      for (const auto& c : r.people) {
+        const double dx = c.centroid[0] - t.center[0], dz = c.centroid[2] - t.center[2];
+        if (dx * dx + dz * dz < 0.25) {
+          ++found;
+          break;
+        }
+      }
+    }
+    for (const auto& c : r.people) {
+      ++reported;
+      for (const auto& t : *f->truth) {
+        const double dx = c.centroid[0] - t.center[0], dz = c.centroid[2] - t.center[2];
+        if (dx * dx + dz * dz < 0.25) {
+          ++right;
+          break;
+        }
+      }
+    }
+  }
+  ASSERT_GT(people, 30);
+  EXPECT_GE(double(found) / people, 0.9) << found << "/" << people;
+  EXPECT_GE(double(right) / reported, 0.9) << right << "/" << reported;
+}
+
+TEST(RejectorTraining, CollectsLabelledWindowsAndTrains) {
+  auto cfg = sim::SimConfig::preset("paper");
+  cfg.rounds = 1;
+  cfg.roundSeconds = 2.0;
+  sim::SceneSimulator s(cfg, 11);
+  RejectorTraining o;
+  o.every = 6;
+  RejectorSamples samples;
+  collectRejectorSamples(s, o, samples);
+  EXPECT_GT(samples.positives, 10);
+  EXPECT_GT(samples.negatives, 10);
+  EXPECT_EQ(samples.x.size(), std::size_t(samples.positives + samples.negatives));
+  const TrainedRejector t = trainRejector(samples, o, "test");
+  EXPECT_EQ(t.model.weights.size(), 2772u);
+  EXPECT_GE(t.trainRecall, 0.98);
+  EXPECT_LE(t.model.threshold, 0.0f);
+  // A source without ground truth cannot train.
+  RgbdFrame f;
+  f.depthM = Image<float>(640, 480, 2.0f);
+  f.color = Image<Rgb8>(640, 480);
+  struct NoTruth final : FrameSource {
+    RgbdFrame f;
+    bool done = false;
+    std::string name() const override { return "no-truth"; }
+    const CameraIntrinsics& camera() const override { return f.camera; }
+    std::optional<RgbdFrame> next() override {
+      if (done) return std::nullopt;
+      done = true;
+      return f;
+    }
+  } nt;
+  nt.f = f;
+  const std::string e = errorOf([&] { collectRejectorSamples(nt, o, samples); });
+  EXPECT_NE(e.find("no-truth: frame 0: truth"), std::string::npos) << e;
+}

@@ -1,0 +1,356 @@
+// adhuc track, adhuc eval-tracking and adhuc train-rejector: the localization
+// and tracking half of the engine (docs/localization.md).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "adhuc/adhuc.hpp"
+#include "tools/adhuc/commands.hpp"
+
+namespace adhuc::cli {
+
+namespace fs = std::filesystem;
+using localization::Localizer;
+using tracking::AffiliationRegion;
+using tracking::Tracker;
+
+namespace {
+
+struct PipelineOptions {
+  std::string rejector = "sim";  // HogModel::fromSpec, or "none"
+  std::int64_t maxFrames = -1;   // per sequence
+  std::size_t maxSequences = 0;  // 0: all
+  int confirm = -1;              // Tracker::Parameters::confirmFrames; -1: its default
+  std::optional<armi::Split> split;
+};
+
+// Options shared by the three commands; returns false if `a` is not one.
+bool pipelineOption(const std::vector<std::string>& args, std::size_t& i, PipelineOptions& o,
+                    const std::string& cmd) {
+  const std::string& a = args[i];
+  auto value = [&]() -> const std::string& {
+    if (i + 1 >= args.size()) usageError(cmd + ": " + a + " needs a value");
+    return args[++i];
+  };
+  if (a == "--rejector") {
+    o.rejector = value();
+  } else if (a == "--frames") {
+    o.maxFrames = std::int64_t(parseNumber(a, value()));
+  } else if (a == "--confirm") {
+    o.confirm = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 1000));
+  } else if (a == "--sequences") {
+    o.maxSequences = std::size_t(parseNumber(a, value()));
+  } else if (a == "--split") {
+    const std::string& s = value();
+    if (s == "train")
+      o.split = armi::Split::Train;
+    else if (s == "test")
+      o.split = armi::Split::Test;
+    else if (s == "all")
+      o.split.reset();
+    else
+      usageError(cmd + ": --split needs train, test or all");
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::vector<SequenceOpener> limit(std::vector<SequenceOpener> s, const PipelineOptions& o) {
+  if (o.maxSequences && s.size() > o.maxSequences) s.resize(o.maxSequences);
+  return s;
+}
+
+// A sequence of fewer frames than the confirmation needs (one point cloud)
+// reports what it sees at once.
+Tracker::Parameters trackerParameters(const PipelineOptions& o, const SequenceOpener& s) {
+  Tracker::Parameters p;
+  if (o.confirm > 0) p.confirmFrames = o.confirm;
+  if (s.frames && *s.frames < p.confirmFrames) p.confirmFrames = int(std::max<std::int64_t>(1, *s.frames));
+  return p;
+}
+
+Localizer::Parameters localizerParameters(const PipelineOptions& o) {
+  Localizer::Parameters p;
+  if (o.rejector == "none") {
+    p.useHog = false;
+  } else {
+    p.hog = std::make_shared<const localization::HogModel>(
+        localization::HogModel::fromSpec(o.rejector));
+  }
+  return p;
+}
+
+nlohmann::json regionJson(const AffiliationRegion& r) {
+  auto v3 = [](const localization::Vec3& v) {
+    return nlohmann::json::array({std::round(v[0] * 1e4) / 1e4, std::round(v[1] * 1e4) / 1e4,
+                                  std::round(v[2] * 1e4) / 1e4});
+  };
+  return {{"id", r.id},
+          {"box", {r.box.x, r.box.y, r.box.width, r.box.height}},
+          {"center", v3(r.centroid)},
+          {"cube_center", v3(r.center)},
+          {"cube_size", v3(r.size)},
+          {"height", std::round(r.heightM * 1e3) / 1e3}};
+}
+
+cv::Scalar idColor(int id) {
+  static const cv::Scalar palette[] = {{60, 180, 75},  {48, 130, 245}, {25, 225, 255},
+                                       {200, 130, 0},  {180, 30, 145}, {240, 240, 70},
+                                       {230, 50, 240}, {60, 20, 220},  {128, 128, 0}};
+  return palette[std::size_t(id) % (sizeof palette / sizeof palette[0])];
+}
+
+void drawFrame(const RgbdFrame& f, const std::vector<AffiliationRegion>& regions,
+               const localization::LocalizationResult& loc, const fs::path& file) {
+  cv::Mat img(f.depthM.height(), f.depthM.width(), CV_8UC3);
+  for (int y = 0; y < img.rows; ++y) {
+    auto* row = img.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < img.cols; ++x) {
+      if (f.hasColor()) {
+        const Rgb8& p = f.color.at(x, y);
+        row[x] = cv::Vec3b(p.b, p.g, p.r);
+      } else {
+        const float z = f.depthM.at(x, y);
+        const auto g = std::uint8_t(z > 0 ? std::clamp(255.0f - z * 30.0f, 0.0f, 255.0f) : 0.0f);
+        row[x] = cv::Vec3b(g, g, g);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < loc.rejected.size(); ++i) {
+    const Rect& b = loc.rejected[i].box;
+    if (loc.rejectedBy[i] == localization::Rejector::TooFewPoints) continue;
+    cv::rectangle(img, cv::Rect(b.x, b.y, b.width, b.height), cv::Scalar(90, 90, 90), 1);
+  }
+  for (const auto& r : regions) {
+    const cv::Scalar c = idColor(r.id);
+    cv::rectangle(img, cv::Rect(r.box.x, r.box.y, r.box.width, r.box.height), c, 2);
+    std::ostringstream label;
+    label << "#" << r.id << " " << std::fixed << std::setprecision(1) << r.centroid[2] << "m";
+    cv::putText(img, label.str(), cv::Point(r.box.x + 2, std::max(12, r.box.y - 4)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, c, 2);
+  }
+  cv::putText(img, "frame " + std::to_string(f.index), cv::Point(6, img.rows - 8),
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1);
+  if (!cv::imwrite(file.string(), img)) throw Error(file.string() + ": cannot write the picture");
+}
+
+double msSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+int cmdTrack(const std::vector<std::string>& args) {
+  PipelineOptions o;
+  std::string source, out, draw;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (pipelineOption(args, i, o, "track")) continue;
+    const std::string& a = args[i];
+    if ((a == "--out" || a == "-o" || a == "--draw") && i + 1 < args.size())
+      (a == "--draw" ? draw : out) = args[++i];
+    else if (!a.starts_with("-") && source.empty())
+      source = a;
+    else
+      usageError("track: unknown option '" + a + "'");
+  }
+  if (source.empty()) usageError("track: needs a source");
+  const auto sequences = limit(openSequences(source, o.split), o);
+  if (sequences.empty()) usageError("track: '" + source + "' holds no sequence");
+  if (!draw.empty()) fs::create_directories(draw);
+  const Localizer::Parameters lp = localizerParameters(o);
+  nlohmann::json doc{{"format", "adhuc-tracks/1"}, {"source", source}, {"sequences", nlohmann::json::array()}};
+  std::int64_t frames = 0;
+  double ms = 0;
+  for (std::size_t s = 0; s < sequences.size(); ++s) {
+    auto src = sequences[s].open();
+    Localizer localizer(lp);
+    Tracker tracker(trackerParameters(o, sequences[s]));
+    nlohmann::json seq{{"name", sequences[s].name}, {"frames", nlohmann::json::array()}};
+    if (localizer.hogModel() == nullptr || s == 0)
+      std::cerr << "track: " << sequences[s].name << " (HOG rejector: "
+                << (localizer.hogModel() ? localizer.hogModel()->name : "none") << ")\n";
+    for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
+      auto f = src->next();
+      if (!f) break;
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto loc = localizer.localize(*f);
+      const auto regions = tracker.update(*f, loc);
+      ms += msSince(t0);
+      ++frames;
+      if (n == 0 && !loc.hogSkipped.empty() && loc.hogSkipped != "disabled")
+        std::cerr << "track: " << sequences[s].name << ": HOG rejector skipped (" << loc.hogSkipped
+                  << ")\n";
+      nlohmann::json people = nlohmann::json::array();
+      for (const auto& r : regions) people.push_back(regionJson(r));
+      seq["frames"].push_back({{"frame", f->index}, {"people", people}});
+      if (!draw.empty()) {
+        char name[64];
+        std::snprintf(name, sizeof name, "s%03zu_%06lld.png", s, static_cast<long long>(f->index));
+        drawFrame(*f, regions, loc, fs::path(draw) / name);
+      }
+    }
+    doc["sequences"].push_back(std::move(seq));
+  }
+  const std::string text = doc.dump(1) + "\n";
+  if (out.empty())
+    std::cout << text;
+  else
+    writeFileAtomically(out, text);
+  std::cerr << "track: " << frames << " frames, " << std::fixed << std::setprecision(2)
+            << (frames ? ms / double(frames) : 0.0) << " ms per frame (localization + tracking)\n";
+  return 0;
+}
+
+int cmdEvalTracking(const std::vector<std::string>& args) {
+  PipelineOptions o;
+  std::string source, jsonOut;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (pipelineOption(args, i, o, "eval-tracking")) continue;
+    const std::string& a = args[i];
+    if (a == "--json" && i + 1 < args.size())
+      jsonOut = args[++i];
+    else if (!a.starts_with("-") && source.empty())
+      source = a;
+    else
+      usageError("eval-tracking: unknown option '" + a + "'");
+  }
+  if (source.empty()) usageError("eval-tracking: needs an ARMI dataset or a sim: source");
+  const auto sequences = limit(openSequences(source, o.split), o);
+  if (sequences.empty()) usageError("eval-tracking: '" + source + "' holds no sequence");
+  const Localizer::Parameters lp = localizerParameters(o);
+  evaluation::TrackingEvaluator eval;
+  std::array<std::int64_t, localization::kRejectorCount> rejections{};
+  std::array<double, 5> stageMs{};
+  double trackMs = 0, totalMs = 0;
+  std::vector<double> frameMs;
+  std::int64_t frames = 0, hogSkipped = 0;
+  std::string hogName;
+  for (std::size_t s = 0; s < sequences.size(); ++s) {
+    auto src = sequences[s].open();
+    Localizer localizer(lp);
+    hogName = localizer.hogModel() ? localizer.hogModel()->name : "none";
+    Tracker tracker(trackerParameters(o, sequences[s]));
+    eval.beginSequence();
+    for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
+      auto f = src->next();
+      if (!f) break;
+      if (!f->truth)
+        throw DataError(sequences[s].name + ": frame " + std::to_string(f->index) +
+                        ": no ground truth persons to evaluate against");
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto loc = localizer.localize(*f);
+      const auto t1 = std::chrono::steady_clock::now();
+      const auto regions = tracker.update(*f, loc);
+      const double all = msSince(t0);
+      trackMs += msSince(t1);
+      totalMs += all;
+      frameMs.push_back(all);
+      for (std::size_t k = 0; k < 5; ++k) stageMs[k] += loc.stageMs[k];
+      for (std::size_t k = 0; k < rejections.size(); ++k) rejections[k] += loc.rejections[k];
+      hogSkipped += !loc.hogSkipped.empty() && loc.hogSkipped != "disabled";
+      eval.addFrame(*f->truth, regions);
+      ++frames;
+    }
+    const auto m = eval.result();
+    std::cerr << "\reval-tracking: " << (s + 1) << "/" << sequences.size() << " sequences, "
+              << frames << " frames, recall " << std::fixed << std::setprecision(3) << m.recall
+              << ", precision " << m.precision << std::flush;
+  }
+  std::cerr << "\n";
+  const auto m = eval.result();
+  std::sort(frameMs.begin(), frameMs.end());
+  const double median = frameMs.empty() ? 0 : frameMs[frameMs.size() / 2];
+  const double perFrame = frames ? totalMs / double(frames) : 0;
+  std::cout << std::fixed << std::setprecision(3);
+  std::cout << "## Tracking: " << source << "\n\n"
+            << sequences.size() << " sequences, " << frames << " frames, HOG rejector: " << hogName
+            << (hogSkipped ? " (skipped on " + std::to_string(hogSkipped) + " frames)" : "")
+            << "\n\n| precision | recall | MOTA | IDF1 | ID switches | TP | FP | FN |\n"
+            << "|---|---|---|---|---|---|---|---|\n"
+            << "| " << m.precision << " | " << m.recall << " | " << m.mota << " | " << m.idf1
+            << " | " << m.idSwitches << " | " << m.tp << " | " << m.fp << " | " << m.fn << " |\n\n"
+            << "| rejector | candidates rejected |\n|---|---|\n";
+  for (std::size_t k = 0; k < rejections.size(); ++k)
+    std::cout << "| " << localization::rejectorName(localization::Rejector(k)) << " | "
+              << rejections[k] << " |\n";
+  std::cout << "\n| stage | ms per frame |\n|---|---|\n" << std::setprecision(2);
+  for (std::size_t k = 0; k < 5; ++k)
+    std::cout << "| " << localization::kStageNames[k] << " | "
+              << (frames ? stageMs[k] / double(frames) : 0.0) << " |\n";
+  std::cout << "| tracking | " << (frames ? trackMs / double(frames) : 0.0) << " |\n"
+            << "| all (mean) | " << perFrame << " |\n| all (median) | " << median << " |\n";
+  if (!jsonOut.empty()) {
+    nlohmann::json j{{"source", source},
+                     {"sequences", sequences.size()},
+                     {"frames", frames},
+                     {"hog_rejector", hogName},
+                     {"precision", m.precision},
+                     {"recall", m.recall},
+                     {"mota", m.mota},
+                     {"idf1", m.idf1},
+                     {"id_switches", m.idSwitches},
+                     {"tp", m.tp},
+                     {"fp", m.fp},
+                     {"fn", m.fn},
+                     {"ms_per_frame", perFrame},
+                     {"median_ms_per_frame", median}};
+    for (std::size_t k = 0; k < rejections.size(); ++k)
+      j["rejections"][localization::rejectorName(localization::Rejector(k))] = rejections[k];
+    for (std::size_t k = 0; k < 5; ++k)
+      j["stage_ms"][localization::kStageNames[k]] = frames ? stageMs[k] / double(frames) : 0.0;
+    j["stage_ms"]["tracking"] = frames ? trackMs / double(frames) : 0.0;
+    writeFileAtomically(jsonOut, j.dump(1) + "\n");
+  }
+  return 0;
+}
+
+int cmdTrainRejector(const std::vector<std::string>& args) {
+  PipelineOptions o;
+  o.split = armi::Split::Train;
+  localization::RejectorTraining t;
+  std::string source, out;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (pipelineOption(args, i, o, "train-rejector")) continue;
+    const std::string& a = args[i];
+    if ((a == "-o" || a == "--out") && i + 1 < args.size())
+      out = args[++i];
+    else if (a == "--every" && i + 1 < args.size())
+      t.every = int(std::clamp<std::uint64_t>(parseNumber(a, args[++i]), 1, 100000));
+    else if (!a.starts_with("-") && source.empty())
+      source = a;
+    else
+      usageError("train-rejector: unknown option '" + a + "'");
+  }
+  if (source.empty() || out.empty())
+    usageError("usage: adhuc train-rejector SOURCE -o MODEL.json [--every N] [--split train|test|all]");
+  const auto sequences = limit(openSequences(source, o.split), o);
+  if (sequences.empty()) usageError("train-rejector: '" + source + "' holds no sequence");
+  localization::RejectorSamples samples;
+  for (std::size_t s = 0; s < sequences.size(); ++s) {
+    auto src = sequences[s].open();
+    localization::collectRejectorSamples(*src, t, samples);
+    std::cerr << "\rtrain-rejector: " << (s + 1) << "/" << sequences.size() << " sequences, "
+              << samples.positives << " positives, " << samples.negatives << " negatives"
+              << std::flush;
+  }
+  std::cerr << "\n";
+  const auto trained = localization::trainRejector(samples, t, "trained on " + source);
+  trained.model.save(out);
+  std::cout << out << ": HOG rejector, " << samples.frames << " frames, " << samples.positives
+            << " positives, " << samples.negatives << " negatives (" << samples.ignored
+            << " left out), threshold " << trained.model.threshold << ", training precision "
+            << trained.trainPrecision << ", recall " << trained.trainRecall << "\n";
+  return 0;
+}
+
+}  // namespace adhuc::cli
