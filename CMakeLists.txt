@@ -69,6 +69,7 @@ add_library(adhuc SHARED
   host/localization/localizer.cpp
   host/localization/hog_rejector.cpp
   host/localization/rejector_training.cpp
+  host/localization/baseline_localizer.cpp
   host/tracking/online_boosting.cpp
   host/tracking/tracker.cpp
   host/evaluation/tracking_metrics.cpp

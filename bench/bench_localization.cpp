@@ -1,12 +1,16 @@
-// Localization per frame (issue 4's target: at most 10 ms per 640x480 frame
-// with 3 people on one core). Frames: the simulator's paper preset, 3 players,
-// rendered once before timing. Run: build/bin/adhuc_bench_localization
+// Localization plus tracking per frame (issue 4's target: at most 10 ms per
+// 640x480 frame with 3 people on one core, median). Frames: 90 consecutive
+// frames of the simulator's paper preset with 3 players, rendered before
+// timing; at the end of the stretch the localizer and tracker start afresh.
+// Run: build/bin/adhuc_bench_localization --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
 #include <vector>
 
+#include "adhuc/localization/baseline_localizer.hpp"
 #include "adhuc/localization/localizer.hpp"
 #include "adhuc/sources/simulator.hpp"
+#include "adhuc/tracking/tracker.hpp"
 
 namespace {
 
@@ -17,29 +21,63 @@ const std::vector<adhuc::RgbdFrame>& frames() {
     cfg.rounds = 1;
     adhuc::sim::SceneSimulator s(cfg, 7);
     std::vector<adhuc::RgbdFrame> out;
-    int n = 0;
-    while (auto f = s.next())
-      if (n++ % 10 == 0) out.push_back(std::move(*f));
+    while (auto f = s.next()) {
+      if (f->index < 30) continue;  // the players are in place
+      out.push_back(std::move(*f));
+      if (out.size() == 90) break;
+    }
     return out;
   }();
   return fs;
 }
 
-void BM_LocalizeFrame(benchmark::State& state) {
+template <typename L>
+void run(benchmark::State& state, L& loc, bool track) {
   const auto& fs = frames();  // rendered before timing
-  adhuc::localization::Localizer loc;
-  std::size_t i = 0, people = 0;
+  adhuc::tracking::Tracker tracker;
+  std::size_t i = 0, people = 0, reported = 0;
   for (auto _ : state) {
-    const auto r = loc.localize(fs[i++ % fs.size()]);
+    if (i % fs.size() == 0) {
+      state.PauseTiming();
+      loc = L();
+      tracker.reset();
+      state.ResumeTiming();
+    }
+    const auto& f = fs[i++ % fs.size()];
+    const auto r = loc.localize(f);
     people += r.people.size();
+    if (track) {
+      const auto regions = tracker.update(f, r);
+      reported += regions.size();
+      benchmark::DoNotOptimize(regions.data());
+    }
     benchmark::DoNotOptimize(r.people.data());
   }
   state.SetItemsProcessed(state.iterations());  // items = frames
-  state.counters["accepted_per_frame"] = double(people) / double(state.iterations());
+  state.counters["candidates_per_frame"] = double(people) / double(state.iterations());
+  if (track) state.counters["reported_per_frame"] = double(reported) / double(state.iterations());
+}
+
+void BM_LocalizeAndTrack(benchmark::State& state) {
+  adhuc::localization::Localizer loc;
+  run(state, loc, true);
+}
+
+void BM_LocalizeOnly(benchmark::State& state) {
+  adhuc::localization::Localizer loc;
+  run(state, loc, false);
+}
+
+// The sliding-window baseline (800 windows), for the ratio.
+void BM_BaselineHogSlidingWindows(benchmark::State& state) {
+  adhuc::localization::BaselineLocalizer loc;
+  run(state, loc, false);
 }
 
 }  // namespace
 
-// One thread, CPU time: the target is per core.
-BENCHMARK(BM_LocalizeFrame)->Unit(benchmark::kMillisecond);
+// One thread, wall and CPU time: the target is per core.
+BENCHMARK(BM_LocalizeAndTrack)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LocalizeOnly)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BaselineHogSlidingWindows)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -82,7 +82,8 @@ TEST(HogModel, ReadsPclsTrainedSvm) {
   EXPECT_FLOAT_EQ(m.bias, -4.1021f);  // PCL subtracts b
   EXPECT_EQ(m.descriptor, HogDescriptor::Pcl);
   TempDir tmp;
-  writeFileAtomically(tmp.path / "p.yaml", "window_height: 128\nwindow_width: 64\nb: 1\nweights: [1, x]\n");
+  writeFileAtomically(tmp.path / "p.yaml",
+                      "window_height: 128\nwindow_width: 64\nb: 1\nweights: [1, x]\n");
   EXPECT_NE(errorOf([&] { HogModel::pcl(tmp.path / "p.yaml"); }).find("weights[1]"),
             std::string::npos);
 }

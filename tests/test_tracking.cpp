@@ -23,8 +23,8 @@ TEST(AssignMinCost, MatchesBruteForceOnRandomMatrices) {
   const double forbidden = 1e6;
   for (int trial = 0; trial < 300; ++trial) {
     const int rows = 1 + int(rng() % 5), cols = 1 + int(rng() % 5);
-    auto c = std::vector<std::vector<double>>(std::size_t(rows),
-                                              std::vector<double>(std::size_t(cols)));
+    auto c =
+        std::vector<std::vector<double>>(std::size_t(rows), std::vector<double>(std::size_t(cols)));
     for (auto& r : c)
       for (auto& v : r) v = rng() % 4 == 0 ? forbidden : u(rng);
     const auto a = assignMinCost(c, forbidden);
@@ -100,7 +100,8 @@ struct Scene {
   LocalizationResult loc;
 };
 
-Scene makeScene(std::int64_t index, const std::vector<std::pair<std::array<float, 2>, Rgb8>>& people) {
+Scene makeScene(std::int64_t index,
+                const std::vector<std::pair<std::array<float, 2>, Rgb8>>& people) {
   Scene s;
   s.frame.index = index;
   s.frame.color = Image<Rgb8>(64, 48, Rgb8{0, 0, 0});
@@ -232,8 +233,7 @@ TEST(TrackingMetrics, CountsSwitchesMissesFalseReportsAndDontCares) {
   // frame 3 misses person 1; a false report at 2 m from everyone each frame;
   // person 2 is 30% visible (don't care) and reported: neither right nor wrong.
   for (int f = 0; f < 10; ++f) {
-    std::vector<AffiliationRegion> r{report(f < 5 ? 1 : 2, 0, 3), report(5, 3, 5),
-                                     report(6, 1, 4)};
+    std::vector<AffiliationRegion> r{report(f < 5 ? 1 : 2, 0, 3), report(5, 3, 5), report(6, 1, 4)};
     if (f == 3) r.erase(r.begin());
     e.addFrame({truth(1, 0, 3), truth(2, 1, 4, 0.3)}, r);
   }

@@ -16,7 +16,8 @@ constexpr double kForbidden = 1e6;
 
 double iou(const Rect& a, const Rect& b) {
   const int x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
-  const int x1 = std::min(a.x + a.width, b.x + b.width), y1 = std::min(a.y + a.height, b.y + b.height);
+  const int x1 = std::min(a.x + a.width, b.x + b.width),
+            y1 = std::min(a.y + a.height, b.y + b.height);
   if (x1 <= x0 || y1 <= y0) return 0;
   const double inter = double(x1 - x0) * double(y1 - y0);
   return inter / (double(a.width) * a.height + double(b.width) * b.height - inter);

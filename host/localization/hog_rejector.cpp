@@ -87,8 +87,8 @@ HogModel fromJson(const nlohmann::json& j, const std::string& file) {
   const auto& mask = require(win, "mask_background", w);
   if (!mask.is_boolean()) w.field("mask_background").fail("expected true or false");
   m.window.maskBackground = mask.get<bool>();
-  if (m.window.metresTall < 0 || (m.window.metresTall == 0 && !(m.window.personFraction > 0 &&
-                                                                m.window.personFraction <= 1)))
+  if (m.window.metresTall < 0 ||
+      (m.window.metresTall == 0 && !(m.window.personFraction > 0 && m.window.personFraction <= 1)))
     w.fail("needs metres_tall > 0, or metres_tall 0 and person_fraction in (0, 1]");
   if (m.descriptor == HogDescriptor::DalalTriggs &&
       (m.window.width % 8 || m.window.height % 8 || m.window.width < 16 || m.window.height < 16))
@@ -234,29 +234,40 @@ Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud
         mask[std::size_t(v) * std::size_t(gw) + std::size_t(u)] = 1;
     }
   }
-  auto inMask = [&](int x, int y) {
-    if (!w.maskBackground) return true;
-    const int u = x / cloud.step - gu0, v = y / cloud.step - gv0;
-    return u >= 0 && v >= 0 && u < gw && v < gh &&
-           mask[std::size_t(v) * std::size_t(gw) + std::size_t(u)] != 0;
-  };
   // Each window pixel is the mean of an n x n grid of frame pixels over its
   // footprint (an area filter, sampled so that its cost does not grow with
   // nearness); samples outside the frame or the blob count as black.
   const int n = std::clamp(int(std::ceil(scale / 2)), 1, 4);
   const int fw = frame.color.width(), fh = frame.color.height();
+  // The sample positions, once per column and per row: frame coordinate and
+  // mask cell, -1 where the sample is outside the frame (or the blob's box).
+  std::vector<int> xs(std::size_t(w.width * n)), us(xs.size()), ys(std::size_t(w.height * n)),
+      vs(ys.size());
+  for (int j = 0; j < w.width * n; ++j) {
+    const int x = int(std::floor(left + (j / n + (j % n + 0.5) / n) * scale));
+    const int u = x / cloud.step - gu0;
+    xs[std::size_t(j)] = x >= 0 && x < fw ? x : -1;
+    us[std::size_t(j)] = !w.maskBackground ? 0 : x >= 0 && u >= 0 && u < gw ? u : -1;
+  }
+  for (int i = 0; i < w.height * n; ++i) {
+    const int y = int(std::floor(top + (i / n + (i % n + 0.5) / n) * scale));
+    const int v = y / cloud.step - gv0;
+    ys[std::size_t(i)] = y >= 0 && y < fh ? y : -1;
+    vs[std::size_t(i)] = !w.maskBackground ? 0 : y >= 0 && v >= 0 && v < gh ? v : -1;
+  }
+  const std::uint8_t one = 1;
   Image<Rgb8> out(w.width, w.height);
   for (int i = 0; i < w.height; ++i) {
-    int ys[4];
-    for (int b = 0; b < n; ++b) ys[b] = int(std::floor(top + (i + (b + 0.5) / n) * scale));
     for (int j = 0; j < w.width; ++j) {
       unsigned r = 0, g = 0, bl = 0;
-      for (int a = 0; a < n; ++a) {
-        const int x = int(std::floor(left + (j + (a + 0.5) / n) * scale));
-        if (x < 0 || x >= fw) continue;
-        for (int b = 0; b < n; ++b) {
-          const int y = ys[b];
-          if (y < 0 || y >= fh || !inMask(x, y)) continue;
+      for (int b = 0; b < n; ++b) {
+        const int y = ys[std::size_t(i * n + b)], v = vs[std::size_t(i * n + b)];
+        if (y < 0 || v < 0) continue;
+        const std::uint8_t* maskRow =
+            w.maskBackground ? &mask[std::size_t(v) * std::size_t(gw)] : &one;
+        for (int a = 0; a < n; ++a) {
+          const int x = xs[std::size_t(j * n + a)], u = us[std::size_t(j * n + a)];
+          if (x < 0 || u < 0 || !maskRow[u]) continue;
           const Rgb8& p = frame.color.at(x, y);
           r += p.r, g += p.g, bl += p.b;
         }
@@ -313,7 +324,8 @@ float hogScore(const HogModel& model, const Image<Rgb8>& window) {
 LinearSvm trainLinearSvm(const std::vector<std::vector<float>>& x, const std::vector<int>& y,
                          const LinearSvmTraining& o) {
   const std::size_t n = x.size();
-  if (n == 0 || y.size() != n) throw InvalidArgument("trainLinearSvm: no samples, or labels differ");
+  if (n == 0 || y.size() != n)
+    throw InvalidArgument("trainLinearSvm: no samples, or labels differ");
   const std::size_t d = x[0].size();
   std::size_t pos = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -350,8 +362,10 @@ LinearSvm trainLinearSvm(const std::vector<std::vector<float>>& x, const std::ve
       for (std::size_t k = 0; k < d; ++k) wx += w[k] * x[i][k];
       const double g = yi * wx - 1.0;
       double pg = g;
-      if (alpha[i] == 0) pg = std::min(g, 0.0);
-      else if (alpha[i] == ci) pg = std::max(g, 0.0);
+      if (alpha[i] == 0)
+        pg = std::min(g, 0.0);
+      else if (alpha[i] == ci)
+        pg = std::max(g, 0.0);
       maxPg = std::max(maxPg, pg), minPg = std::min(minPg, pg);
       if (pg == 0) continue;
       const double old = alpha[i];

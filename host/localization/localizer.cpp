@@ -3,12 +3,13 @@
 #include "adhuc/localization/localizer.hpp"
 
 #include <Eigen/Eigenvalues>
-
-#include "adhuc/localization/hog_rejector.hpp"
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
+
+#include "adhuc/localization/hog_rejector.hpp"
+#include "localization/candidate_geometry.hpp"
 
 namespace adhuc::localization {
 
@@ -94,7 +95,7 @@ Localizer::Localizer(Parameters p)
       doi_(p.depthOfInterest),
       hog_(p.useHog ? (p.hog ? p.hog : HogModel::simDefault()) : nullptr) {}
 
-namespace {
+namespace detail {
 
 Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 float dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -113,8 +114,10 @@ Vec3 lateralAxis(const std::optional<Plane>& ground) {
 void measure(Candidate& c, const OrganizedCloud& cloud, const std::optional<Plane>& ground,
              const Vec3& lateral) {
   c.min = {1e9f, 1e9f, 1e9f}, c.max = {-1e9f, -1e9f, -1e9f};
-  double s[3] = {0, 0, 0};
+  double s[3] = {0, 0, 0}, ss[6] = {0, 0, 0, 0, 0, 0};
   float lo = 1e9f, hi = -1e9f, top = -1e9f, lowest = 1e9f;
+  // Second moments about the first point (no cancellation for far blobs).
+  const Vec3 o = c.points.empty() ? Vec3{0, 0, 0} : cloud.points[std::size_t(c.points[0])];
   int u0 = 1 << 30, v0 = 1 << 30, u1 = -1, v1 = -1;
   for (int i : c.points) {
     const Vec3& q = cloud.points[std::size_t(i)];
@@ -122,6 +125,9 @@ void measure(Candidate& c, const OrganizedCloud& cloud, const std::optional<Plan
       c.min[std::size_t(a)] = std::min(c.min[std::size_t(a)], q[std::size_t(a)]),
       c.max[std::size_t(a)] = std::max(c.max[std::size_t(a)], q[std::size_t(a)]),
       s[a] += q[std::size_t(a)];
+    const double dx = q[0] - o[0], dy = q[1] - o[1], dz = q[2] - o[2];
+    ss[0] += dx * dx, ss[1] += dx * dy, ss[2] += dx * dz, ss[3] += dy * dy, ss[4] += dy * dz,
+        ss[5] += dz * dz;
     const float l = dot(q, lateral);
     lo = std::min(lo, l), hi = std::max(hi, l);
     const float h = ground ? ground->distance(q) : -q[1];
@@ -137,22 +143,26 @@ void measure(Candidate& c, const OrganizedCloud& cloud, const std::optional<Plan
   c.topHeightM = ground ? top : top - lowest;
   c.box = {u0 * cloud.step, v0 * cloud.step, (u1 - u0 + 1) * cloud.step,
            (v1 - v0 + 1) * cloud.step};
-}
-
-float planarity(const Candidate& c, const OrganizedCloud& cloud) {
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  const Eigen::Vector3d m(c.centroid[0], c.centroid[1], c.centroid[2]);
-  for (int i : c.points) {
-    const Vec3& q = cloud.points[std::size_t(i)];
-    const Eigen::Vector3d d = Eigen::Vector3d(q[0], q[1], q[2]) - m;
-    cov += d * d.transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov / double(c.points.size()));
+  // The covariance, its eigenvalues: smallest over largest is the planarity.
+  const double m[3] = {s[0] / n - o[0], s[1] / n - o[1], s[2] / n - o[2]};
+  Eigen::Matrix3d cov;
+  cov << ss[0] / n - m[0] * m[0], ss[1] / n - m[0] * m[1], ss[2] / n - m[0] * m[2],
+      ss[1] / n - m[0] * m[1], ss[3] / n - m[1] * m[1], ss[4] / n - m[1] * m[2],
+      ss[2] / n - m[0] * m[2], ss[4] / n - m[1] * m[2], ss[5] / n - m[2] * m[2];
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov, Eigen::EigenvaluesOnly);
   const auto ev = es.eigenvalues();  // ascending
-  return ev[2] > 0 ? float(ev[0] / ev[2]) : 0.0f;
+  c.planarity = ev[2] > 0 ? float(std::max(0.0, ev[0]) / ev[2]) : 0.0f;
 }
 
-}  // namespace
+float planarity(const Candidate& c, const OrganizedCloud&) { return c.planarity; }
+
+}  // namespace detail
+
+using detail::dot;
+using detail::lateralAxis;
+using detail::measure;
+using detail::planarity;
+using detail::sub;
 
 LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   LocalizationResult res;
@@ -175,6 +185,8 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   for (std::size_t i = 0; i < cloud.points.size(); ++i)
     if (cloud.points[i][2] > 0 && !planes.removed[i]) depths.push_back(cloud.points[i][2]);
   res.intervals = doi_.find(depths);
+  std::vector<float> centres;
+  for (const auto& d : res.intervals) centres.push_back(d.centreM);
   lap(1);
 
   // Each remaining point joins the depth of interest whose maximum is
@@ -184,40 +196,59 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   for (std::size_t i = 0; i < n; ++i) {
     const float z = cloud.points[i][2];
     if (!(z > 0) || planes.removed[i]) continue;
-    float best = 1e9f;
-    for (std::size_t k = 0; k < res.intervals.size(); ++k) {
-      const float dz = std::abs(z - res.intervals[k].centreM);
-      if (dz <= p_.depthOfInterest.widthM / 2 && dz < best) best = dz, doiOf[i] = int(k);
-    }
+    // Intervals come in increasing depth: the nearest centre is one of the
+    // two around z (the lower on a tie).
+    const auto it = std::lower_bound(centres.begin(), centres.end(), z);
+    int k = int(it - centres.begin());
+    if (k == int(centres.size()) || (k > 0 && std::abs(z - centres[std::size_t(k - 1)]) <=
+                                                  std::abs(z - centres[std::size_t(k)])))
+      --k;
+    if (k >= 0 && std::abs(z - centres[std::size_t(k)]) <= p_.depthOfInterest.widthM / 2)
+      doiOf[i] = k;
   }
   // Candidates: 8-connected blobs of grid points in one depth of interest
-  // whose neighbours' depths differ by less than the jump.
-  std::vector<int> label(n, -1), stack;
-  std::vector<Candidate> blobs;
-  for (std::size_t s = 0; s < n; ++s) {
-    if (doiOf[s] < 0 || label[s] >= 0) continue;
-    Candidate c;
-    c.interval = doiOf[s];
-    label[s] = int(blobs.size());
-    stack.assign(1, int(s));
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      c.points.push_back(i);
-      const int u = i % cloud.width, v = i / cloud.width;
-      const float z = cloud.points[std::size_t(i)][2];
-      for (int dv = -1; dv <= 1; ++dv)
-        for (int du = -1; du <= 1; ++du) {
-          const int uu = u + du, vv = v + dv;
-          if ((!du && !dv) || uu < 0 || vv < 0 || uu >= cloud.width || vv >= cloud.height) continue;
-          const std::size_t j = std::size_t(vv) * std::size_t(cloud.width) + std::size_t(uu);
-          if (label[j] >= 0 || doiOf[j] != c.interval) continue;
-          if (std::abs(cloud.points[j][2] - z) > p_.neighbourJumpM + 0.02f * z) continue;
-          label[j] = label[s];
-          stack.push_back(int(j));
-        }
+  // whose neighbours' depths differ by less than the jump. Two passes with
+  // union-find over the four neighbours already seen (left, and the three
+  // above), then blobs numbered in scan order.
+  std::vector<int> parent(n, -1);
+  auto find = [&](int i) {
+    while (parent[std::size_t(i)] != i) {
+      parent[std::size_t(i)] = parent[std::size_t(parent[std::size_t(i)])];  // path halving
+      i = parent[std::size_t(i)];
     }
-    blobs.push_back(std::move(c));
+    return i;
+  };
+  const int W = cloud.width, H = cloud.height;
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const int i = v * W + u;
+      const int k = doiOf[std::size_t(i)];
+      if (k < 0) continue;
+      parent[std::size_t(i)] = i;
+      const float z = cloud.points[std::size_t(i)][2];
+      const float jump = p_.neighbourJumpM + 0.02f * z;
+      const int nb[4][2] = {{-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+      for (const auto& d : nb) {
+        const int uu = u + d[0], vv = v + d[1];
+        if (uu < 0 || vv < 0 || uu >= W) continue;
+        const int j = vv * W + uu;
+        if (doiOf[std::size_t(j)] != k || std::abs(cloud.points[std::size_t(j)][2] - z) > jump)
+          continue;
+        const int a = find(i), b = find(j);
+        if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+      }
+    }
+  std::vector<int> blobOf(n, -1);
+  std::vector<Candidate> blobs;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (parent[i] < 0) continue;
+    const int r = find(int(i));
+    if (blobOf[std::size_t(r)] < 0) {
+      blobOf[std::size_t(r)] = int(blobs.size());
+      blobs.emplace_back();
+      blobs.back().interval = doiOf[i];
+    }
+    blobs[std::size_t(blobOf[std::size_t(r)])].points.push_back(int(i));
   }
 
   const Vec3 lateral = lateralAxis(res.ground);
@@ -271,9 +302,9 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
         const int a = peaks.back();
         float valley = 1e9f;
         for (int k = a + 1; k < b; ++k) valley = std::min(valley, prof[std::size_t(k)]);
-        const bool apart = (b - a) * bin > 0.2f &&
-                           valley < std::min(prof[std::size_t(a)], prof[std::size_t(b)]) -
-                                        p_.headProminenceM;
+        const bool apart =
+            (b - a) * bin > 0.2f &&
+            valley < std::min(prof[std::size_t(a)], prof[std::size_t(b)]) - p_.headProminenceM;
         if (!apart) {  // one person: keep the higher peak
           if (prof[std::size_t(b)] > prof[std::size_t(a)]) peaks.back() = b;
           continue;
@@ -305,8 +336,9 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   // Parts of one body: blobs whose centroids nearly coincide on the ground
   // (a depth jump or an interval edge cut an arm or the legs off) join the
   // larger one.
-  std::sort(split.begin(), split.end(),
-            [](const Candidate& a, const Candidate& b) { return a.points.size() > b.points.size(); });
+  std::sort(split.begin(), split.end(), [](const Candidate& a, const Candidate& b) {
+    return a.points.size() > b.points.size();
+  });
   std::vector<Candidate> merged;
   for (auto& c : split) {
     Candidate* into = nullptr;
@@ -314,7 +346,8 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
       Vec3 d = sub(c.centroid, m.centroid);
       if (res.ground) {
         const float k = dot(d, res.ground->normal);
-        d = sub(d, {res.ground->normal[0] * k, res.ground->normal[1] * k, res.ground->normal[2] * k});
+        d = sub(d,
+                {res.ground->normal[0] * k, res.ground->normal[1] * k, res.ground->normal[2] * k});
       } else {
         d[1] = 0;
       }

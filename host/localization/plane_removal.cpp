@@ -63,14 +63,21 @@ PlaneRemoval::Result PlaneRemoval::apply(const OrganizedCloud& cloud) {
   // ceiling; near last frame's plane first (a moving camera moves it little).
   auto search = [&](std::optional<Plane>& last, bool below) -> std::optional<Plane> {
     std::vector<int> near, side;
-    for (std::size_t i = 0; i < cloud.points.size(); i += 2) {  // every 2nd grid point is plenty
-      const Vec3& q = cloud.points[i];
-      if (q[2] <= 0) continue;
-      if (below ? q[1] > 0.3f : q[1] < -0.3f) side.push_back(int(i));
-      if (last && std::abs(last->distance(q)) < p_.trackDistanceM) near.push_back(int(i));
-    }
+    // Every 2nd grid point of every 2nd grid row is plenty for RANSAC
+    // (19,200 of a 640x480 frame's 307,200 pixels).
+    for (int v = 0; v < cloud.height; v += 2)
+      for (int u = 0; u < cloud.width; u += 2) {
+        const std::size_t i = std::size_t(v) * std::size_t(cloud.width) + std::size_t(u);
+        const Vec3& q = cloud.points[i];
+        if (q[2] <= 0) continue;
+        if (below ? q[1] > 0.3f : q[1] < -0.3f) side.push_back(int(i));
+        if (last && std::abs(last->distance(q)) < p_.trackDistanceM) near.push_back(int(i));
+      }
     std::optional<Plane> found = last ? fitPlane(cloud, near, p_) : std::nullopt;
-    if (!found) found = fitPlane(cloud, side, p_);
+    // A plane not in view last frame is searched for afresh only every
+    // rescanFrames frames: a fruitless search runs every RANSAC iteration.
+    if (!found && (last || calls_ % std::max(1, p_.rescanFrames) == 0))
+      found = fitPlane(cloud, side, p_);
     // A ground below the camera (camera 0.2-3 m above it), a ceiling above it.
     if (found && (below ? !(found->d > 0.2f && found->d < 3.0f) : !(found->d < -0.3f)))
       found.reset();
@@ -79,6 +86,7 @@ PlaneRemoval::Result PlaneRemoval::apply(const OrganizedCloud& cloud) {
   };
   r.ground = search(lastGround_, true);
   r.ceiling = search(lastCeiling_, false);
+  ++calls_;
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     const Vec3& q = cloud.points[i];
     if (q[2] <= 0) continue;

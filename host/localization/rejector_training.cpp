@@ -45,7 +45,8 @@ void collectRejectorSamples(FrameSource& source, const RejectorTraining& o,
       for (const auto& t : *f->truth) {
         const float d = distance(c.centroid, t.center);
         nearest = std::min(nearest, d);
-        positive = positive || (d <= o.positiveDistanceM && t.visible.value_or(1.0) >= o.minVisible);
+        positive =
+            positive || (d <= o.positiveDistanceM && t.visible.value_or(1.0) >= o.minVisible);
       }
       if (!positive && nearest <= o.negativeDistanceM) {
         ++samples.ignored;
@@ -89,11 +90,13 @@ TrainedRejector trainRejector(const RejectorSamples& s, const RejectorTraining& 
   // lost here is lost to every later stage, while a false candidate still
   // has to survive the tracker's confirmation.
   std::sort(pos.begin(), pos.end());
-  const std::size_t k = std::min(pos.size() - 1,
-                                 std::size_t(std::floor((1.0 - o.targetRecall) * double(pos.size()))));
+  const std::size_t k = std::min(
+      pos.size() - 1, std::size_t(std::floor((1.0 - o.targetRecall) * double(pos.size()))));
   out.model.threshold = std::min(0.0f, pos[k]);
-  const auto tp = std::count_if(pos.begin(), pos.end(), [&](float v) { return v >= out.model.threshold; });
-  const auto fp = std::count_if(neg.begin(), neg.end(), [&](float v) { return v >= out.model.threshold; });
+  const auto tp =
+      std::count_if(pos.begin(), pos.end(), [&](float v) { return v >= out.model.threshold; });
+  const auto fp =
+      std::count_if(neg.begin(), neg.end(), [&](float v) { return v >= out.model.threshold; });
   out.trainRecall = double(tp) / double(pos.size());
   out.trainPrecision = tp + fp ? double(tp) / double(tp + fp) : 1.0;
   return out;

@@ -82,12 +82,14 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
       first = seedNumber(spec, seeds.substr(0, dash));
       last = dash == std::string::npos ? first : seedNumber(spec, seeds.substr(dash + 1));
       if (last < first || last - first >= 10000)
-        throw InvalidArgument("source '" + spec + "': seed range must be FIRST-LAST, at most 10000");
+        throw InvalidArgument("source '" + spec +
+                              "': seed range must be FIRST-LAST, at most 10000");
     }
     const sim::SimConfig config = sim::SimConfig::preset(preset);
     if (!keep(std::nullopt, only)) return out;
     for (std::uint64_t seed = first; seed <= last; ++seed)
-      out.push_back({"sim:" + preset + ":" + std::to_string(seed), std::nullopt, std::nullopt, [config, seed]() {
+      out.push_back({"sim:" + preset + ":" + std::to_string(seed), std::nullopt, std::nullopt,
+                     [config, seed]() {
                        return std::unique_ptr<FrameSource>(new sim::SceneSimulator(config, seed));
                      }});
     return out;
@@ -105,9 +107,8 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
   if (fs::is_regular_file(p)) {
     const std::string ext = p.extension().string();
     if (ext == ".pcd") {
-      out.push_back({spec, std::nullopt, 1, [p]() {
-                       return std::unique_ptr<FrameSource>(new SingleCloudSource(p));
-                     }});
+      out.push_back({spec, std::nullopt, 1,
+                     [p]() { return std::unique_ptr<FrameSource>(new SingleCloudSource(p)); }});
     } else if (ext == ".oni") {
       out.push_back({spec, std::nullopt, std::nullopt, [spec]() {
                        return std::unique_ptr<FrameSource>(new openni2::OpenNi2Source(spec));
@@ -141,9 +142,8 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
                      return std::unique_ptr<FrameSource>(new pcd::GrabberSequenceSource(p));
                    }});
   } else if (pcds) {
-    out.push_back({spec, std::nullopt, std::nullopt, [p]() {
-                     return std::unique_ptr<FrameSource>(new pcd::PcdSequenceSource(p));
-                   }});
+    out.push_back({spec, std::nullopt, std::nullopt,
+                   [p]() { return std::unique_ptr<FrameSource>(new pcd::PcdSequenceSource(p)); }});
   } else {
     throw InvalidArgument("source '" + spec +
                           "': a folder with no dataset.json, *.pcd or frame_*_depth.* files");

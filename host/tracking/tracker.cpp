@@ -175,8 +175,8 @@ std::vector<AffiliationRegion> Tracker::update(const RgbdFrame& frame,
       const float frames = float(std::max<std::int64_t>(1, frame.index - t.lastFrame));
       if (t.hits > 0 || t.misses > 0)
         for (int a = 0; a < 3; ++a)
-          t.velocity[std::size_t(a)] = p_.velocityDamping *
-                                       (c[std::size_t(a)] - t.position[std::size_t(a)]) / frames;
+          t.velocity[std::size_t(a)] =
+              p_.velocityDamping * (c[std::size_t(a)] - t.position[std::size_t(a)]) / frames;
       if (t.misses > 0 && t.confirmed) ++counts_.reidentified;
       t.position = c;
       t.lastFrame = frame.index;

@@ -8,6 +8,7 @@
 #include "adhuc/frame.hpp"
 #include "adhuc/evaluation/tracking_metrics.hpp"
 #include "adhuc/image.hpp"
+#include "adhuc/localization/baseline_localizer.hpp"
 #include "adhuc/localization/hog_rejector.hpp"
 #include "adhuc/localization/localizer.hpp"
 #include "adhuc/localization/rejector_training.hpp"

@@ -37,12 +37,13 @@ commands:
                           score localization + tracking against ground truth: precision,
                           recall, MOTA, IDF1, identity switches, rejections per stage and
                           time per stage
-  train-rejector SOURCE -o MODEL.json [--every N] [--split train|test|all]
+  train-rejector SOURCE -o MODEL.json [--every N] [--name NAME] [--split train|test|all]
                           train the HOG rejector's linear SVM on a labelled source's
                           candidates (default split: train)
   version                 print the version
 
 Common options: --frames N (per sequence), --sequences N (the first N), --split,
+--localizer adhuc|baseline (baseline: HOG sliding windows, 800 per frame),
 --confirm N (hits in a row before a new person is reported; default 3, 1 for a
 single point cloud).
 SOURCE: sim:PRESET[:SEED[-LAST]] (easy, paper, hard), sim:benchmark, an ARMI dataset

@@ -27,6 +27,7 @@ namespace {
 
 struct PipelineOptions {
   std::string rejector = "sim";  // HogModel::fromSpec, or "none"
+  bool baseline = false;         // --localizer baseline: HOG sliding windows
   std::int64_t maxFrames = -1;   // per sequence
   std::size_t maxSequences = 0;  // 0: all
   int confirm = -1;              // Tracker::Parameters::confirmFrames; -1: its default
@@ -43,6 +44,10 @@ bool pipelineOption(const std::vector<std::string>& args, std::size_t& i, Pipeli
   };
   if (a == "--rejector") {
     o.rejector = value();
+  } else if (a == "--localizer") {
+    const std::string& v = value();
+    if (v != "adhuc" && v != "baseline") usageError(cmd + ": --localizer needs adhuc or baseline");
+    o.baseline = v == "baseline";
   } else if (a == "--frames") {
     o.maxFrames = std::int64_t(parseNumber(a, value()));
   } else if (a == "--confirm") {
@@ -75,9 +80,35 @@ std::vector<SequenceOpener> limit(std::vector<SequenceOpener> s, const PipelineO
 Tracker::Parameters trackerParameters(const PipelineOptions& o, const SequenceOpener& s) {
   Tracker::Parameters p;
   if (o.confirm > 0) p.confirmFrames = o.confirm;
-  if (s.frames && *s.frames < p.confirmFrames) p.confirmFrames = int(std::max<std::int64_t>(1, *s.frames));
+  if (s.frames && *s.frames < p.confirmFrames)
+    p.confirmFrames = int(std::max<std::int64_t>(1, *s.frames));
   return p;
 }
+
+// The AdHuC localizer or the sliding-window baseline, one interface.
+class AnyLocalizer {
+ public:
+  AnyLocalizer(const PipelineOptions& o, const Localizer::Parameters& p) {
+    if (o.baseline)
+      baseline_.emplace();
+    else
+      adhuc_.emplace(p);
+  }
+  localization::LocalizationResult localize(const RgbdFrame& f) {
+    return adhuc_ ? adhuc_->localize(f) : baseline_->localize(f);
+  }
+  std::string describe() const {
+    if (baseline_)
+      return "baseline HOG sliding windows (" + std::to_string(baseline_->windowsPerFrame()) +
+             " windows per frame, stride " + std::to_string(baseline_->stride()) + ")";
+    return std::string("AdHuC, HOG rejector: ") +
+           (adhuc_->hogModel() ? adhuc_->hogModel()->name : "none");
+  }
+
+ private:
+  std::optional<Localizer> adhuc_;
+  std::optional<localization::BaselineLocalizer> baseline_;
+};
 
 Localizer::Parameters localizerParameters(const PipelineOptions& o) {
   Localizer::Parameters p;
@@ -92,8 +123,8 @@ Localizer::Parameters localizerParameters(const PipelineOptions& o) {
 
 nlohmann::json regionJson(const AffiliationRegion& r) {
   auto v3 = [](const localization::Vec3& v) {
-    return nlohmann::json::array({std::round(v[0] * 1e4) / 1e4, std::round(v[1] * 1e4) / 1e4,
-                                  std::round(v[2] * 1e4) / 1e4});
+    return nlohmann::json::array(
+        {std::round(v[0] * 1e4) / 1e4, std::round(v[1] * 1e4) / 1e4, std::round(v[2] * 1e4) / 1e4});
   };
   return {{"id", r.id},
           {"box", {r.box.x, r.box.y, r.box.width, r.box.height}},
@@ -168,17 +199,15 @@ int cmdTrack(const std::vector<std::string>& args) {
   if (sequences.empty()) usageError("track: '" + source + "' holds no sequence");
   if (!draw.empty()) fs::create_directories(draw);
   const Localizer::Parameters lp = localizerParameters(o);
-  nlohmann::json doc{{"format", "adhuc-tracks/1"}, {"source", source}, {"sequences", nlohmann::json::array()}};
+  nlohmann::json doc{
+      {"format", "adhuc-tracks/1"}, {"source", source}, {"sequences", nlohmann::json::array()}};
   std::int64_t frames = 0;
   double ms = 0;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     auto src = sequences[s].open();
-    Localizer localizer(lp);
+    AnyLocalizer localizer(o, lp);
     Tracker tracker(trackerParameters(o, sequences[s]));
     nlohmann::json seq{{"name", sequences[s].name}, {"frames", nlohmann::json::array()}};
-    if (localizer.hogModel() == nullptr || s == 0)
-      std::cerr << "track: " << sequences[s].name << " (HOG rejector: "
-                << (localizer.hogModel() ? localizer.hogModel()->name : "none") << ")\n";
     for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
       auto f = src->next();
       if (!f) break;
@@ -190,6 +219,8 @@ int cmdTrack(const std::vector<std::string>& args) {
       if (n == 0 && !loc.hogSkipped.empty() && loc.hogSkipped != "disabled")
         std::cerr << "track: " << sequences[s].name << ": HOG rejector skipped (" << loc.hogSkipped
                   << ")\n";
+      if (n == 0)
+        std::cerr << "track: " << sequences[s].name << ": " << localizer.describe() << "\n";
       nlohmann::json people = nlohmann::json::array();
       for (const auto& r : regions) people.push_back(regionJson(r));
       seq["frames"].push_back({{"frame", f->index}, {"people", people}});
@@ -237,8 +268,7 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
   std::string hogName;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     auto src = sequences[s].open();
-    Localizer localizer(lp);
-    hogName = localizer.hogModel() ? localizer.hogModel()->name : "none";
+    AnyLocalizer localizer(o, lp);
     Tracker tracker(trackerParameters(o, sequences[s]));
     eval.beginSequence();
     for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
@@ -249,6 +279,7 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
                         ": no ground truth persons to evaluate against");
       const auto t0 = std::chrono::steady_clock::now();
       const auto loc = localizer.localize(*f);
+      hogName = localizer.describe();
       const auto t1 = std::chrono::steady_clock::now();
       const auto regions = tracker.update(*f, loc);
       const double all = msSince(t0);
@@ -273,7 +304,7 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
   const double perFrame = frames ? totalMs / double(frames) : 0;
   std::cout << std::fixed << std::setprecision(3);
   std::cout << "## Tracking: " << source << "\n\n"
-            << sequences.size() << " sequences, " << frames << " frames, HOG rejector: " << hogName
+            << sequences.size() << " sequences, " << frames << " frames, localizer: " << hogName
             << (hogSkipped ? " (skipped on " + std::to_string(hogSkipped) + " frames)" : "")
             << "\n\n| precision | recall | MOTA | IDF1 | ID switches | TP | FP | FN |\n"
             << "|---|---|---|---|---|---|---|---|\n"
@@ -293,7 +324,7 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
     nlohmann::json j{{"source", source},
                      {"sequences", sequences.size()},
                      {"frames", frames},
-                     {"hog_rejector", hogName},
+                     {"localizer", hogName},
                      {"precision", m.precision},
                      {"recall", m.recall},
                      {"mota", m.mota},
@@ -318,12 +349,14 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
   PipelineOptions o;
   o.split = armi::Split::Train;
   localization::RejectorTraining t;
-  std::string source, out;
+  std::string source, out, name;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (pipelineOption(args, i, o, "train-rejector")) continue;
     const std::string& a = args[i];
     if ((a == "-o" || a == "--out") && i + 1 < args.size())
       out = args[++i];
+    else if (a == "--name" && i + 1 < args.size())
+      name = args[++i];
     else if (a == "--every" && i + 1 < args.size())
       t.every = int(std::clamp<std::uint64_t>(parseNumber(a, args[++i]), 1, 100000));
     else if (!a.starts_with("-") && source.empty())
@@ -332,7 +365,9 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
       usageError("train-rejector: unknown option '" + a + "'");
   }
   if (source.empty() || out.empty())
-    usageError("usage: adhuc train-rejector SOURCE -o MODEL.json [--every N] [--split train|test|all]");
+    usageError(
+        "usage: adhuc train-rejector SOURCE -o MODEL.json [--every N] [--name NAME] "
+        "[--split train|test|all]");
   const auto sequences = limit(openSequences(source, o.split), o);
   if (sequences.empty()) usageError("train-rejector: '" + source + "' holds no sequence");
   localization::RejectorSamples samples;
@@ -344,7 +379,8 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
               << std::flush;
   }
   std::cerr << "\n";
-  const auto trained = localization::trainRejector(samples, t, "trained on " + source);
+  const auto trained =
+      localization::trainRejector(samples, t, name.empty() ? "trained on " + source : name);
   trained.model.save(out);
   std::cout << out << ": HOG rejector, " << samples.frames << " frames, " << samples.positives
             << " positives, " << samples.negatives << " negatives (" << samples.ignored

@@ -18,7 +18,7 @@ namespace adhuc::evaluation {
 
 struct TrackingMetrics {
   std::int64_t frames = 0;
-  std::int64_t truths = 0;  // evaluated true persons over all frames
+  std::int64_t truths = 0;   // evaluated true persons over all frames
   std::int64_t reports = 0;  // reported persons, less those matched to don't-care ones
   std::int64_t tp = 0, fp = 0, fn = 0, idSwitches = 0;
   std::int64_t idtp = 0;  // frames where the identity-level matching agrees

@@ -50,7 +50,11 @@ class PlaneRemoval {
     float maxTiltDeg = 60.0f;       // camera roll/pitch the planes may have
     float trackDistanceM = 0.25f;   // last frame's plane is searched within this
     int iterations = 150;
-    int minInliers = 400;  // fewer: no such plane in view
+    int minInliers = 200;  // of the RANSAC sample (every 4th grid point); fewer: no such plane
+    // A plane missing last frame is searched for from scratch only every
+    // this many frames (1: every frame). A ceiling or floor coming into view
+    // is found within a third of a second at 30 Hz.
+    int rescanFrames = 10;
   };
   struct Result {
     std::optional<Plane> ground, ceiling;
@@ -59,11 +63,12 @@ class PlaneRemoval {
   PlaneRemoval();
   explicit PlaneRemoval(Parameters p);
   Result apply(const OrganizedCloud& cloud);
-  void reset() { lastGround_.reset(), lastCeiling_.reset(); }
+  void reset() { lastGround_.reset(), lastCeiling_.reset(), calls_ = 0; }
 
  private:
   Parameters p_;
   std::optional<Plane> lastGround_, lastCeiling_;
+  std::int64_t calls_ = 0;
 };
 
 struct DepthInterval {
@@ -97,6 +102,7 @@ struct Candidate {
   Vec3 centroid{}, min{}, max{};
   float topHeightM = 0;  // highest point above the ground (actual height)
   float widthM = 0;      // extent across the view
+  float planarity = 0;   // smallest over largest variance of its points: near 0 for a plane
   Rect box;              // in full-resolution pixels
   int interval = -1;     // which depth of interest
   float hogScore = 0;    // the HOG rejector's score, if it ran (LocalizationResult::hogSkipped)
@@ -109,11 +115,11 @@ const char* rejectorName(Rejector r);
 struct LocalizationResult {
   std::optional<Plane> ground, ceiling;
   std::vector<DepthInterval> intervals;
-  std::vector<Candidate> people;     // accepted
-  std::vector<Candidate> rejected;   // for training negatives and pictures
-  std::vector<Rejector> rejectedBy;  // parallel to `rejected`
+  std::vector<Candidate> people;                 // accepted
+  std::vector<Candidate> rejected;               // for training negatives and pictures
+  std::vector<Rejector> rejectedBy;              // parallel to `rejected`
   std::array<int, kRejectorCount> rejections{};  // per Rejector
-  bool heightSkipped = false;  // no ground plane: the height rejector did not run
+  bool heightSkipped = false;                    // no ground plane: the height rejector did not run
   // The HOG rejector did not run: "depth only" (no color), "no ground" (a
   // metric window needs it) or "disabled"; empty when it ran.
   std::string hogSkipped;

@@ -14,11 +14,11 @@
 namespace adhuc::localization {
 
 struct RejectorTraining {
-  PersonWindow window;                 // the engine's default window
-  int every = 10;                      // use every n-th frame
-  float positiveDistanceM = 0.3f;      // candidate centroid to the person's centroid
-  float negativeDistanceM = 0.8f;      // negatives are farther than this from everyone
-  float minVisible = 0.5f;             // positives: persons at least this visible
+  PersonWindow window;             // the engine's default window
+  int every = 10;                  // use every n-th frame
+  float positiveDistanceM = 0.3f;  // candidate centroid to the person's centroid
+  float negativeDistanceM = 0.8f;  // negatives are farther than this from everyone
+  float minVisible = 0.5f;         // positives: persons at least this visible
   LinearSvmTraining svm;
   float targetRecall = 0.99f;  // the threshold keeps this share of training positives
 };

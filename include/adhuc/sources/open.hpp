@@ -20,8 +20,8 @@ namespace adhuc {
 
 struct SequenceOpener {
   std::string name;
-  std::optional<armi::Split> split;            // where the input says
-  std::optional<std::int64_t> frames;          // where known before opening
+  std::optional<armi::Split> split;                    // where the input says
+  std::optional<std::int64_t> frames;                  // where known before opening
   std::function<std::unique_ptr<FrameSource>()> open;  // opened when needed
 };
 

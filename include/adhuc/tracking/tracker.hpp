@@ -34,7 +34,8 @@ struct AffiliationRegion {
 // The appearance a person's model learns from: color in three horizontal
 // bands of the body (head and shoulders, torso, legs), background masked;
 // for depth-only frames, the body's shape only. Same length either way.
-std::vector<float> appearanceFeatures(const RgbdFrame& frame, const localization::OrganizedCloud& cloud,
+std::vector<float> appearanceFeatures(const RgbdFrame& frame,
+                                      const localization::OrganizedCloud& cloud,
                                       const localization::Candidate& c);
 inline constexpr int kAppearanceFeatures = 3 * 12 + 5;
 
@@ -45,8 +46,8 @@ class Tracker {
     // Tight association: cost = distance / looseDistance - appearanceWeight
     // x confidence, so a strong appearance match beats a slightly nearer one.
     float appearanceWeight = 0.5f;
-    int confirmFrames = 3;    // a new track is reported after this many hits in a row
-    int maxLostFrames = 45;   // a missed track may be re-identified for 1.5 s
+    int confirmFrames = 3;      // a new track is reported after this many hits in a row
+    int maxLostFrames = 45;     // a missed track may be re-identified for 1.5 s
     float reidSpeedMps = 1.5f;  // how far a hidden person may have walked, per second
     float reidMaxDistanceM = 2.0f;
     float reidMinConfidence = 0.0f;  // appearance needed to re-identify
