@@ -25,3 +25,12 @@ if(ADHUC_BUILD_TESTS)
   add_test(NAME bench_localization_smoke
     COMMAND adhuc_bench_localization --benchmark_min_time=0.01)
 endif()
+
+# AdHuC's localizer against PCL's people detector (docs/localization.md).
+add_executable(adhuc_compare_pcl_people compare_pcl_people.cpp)
+target_link_libraries(adhuc_compare_pcl_people PRIVATE adhuc::adhuc ${PCL_LIBRARIES})
+target_include_directories(adhuc_compare_pcl_people SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(adhuc_compare_pcl_people PRIVATE ${PCL_DEFINITIONS}
+  ADHUC_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+adhuc_project_options(adhuc_compare_pcl_people)
+set_target_properties(adhuc_compare_pcl_people PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

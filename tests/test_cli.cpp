@@ -112,3 +112,69 @@ TEST(Cli, DatasetCheckNamesTheDefect) {
   EXPECT_NE(r.output.find("dataset.json: activities: empty"), std::string::npos) << r.output;
   std::filesystem::remove_all(dir);
 }
+
+namespace {
+std::filesystem::path cliTemp(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("adhuc_cli_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+}  // namespace
+
+TEST(Cli, TrackWritesTracksAndPictures) {
+  const auto dir = cliTemp("track");
+  const Result r = run("track sim:easy:3 --frames 12 --out " + (dir / "t.json").string() +
+                       " --draw " + (dir / "pics").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir / "t.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"format\": \"adhuc-tracks/1\""), std::string::npos);
+  EXPECT_NE(text.find("\"frame\": 11"), std::string::npos);
+  EXPECT_NE(text.find("\"id\": 1"), std::string::npos) << "someone is followed";
+  EXPECT_NE(text.find("\"center\""), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "pics" / "s000_000011.png"));
+  EXPECT_NE(r.output.find("ms per frame"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, EvalTrackingReportsTheScoresAsMarkdownAndJson) {
+  const auto dir = cliTemp("evaltrack");
+  const Result r = run("eval-tracking sim:easy:3 --frames 20 --json " + (dir / "m.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* k : {"| precision | recall | MOTA | IDF1 |", "| hog |", "| tracking |"})
+    EXPECT_NE(r.output.find(k), std::string::npos) << k << "\n" << r.output;
+  std::ifstream in(dir / "m.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* k : {"\"precision\"", "\"recall\"", "\"mota\"", "\"idf1\"", "\"id_switches\"",
+                        "\"ms_per_frame\"", "\"rejections\""})
+    EXPECT_NE(text.find(k), std::string::npos) << k;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, TrackingCommandsRefuseBadInputByName) {
+  Result r = run("track /nonexistent/place");
+  EXPECT_EQ(r.status, 64);
+  EXPECT_NE(r.output.find("/nonexistent/place"), std::string::npos) << r.output;
+  r = run("track sim:nopreset:1");
+  EXPECT_EQ(r.status, 64);
+  EXPECT_NE(r.output.find("unknown preset 'nopreset'"), std::string::npos) << r.output;
+  r = run("eval-tracking sim:easy:1 --rejector /nonexistent/model.json --frames 1");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("/nonexistent/model.json"), std::string::npos) << r.output;
+  r = run("train-rejector sim:easy:1");
+  EXPECT_EQ(r.status, 64);  // no -o
+}
+
+TEST(Cli, TrainRejectorWritesAModelTheLocalizerTakes) {
+  const auto dir = cliTemp("trainrej");
+  const auto model = (dir / "rej.json").string();
+  const Result r = run("train-rejector sim:paper:5 --split all --frames 60 --every 5 -o " + model);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("positives"), std::string::npos) << r.output;
+  const Result t = run("track sim:paper:5 --frames 3 --rejector " + model);
+  EXPECT_EQ(t.status, 0) << t.output;
+  EXPECT_NE(t.output.find("HOG rejector: trained on sim:paper:5"), std::string::npos) << t.output;
+  std::filesystem::remove_all(dir);
+}

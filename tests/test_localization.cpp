@@ -8,6 +8,7 @@
 
 #include "adhuc/localization/localizer.hpp"
 #include "adhuc/sources/simulator.hpp"
+#include "adhuc/tracking/tracker.hpp"
 
 using namespace adhuc;
 using namespace adhuc::localization;
@@ -147,4 +148,33 @@ TEST(Localizer, BadFramesGiveNoPeopleAndNoCrash) {
             0);
 
   EXPECT_THROW(OrganizedCloud::fromFrame(wall, 0), InvalidArgument);
+}
+
+// Someone right in front of the sensor fills the whole frame: no floor is in
+// view, so the height rejector and the metric HOG window cannot run (both
+// say so); the blob is kept or rejected by the size and shape stages, and
+// nothing crashes. docs/localization.md, "Bad input".
+TEST(Localizer, APersonFillingTheFrameIsHandled) {
+  RgbdFrame f;
+  f.depthM = Image<float>(640, 480, 0.0f);
+  f.color = Image<Rgb8>(640, 480, Rgb8{120, 90, 60});
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x) {
+      const double u = (x - 320) / 320.0;
+      f.depthM.at(x, y) = float(0.6 + 0.15 * u * u);  // a torso's curve, 0.6-0.75 m away
+    }
+  Localizer loc;
+  const auto r = loc.localize(f);
+  EXPECT_FALSE(r.ground.has_value());
+  EXPECT_TRUE(r.heightSkipped);
+  EXPECT_EQ(r.hogSkipped, "no ground");
+  EXPECT_LE(r.people.size(), 1u);
+  tracking::Tracker t;
+  for (int i = 0; i < 4; ++i) {
+    f.index = i;
+    const auto regions = t.update(f, loc.localize(f));
+    if (i >= 2) {
+      EXPECT_EQ(regions.size(), r.people.size());
+    }
+  }
 }

@@ -76,13 +76,14 @@ void TrackingEvaluator::beginSequence() {
   open_ = true;
 }
 
-void TrackingEvaluator::addFrame(const std::vector<PersonTruth>& truth,
-                                 const std::vector<AffiliationRegion>& reported) {
+std::vector<bool> TrackingEvaluator::addFrame(const std::vector<PersonTruth>& truth,
+                                              const std::vector<AffiliationRegion>& reported) {
   if (!open_) beginSequence();
   ++m_.frames;
   auto evaluated = [&](const PersonTruth& t) { return t.visible.value_or(1.0) >= p_.minVisible; };
   // Reports matched to a don't-care person are set aside first.
   std::vector<AffiliationRegion> reps;
+  std::vector<std::size_t> repOf;  // index in `reported`
   {
     std::vector<std::vector<double>> cost(reported.size(),
                                           std::vector<double>(truth.size(), kForbidden));
@@ -93,7 +94,8 @@ void TrackingEvaluator::addFrame(const std::vector<PersonTruth>& truth,
       }
     const std::vector<int> a = assignMinCost(cost, kForbidden);
     for (std::size_t r = 0; r < reported.size(); ++r)
-      if (a[r] < 0 || evaluated(truth[std::size_t(a[r])])) reps.push_back(reported[r]);
+      if (a[r] < 0 || evaluated(truth[std::size_t(a[r])]))
+        reps.push_back(reported[r]), repOf.push_back(r);
   }
   std::vector<PersonTruth> gts;
   for (const auto& t : truth)
@@ -144,7 +146,12 @@ void TrackingEvaluator::addFrame(const std::vector<PersonTruth>& truth,
     lastMatch_[gts[t].id] = rid;
     current_[gts[t].id] = rid;
   }
-  for (std::size_t r = 0; r < reps.size(); ++r) m_.fp += !repUsed[r];
+  std::vector<bool> falsePositive(reported.size(), false);
+  for (std::size_t r = 0; r < reps.size(); ++r) {
+    m_.fp += !repUsed[r];
+    falsePositive[repOf[r]] = !repUsed[r];
+  }
+  return falsePositive;
 }
 
 TrackingMetrics TrackingEvaluator::result() const {

@@ -22,7 +22,7 @@ void collectRejectorSamples(FrameSource& source, const RejectorTraining& o,
   Localizer localizer(lp);
   HogModel geometry;
   geometry.window = o.window;
-  for (std::int64_t n = 0;; ++n) {
+  for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
     std::optional<RgbdFrame> f = source.next();
     if (!f) break;
     // The planes are followed from frame to frame even where no sample is taken.

@@ -45,8 +45,7 @@ std::uint64_t seedNumber(const std::string& spec, const std::string& s) {
 }
 
 bool keep(std::optional<armi::Split> split, std::optional<armi::Split> only) {
-  if (!only) return true;
-  return split ? *split == *only : *only == armi::Split::Test;
+  return !only || !split || *split == *only;
 }
 
 }  // namespace

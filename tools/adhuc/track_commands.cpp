@@ -175,6 +175,22 @@ void drawFrame(const RgbdFrame& f, const std::vector<AffiliationRegion>& regions
   if (!cv::imwrite(file.string(), img)) throw Error(file.string() + ": cannot write the picture");
 }
 
+// The majority of what a candidate's pixels show in a simulated frame.
+std::string whatItShows(const Image<std::int8_t>& objects,
+                        const localization::LocalizationResult& loc,
+                        const localization::Candidate& c) {
+  std::map<int, int> votes;
+  for (int i : c.points) {
+    const int x = (i % loc.cloud.width) * loc.cloud.step,
+              y = (i / loc.cloud.width) * loc.cloud.step;
+    if (x < objects.width() && y < objects.height()) ++votes[std::max(-10, int(objects.at(x, y)))];
+  }
+  int best = sim::kRoom, n = -1;
+  for (const auto& [label, count] : votes)
+    if (count > n) best = label, n = count;
+  return sim::objectLabelName(best);
+}
+
 double msSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
@@ -266,6 +282,8 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
   std::vector<double> frameMs;
   std::int64_t frames = 0, hogSkipped = 0;
   std::string hogName;
+  // Simulated sources know what each pixel shows: false reports by what they are.
+  std::map<std::string, std::int64_t> falseBy;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     auto src = sequences[s].open();
     AnyLocalizer localizer(o, lp);
@@ -289,7 +307,12 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
       for (std::size_t k = 0; k < 5; ++k) stageMs[k] += loc.stageMs[k];
       for (std::size_t k = 0; k < rejections.size(); ++k) rejections[k] += loc.rejections[k];
       hogSkipped += !loc.hogSkipped.empty() && loc.hogSkipped != "disabled";
-      eval.addFrame(*f->truth, regions);
+      const std::vector<bool> wrong = eval.addFrame(*f->truth, regions);
+      if (const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(src.get()))
+        for (std::size_t k = 0; k < regions.size(); ++k)
+          if (wrong[k])
+            ++falseBy[whatItShows(simSrc->objectLabels(), loc,
+                                  loc.people[std::size_t(regions[k].candidate)])];
       ++frames;
     }
     const auto m = eval.result();
@@ -314,6 +337,12 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
   for (std::size_t k = 0; k < rejections.size(); ++k)
     std::cout << "| " << localization::rejectorName(localization::Rejector(k)) << " | "
               << rejections[k] << " |\n";
+  if (!falseBy.empty() || m.fp == 0) {
+    std::cout << "\n| false reports on (simulated scenes) | count |\n|---|---|\n";
+    for (const char* k : {"person", "robot", "screen", "furniture", "room"})
+      std::cout << "| " << k << (std::string(k) == "person" ? " (a part or a duplicate)" : "")
+                << " | " << (falseBy.count(k) ? falseBy.at(k) : 0) << " |\n";
+  }
   std::cout << "\n| stage | ms per frame |\n|---|---|\n" << std::setprecision(2);
   for (std::size_t k = 0; k < 5; ++k)
     std::cout << "| " << localization::kStageNames[k] << " | "
@@ -340,6 +369,7 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
     for (std::size_t k = 0; k < 5; ++k)
       j["stage_ms"][localization::kStageNames[k]] = frames ? stageMs[k] / double(frames) : 0.0;
     j["stage_ms"]["tracking"] = frames ? trackMs / double(frames) : 0.0;
+    for (const auto& [k, n] : falseBy) j["false_reports_on"][k] = n;
     writeFileAtomically(jsonOut, j.dump(1) + "\n");
   }
   return 0;
@@ -370,6 +400,7 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
         "[--split train|test|all]");
   const auto sequences = limit(openSequences(source, o.split), o);
   if (sequences.empty()) usageError("train-rejector: '" + source + "' holds no sequence");
+  t.maxFrames = o.maxFrames;
   localization::RejectorSamples samples;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     auto src = sequences[s].open();

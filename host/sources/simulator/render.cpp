@@ -31,7 +31,7 @@ struct Hit {
   float t;  // along the normalized ray
   V3 n;     // surface normal (world)
   Rgbf albedo;
-  int object;  // person index, or -1
+  int object;  // person index, or an ObjectLabel
   bool emissive;
 };
 
@@ -151,8 +151,10 @@ struct Project {
 }  // namespace
 
 void render(const SceneFrame& sc, const CameraIntrinsics& cam, const SensorModel& sensor,
-            std::uint64_t seed, RgbdFrame& out, std::vector<PersonPixels>& people) {
+            std::uint64_t seed, RgbdFrame& out, std::vector<PersonPixels>& people,
+            Image<std::int8_t>* objects) {
   const int W = cam.width, H = cam.height;
+  if (objects) *objects = Image<std::int8_t>(W, H, std::int8_t(kRoom));
   out.depthM = Image<float>(W, H);
   out.color = Image<Rgb8>(W, H);
   std::vector<Hit> hits(std::size_t(W) * H);
@@ -202,7 +204,7 @@ void render(const SceneFrame& sc, const CameraIntrinsics& cam, const SensorModel
       for (int x = 0; x < W; ++x) {
         float il;
         const V3 rd = rayDir(x, y, il);
-        Hit best{1e30f, {0, 0, 0}, {0, 0, 0}, -1, false};
+        Hit best{1e30f, {0, 0, 0}, {0, 0, 0}, kRoom, false};
         int surface = -1;
         auto plane = [&](float o, float d, float at, int s, V3 n) {
           if (std::abs(d) < 1e-9f) return;
@@ -229,7 +231,7 @@ void render(const SceneFrame& sc, const CameraIntrinsics& cam, const SensorModel
           const V3 rd = rayDir(x, y, il);
           Hit& h = hits[std::size_t(y) * W + x];
           if (!hitBox(ro, rd, b, t, n, front) || t >= h.t) continue;
-          h = {t, n, b.albedo, -1, false};
+          h = {t, n, b.albedo, b.screen >= 0 ? kScreen : kFurniture, false};
           if (front && b.screen >= 0) {
             const V3 p = ro + rd * t;
             const float u = (p.x - b.lo.x) / (b.hi.x - b.lo.x),
@@ -264,6 +266,7 @@ void render(const SceneFrame& sc, const CameraIntrinsics& cam, const SensorModel
         rayDir(x, y, il);
         const float z = h.t * il;  // depth along the optical axis
         idealDepth[k] = z;
+        if (objects) objects->at(x, y) = std::int8_t(h.object);
         for (int p = 0; p < kMaxPeople; ++p)
           if (covered[k] & (1u << p)) ++pp[std::size_t(p)].covered;
         if (h.object >= 0) {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "adhuc/frame.hpp"
+#include "adhuc/sources/simulator.hpp"
 #include "sources/simulator/body.hpp"
 
 namespace adhuc::sim {
@@ -24,7 +25,7 @@ struct SceneFrame {
   Room room;
   std::vector<Box> boxes;
   std::vector<Capsule> capsules;
-  std::vector<int> owner;  // per capsule: person index (0..7), or -1 (robot, not a person)
+  std::vector<int> owner;  // per capsule: person index (0..7), or kRobot
   std::int64_t frame = 0;
   float illumination = 1.0f;  // global light gain
 };
@@ -40,9 +41,11 @@ struct PersonPixels {
   double sx = 0, sy = 0, sz = 0;  // sum of visible points, camera frame
 };
 
-// Renders one frame into `out` (color and depthM sized to the camera) and the
-// per-person pixel statistics of the ideal (noise-free) image. Two threads.
+// Renders one frame into `out` (color and depthM sized to the camera), the
+// per-person pixel statistics of the ideal (noise-free) image and, if
+// `objects` is given, what each pixel shows (sim::ObjectLabel). Two threads.
 void render(const SceneFrame& scene, const CameraIntrinsics& cam, const SensorModel& sensor,
-            std::uint64_t seed, RgbdFrame& out, std::vector<PersonPixels>& people);
+            std::uint64_t seed, RgbdFrame& out, std::vector<PersonPixels>& people,
+            Image<std::int8_t>* objects = nullptr);
 
 }  // namespace adhuc::sim

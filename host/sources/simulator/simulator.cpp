@@ -106,6 +106,7 @@ struct SceneSimulator::Impl {
   float cameraHeight = 1.15f, cameraPitch = 0.1f;
   float robotZ = 1.3f, robotSpan = 1.4f, robotPeriod = 9.0f;
   armi::SequenceLabels labels;
+  Image<std::int8_t> objects;  // of the last frame
 
   Impl(const SimConfig& c, std::uint64_t s) : config(c), seed(s) {
     if (c.players != 0 && (c.players < 1 || c.players > 8))
@@ -284,7 +285,7 @@ struct SceneSimulator::Impl {
       const V3 root{robotSpan * std::sin(t2), 0, robotZ};
       const std::size_t before = s.capsules.size();
       poseRobot(root, std::cos(t2) >= 0 ? -kPi / 2 : kPi / 2, t * 1.6f, s.capsules);
-      s.owner.insert(s.owner.end(), s.capsules.size() - before, -1);
+      s.owner.insert(s.owner.end(), s.capsules.size() - before, int(kRobot));
     }
     return s;
   }
@@ -298,6 +299,22 @@ std::string SceneSimulator::name() const { return "simulator seed " + std::to_st
 const CameraIntrinsics& SceneSimulator::camera() const { return impl_->camera; }
 std::int64_t SceneSimulator::frameCount() const { return impl_->frames; }
 const armi::SequenceLabels& SceneSimulator::segments() const { return impl_->labels; }
+const Image<std::int8_t>& SceneSimulator::objectLabels() const { return impl_->objects; }
+
+const char* objectLabelName(int label) {
+  switch (label) {
+    case kRoom:
+      return "room";
+    case kRobot:
+      return "robot";
+    case kScreen:
+      return "screen";
+    case kFurniture:
+      return "furniture";
+    default:
+      return label >= 0 ? "person" : "?";
+  }
+}
 
 std::optional<RgbdFrame> SceneSimulator::next() {
   Impl& s = *impl_;
@@ -310,7 +327,7 @@ std::optional<RgbdFrame> SceneSimulator::next() {
   std::vector<PersonPixels> people;
   SensorModel sensor;
   sensor.noise = s.config.sensorNoise;
-  render(s.sceneAt(f), s.camera, sensor, s.seed, out, people);
+  render(s.sceneAt(f), s.camera, sensor, s.seed, out, people, &s.objects);
   std::vector<PersonTruth> truth;
   for (std::size_t i = 0; i < s.players.size(); ++i) {
     const PersonPixels& q = people[i];

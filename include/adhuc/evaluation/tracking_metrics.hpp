@@ -36,8 +36,9 @@ class TrackingEvaluator {
   explicit TrackingEvaluator(Parameters p);
   // Identities restart with each sequence.
   void beginSequence();
-  void addFrame(const std::vector<PersonTruth>& truth,
-                const std::vector<tracking::AffiliationRegion>& reported);
+  // Returns, per report, whether it was a false positive.
+  std::vector<bool> addFrame(const std::vector<PersonTruth>& truth,
+                             const std::vector<tracking::AffiliationRegion>& reported);
   TrackingMetrics result() const;  // over every sequence so far
 
  private:

@@ -16,6 +16,7 @@ namespace adhuc::localization {
 struct RejectorTraining {
   PersonWindow window;             // the engine's default window
   int every = 10;                  // use every n-th frame
+  std::int64_t maxFrames = -1;     // per sequence; -1: all
   float positiveDistanceM = 0.3f;  // candidate centroid to the person's centroid
   float negativeDistanceM = 0.8f;  // negatives are farther than this from everyone
   float minVisible = 0.5f;         // positives: persons at least this visible

@@ -26,7 +26,8 @@ struct SequenceOpener {
 };
 
 // The sequences `spec` names, optionally only those of one split (inputs
-// without a split are then kept only for Split::Test, as test material).
+// that have no split, such as sim:PRESET:SEEDS, are always kept: the user
+// named them).
 // InvalidArgument for a spec that names nothing; DataError for a bad input.
 std::vector<SequenceOpener> openSequences(const std::string& spec,
                                           std::optional<armi::Split> only = std::nullopt);

@@ -44,6 +44,16 @@ struct SimConfig {
   static std::vector<std::string> presetNames();
 };
 
+// What a simulated pixel shows: a person's index (0, 1, ...; ground-truth id
+// minus 1) or one of these.
+enum ObjectLabel : std::int8_t {
+  kRoom = -1,       // floor, walls, ceiling
+  kRobot = -2,      // the small walking robot
+  kScreen = -3,     // the TV and the monitors
+  kFurniture = -4,  // desks, shelf, the occluding box
+};
+const char* objectLabelName(int label);  // "person", "room", "robot", "screen", "furniture"
+
 // One scene as a FrameSource: frames are rendered on demand.
 class SceneSimulator final : public FrameSource {
  public:
@@ -56,6 +66,9 @@ class SceneSimulator final : public FrameSource {
   std::int64_t frameCount() const;
   // The activity segments of the whole scene (ARMI labels without frames).
   const armi::SequenceLabels& segments() const;
+  // What each pixel of the last frame from next() shows (ObjectLabel); for
+  // scoring false detections by what they are.
+  const Image<std::int8_t>& objectLabels() const;
 
  private:
   struct Impl;
