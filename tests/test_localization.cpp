@@ -170,10 +170,11 @@ TEST(Localizer, APersonFillingTheFrameIsHandled) {
   EXPECT_EQ(r.hogSkipped, "no ground");
   EXPECT_LE(r.people.size(), 1u);
   tracking::Tracker t;
-  for (int i = 0; i < 4; ++i) {
+  const int confirm = t.parameters().confirmFrames;
+  for (int i = 0; i < confirm + 2; ++i) {
     f.index = i;
     const auto regions = t.update(f, loc.localize(f));
-    if (i >= 2) {
+    if (i >= confirm - 1) {
       EXPECT_EQ(regions.size(), r.people.size());
     }
   }

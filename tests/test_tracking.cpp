@@ -142,8 +142,8 @@ TEST(Tracker, KeepsIdentitiesWhenTwoPeopleCross) {
     const float x = -1.5f + 3.0f * float(f) / 89.0f;
     Scene s = makeScene(f, {{{x, 3.0f}, kRed}, {{-x, 3.2f}, kBlue}});
     const auto regions = t.update(s.frame, s.loc);
-    if (f < 2) {
-      EXPECT_TRUE(regions.empty()) << "a new person is reported after 3 frames";
+    if (f < t.parameters().confirmFrames - 1) {
+      EXPECT_TRUE(regions.empty()) << "a new person is reported after confirmFrames hits";
       continue;
     }
     ASSERT_EQ(regions.size(), 2u) << "frame " << f;
@@ -181,11 +181,12 @@ TEST(Tracker, EmptyFramesAndDepthOnlyFramesAreFine) {
   Tracker t;
   Scene empty = makeScene(0, {});
   EXPECT_TRUE(t.update(empty.frame, empty.loc).empty());
-  for (int f = 1; f < 6; ++f) {
+  const int confirm = t.parameters().confirmFrames;
+  for (int f = 1; f < confirm + 3; ++f) {
     Scene s = makeScene(f, {{{0.0f, 2.0f}, kRed}});
     s.frame.color = {};  // depth only: shape features only
     const auto r = t.update(s.frame, s.loc);
-    if (f >= 3) {
+    if (f >= confirm) {
       ASSERT_EQ(r.size(), 1u);
     }
   }

@@ -44,7 +44,7 @@ commands:
 
 Common options: --frames N (per sequence), --sequences N (the first N), --split,
 --localizer adhuc|baseline (baseline: HOG sliding windows, 800 per frame),
---confirm N (hits in a row before a new person is reported; default 3, 1 for a
+--confirm N (hits in a row before a new person is reported; default 5, 1 for a
 single point cloud).
 SOURCE: sim:PRESET[:SEED[-LAST]] (easy, paper, hard), sim:benchmark, an ARMI dataset
 folder, a .pcd file, a folder of .pcd files or of PCL grabber frames, an .oni file,

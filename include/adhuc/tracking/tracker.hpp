@@ -46,7 +46,9 @@ class Tracker {
     // Tight association: cost = distance / looseDistance - appearanceWeight
     // x confidence, so a strong appearance match beats a slightly nearer one.
     float appearanceWeight = 0.5f;
-    int confirmFrames = 3;      // a new track is reported after this many hits in a row
+    // A new track is reported after this many hits in a row (measured: 3, 5
+    // and 8 on the benchmark, docs/localization.md; 5 is the best IDF1).
+    int confirmFrames = 5;
     int maxLostFrames = 45;     // a missed track may be re-identified for 1.5 s
     float reidSpeedMps = 1.5f;  // how far a hidden person may have walked, per second
     float reidMaxDistanceM = 2.0f;
