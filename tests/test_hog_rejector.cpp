@@ -11,6 +11,7 @@
 #include "adhuc/localization/rejector_training.hpp"
 #include "adhuc/sources/pcd_sequence.hpp"
 #include "adhuc/sources/simulator.hpp"
+#include "near_person.hpp"
 #include "shared_data.hpp"
 #include "temp_dir.hpp"
 
@@ -226,8 +227,7 @@ TEST(LocalizerGolden, SimulatedSceneRecallAndPrecision) {
       if (t.visible.value_or(0) < 0.5) continue;
       ++people;
       for (const auto& c : r.people) {
-        const double dx = c.centroid[0] - t.center[0], dz = c.centroid[2] - t.center[2];
-        if (dx * dx + dz * dz < 0.25) {
+        if (nearPerson(c, t)) {
           ++found;
           break;
         }
@@ -236,8 +236,7 @@ TEST(LocalizerGolden, SimulatedSceneRecallAndPrecision) {
     for (const auto& c : r.people) {
       ++reported;
       for (const auto& t : *f->truth) {
-        const double dx = c.centroid[0] - t.center[0], dz = c.centroid[2] - t.center[2];
-        if (dx * dx + dz * dz < 0.25) {
+        if (nearPerson(c, t)) {
           ++right;
           break;
         }

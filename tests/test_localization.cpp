@@ -9,6 +9,7 @@
 #include "adhuc/localization/localizer.hpp"
 #include "adhuc/sources/simulator.hpp"
 #include "adhuc/tracking/tracker.hpp"
+#include "near_person.hpp"
 
 using namespace adhuc;
 using namespace adhuc::localization;
@@ -112,8 +113,7 @@ TEST(Localizer, FindsEveryMostlyVisibleSimulatedPerson) {
       if (t.visible.value_or(0) < 0.5) continue;
       ++people;
       for (const auto& c : r.people) {
-        const double dx = c.centroid[0] - t.center[0], dz = c.centroid[2] - t.center[2];
-        if (dx * dx + dz * dz < 0.25) {
+        if (nearPerson(c, t)) {
           ++found;
           break;
         }

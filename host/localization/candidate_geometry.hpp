@@ -10,10 +10,8 @@ Vec3 sub(const Vec3& a, const Vec3& b);
 float dot(const Vec3& a, const Vec3& b);
 // Across-the-view direction in the ground plane, or the camera's x.
 Vec3 lateralAxis(const std::optional<Plane>& ground);
-// Centroid, extent, actual height, width and box of c.points.
+// Centroid, extent, actual height, width, box and planarity of c.points.
 void measure(Candidate& c, const OrganizedCloud& cloud, const std::optional<Plane>& ground,
              const Vec3& lateral);
-// Smallest over largest variance of the points: near 0 for a plane.
-float planarity(const Candidate& c, const OrganizedCloud& cloud);
 
 }  // namespace adhuc::localization::detail

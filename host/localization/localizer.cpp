@@ -154,14 +154,11 @@ void measure(Candidate& c, const OrganizedCloud& cloud, const std::optional<Plan
   c.planarity = ev[2] > 0 ? float(std::max(0.0, ev[0]) / ev[2]) : 0.0f;
 }
 
-float planarity(const Candidate& c, const OrganizedCloud&) { return c.planarity; }
-
 }  // namespace detail
 
 using detail::dot;
 using detail::lateralAxis;
 using detail::measure;
-using detail::planarity;
 using detail::sub;
 
 LocalizationResult Localizer::localize(const RgbdFrame& frame) {
@@ -272,7 +269,7 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   for (auto& c : queue) {
     // A plane (a wall, a desk front) is never people side by side: its
     // pieces must not be split into person-sized candidates.
-    if (c.widthM <= p_.maxPersonWidthM || !res.ground || planarity(c, cloud) < p_.planarityRatio) {
+    if (c.widthM <= p_.maxPersonWidthM || !res.ground || c.planarity < p_.planarityRatio) {
       split.push_back(std::move(c));
       continue;
     }
@@ -385,7 +382,7 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
       reject(std::move(c), Rejector::Height);
     } else if (c.widthM * c.topHeightM > p_.maxSizeM2) {
       reject(std::move(c), Rejector::Size);
-    } else if (planarity(c, cloud) < p_.planarityRatio) {
+    } else if (c.planarity < p_.planarityRatio) {
       reject(std::move(c), Rejector::SurfaceNormal);
     } else if (res.hogSkipped.empty() && !hogAccepts(c)) {
       reject(std::move(c), Rejector::Hog);

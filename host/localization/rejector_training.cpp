@@ -20,8 +20,6 @@ void collectRejectorSamples(FrameSource& source, const RejectorTraining& o,
   Localizer::Parameters lp;
   lp.useHog = false;  // every candidate the geometric stages keep, and their rejects
   Localizer localizer(lp);
-  HogModel geometry;
-  geometry.window = o.window;
   for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
     std::optional<RgbdFrame> f = source.next();
     if (!f) break;

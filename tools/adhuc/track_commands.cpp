@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -195,6 +194,40 @@ double msSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
+// What one frame of a sequence gave, for the commands to use.
+struct FrameRun {
+  std::int64_t n = 0;  // position in the sequence
+  const RgbdFrame& frame;
+  const localization::LocalizationResult& loc;
+  const std::vector<AffiliationRegion>& regions;
+  double localizeMs = 0, trackMs = 0;
+};
+
+// Opens one sequence, runs the localizer and the tracker over its frames (at
+// most o.maxFrames), and hands each frame to `use`. `check` sees each frame
+// before it is processed (to refuse it). Returns the localizer's description.
+template <typename Check, typename Use>
+std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o,
+                        const Localizer::Parameters& lp, Check&& check, Use&& use) {
+  auto src = seq.open();
+  AnyLocalizer localizer(o, lp);
+  Tracker tracker(trackerParameters(o, seq));
+  for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
+    auto f = src->next();
+    if (!f) break;
+    check(*f, *src);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto loc = localizer.localize(*f);
+    const auto t1 = std::chrono::steady_clock::now();
+    const auto regions = tracker.update(*f, loc);
+    const double trackMs = msSince(t1);
+    use(FrameRun{n, *f, loc, regions, std::chrono::duration<double, std::milli>(t1 - t0).count(),
+                 trackMs},
+        *src);
+  }
+  return localizer.describe();
+}
+
 }  // namespace
 
 int cmdTrack(const std::vector<std::string>& args) {
@@ -220,32 +253,26 @@ int cmdTrack(const std::vector<std::string>& args) {
   std::int64_t frames = 0;
   double ms = 0;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
-    auto src = sequences[s].open();
-    AnyLocalizer localizer(o, lp);
-    Tracker tracker(trackerParameters(o, sequences[s]));
     nlohmann::json seq{{"name", sequences[s].name}, {"frames", nlohmann::json::array()}};
-    for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
-      auto f = src->next();
-      if (!f) break;
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto loc = localizer.localize(*f);
-      const auto regions = tracker.update(*f, loc);
-      ms += msSince(t0);
-      ++frames;
-      if (n == 0 && !loc.hogSkipped.empty() && loc.hogSkipped != "disabled")
-        std::cerr << "track: " << sequences[s].name << ": HOG rejector skipped (" << loc.hogSkipped
-                  << ")\n";
-      if (n == 0)
-        std::cerr << "track: " << sequences[s].name << ": " << localizer.describe() << "\n";
-      nlohmann::json people = nlohmann::json::array();
-      for (const auto& r : regions) people.push_back(regionJson(r));
-      seq["frames"].push_back({{"frame", f->index}, {"people", people}});
-      if (!draw.empty()) {
-        char name[64];
-        std::snprintf(name, sizeof name, "s%03zu_%06lld.png", s, static_cast<long long>(f->index));
-        drawFrame(*f, regions, loc, fs::path(draw) / name);
-      }
-    }
+    const std::string described = runSequence(
+        sequences[s], o, lp, [](const RgbdFrame&, const FrameSource&) {},
+        [&](const FrameRun& r, const FrameSource&) {
+          ms += r.localizeMs + r.trackMs;
+          ++frames;
+          if (r.n == 0 && !r.loc.hogSkipped.empty() && r.loc.hogSkipped != "disabled")
+            std::cerr << "track: " << sequences[s].name << ": HOG rejector skipped ("
+                      << r.loc.hogSkipped << ")\n";
+          nlohmann::json people = nlohmann::json::array();
+          for (const auto& a : r.regions) people.push_back(regionJson(a));
+          seq["frames"].push_back({{"frame", r.frame.index}, {"people", people}});
+          if (!draw.empty()) {
+            char name[64];
+            std::snprintf(name, sizeof name, "s%03zu_%06lld.png", s,
+                          static_cast<long long>(r.frame.index));
+            drawFrame(r.frame, r.regions, r.loc, fs::path(draw) / name);
+          }
+        });
+    std::cerr << "track: " << sequences[s].name << ": " << described << "\n";
     doc["sequences"].push_back(std::move(seq));
   }
   const std::string text = doc.dump(1) + "\n";
@@ -285,36 +312,29 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
   // Simulated sources know what each pixel shows: false reports by what they are.
   std::map<std::string, std::int64_t> falseBy;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
-    auto src = sequences[s].open();
-    AnyLocalizer localizer(o, lp);
-    Tracker tracker(trackerParameters(o, sequences[s]));
     eval.beginSequence();
-    for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
-      auto f = src->next();
-      if (!f) break;
-      if (!f->truth)
-        throw DataError(sequences[s].name + ": frame " + std::to_string(f->index) +
+    auto needTruth = [&](const RgbdFrame& f, const FrameSource&) {
+      if (!f.truth)
+        throw DataError(sequences[s].name + ": frame " + std::to_string(f.index) +
                         ": no ground truth persons to evaluate against");
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto loc = localizer.localize(*f);
-      hogName = localizer.describe();
-      const auto t1 = std::chrono::steady_clock::now();
-      const auto regions = tracker.update(*f, loc);
-      const double all = msSince(t0);
-      trackMs += msSince(t1);
-      totalMs += all;
-      frameMs.push_back(all);
-      for (std::size_t k = 0; k < 5; ++k) stageMs[k] += loc.stageMs[k];
-      for (std::size_t k = 0; k < rejections.size(); ++k) rejections[k] += loc.rejections[k];
-      hogSkipped += !loc.hogSkipped.empty() && loc.hogSkipped != "disabled";
-      const std::vector<bool> wrong = eval.addFrame(*f->truth, regions);
-      if (const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(src.get()))
-        for (std::size_t k = 0; k < regions.size(); ++k)
-          if (wrong[k])
-            ++falseBy[whatItShows(simSrc->objectLabels(), loc,
-                                  loc.people[std::size_t(regions[k].candidate)])];
-      ++frames;
-    }
+    };
+    hogName =
+        runSequence(sequences[s], o, lp, needTruth, [&](const FrameRun& r, const FrameSource& src) {
+          const double all = r.localizeMs + r.trackMs;
+          trackMs += r.trackMs;
+          totalMs += all;
+          frameMs.push_back(all);
+          for (std::size_t k = 0; k < 5; ++k) stageMs[k] += r.loc.stageMs[k];
+          for (std::size_t k = 0; k < rejections.size(); ++k) rejections[k] += r.loc.rejections[k];
+          hogSkipped += !r.loc.hogSkipped.empty() && r.loc.hogSkipped != "disabled";
+          const std::vector<bool> wrong = eval.addFrame(*r.frame.truth, r.regions);
+          if (const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(&src))
+            for (std::size_t k = 0; k < r.regions.size(); ++k)
+              if (wrong[k])
+                ++falseBy[whatItShows(simSrc->objectLabels(), r.loc,
+                                      r.loc.people[std::size_t(r.regions[k].candidate)])];
+          ++frames;
+        });
     const auto m = eval.result();
     std::cerr << "\reval-tracking: " << (s + 1) << "/" << sequences.size() << " sequences, "
               << frames << " frames, recall " << std::fixed << std::setprecision(3) << m.recall
