@@ -56,6 +56,15 @@ add_library(adhuc SHARED
   host/saliency/spatial_filter.cpp
   host/conformance/conformance.cpp
   host/saliency/spatial_filter_op.cpp
+  host/saliency/frame_history.cpp
+  host/saliency/saliency_response.cpp
+  host/saliency/local_maxima.cpp
+  host/description/support_depth.cpp
+  host/description/hog3d.cpp
+  host/features/feature_extractor.cpp
+  host/saliency/saliency_response_op.cpp
+  host/saliency/local_maxima_op.cpp
+  host/description/hog3d_op.cpp
   host/sources/files.cpp
   host/sources/armi_dataset.cpp
   host/sources/utd_mhad.cpp

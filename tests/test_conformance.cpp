@@ -46,9 +46,10 @@ class Conformance : public ::testing::Test {
 adhuc::Backend* Conformance::device_ = nullptr;
 std::string Conformance::problem_;
 
-void expectAllPass(adhuc::Backend& device, const adhuc::conformance::Options& options,
+void expectAllPass(adhuc::Backend& device, adhuc::conformance::Options options,
                    const std::string& operation) {
   std::size_t cases = 0;
+  options.operation = operation;
   for (const auto& op : adhuc::conformance::run(device, options)) {
     if (op.operation != operation) continue;
     for (const auto& c : op.cases) {
@@ -70,4 +71,31 @@ TEST_F(Conformance, SaliencySpatialFilterOtherSeed) {
   options.seed = 977;
   options.randomCases = 40;
   expectAllPass(*device_, options, "saliency.spatial_filter");
+}
+
+TEST_F(Conformance, SaliencyResponse) { expectAllPass(*device_, {}, "saliency.response"); }
+
+TEST_F(Conformance, SaliencyResponseOtherSeed) {
+  adhuc::conformance::Options options;
+  options.seed = 977;
+  options.randomCases = 30;
+  expectAllPass(*device_, options, "saliency.response");
+}
+
+TEST_F(Conformance, LocalMaxima) { expectAllPass(*device_, {}, "saliency.local_maxima"); }
+
+TEST_F(Conformance, LocalMaximaOtherSeed) {
+  adhuc::conformance::Options options;
+  options.seed = 977;
+  options.randomCases = 40;
+  expectAllPass(*device_, options, "saliency.local_maxima");
+}
+
+TEST_F(Conformance, Hog3dBinning) { expectAllPass(*device_, {}, "description.hog3d_binning"); }
+
+TEST_F(Conformance, Hog3dBinningOtherSeed) {
+  adhuc::conformance::Options options;
+  options.seed = 977;
+  options.randomCases = 40;
+  expectAllPass(*device_, options, "description.hog3d_binning");
 }

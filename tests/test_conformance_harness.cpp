@@ -40,6 +40,22 @@ class OffByOneBackend final : public Backend {
     if (!out.empty()) out.data()[out.pixelCount() / 2] += 1;
     return out;
   }
+  Image<std::int64_t> saliencyResponse(const saliency::ResponseInput& in) override {
+    return offByOne(saliency::saliencyResponseReference(in));
+  }
+  Image<std::uint8_t> localMaxima(const saliency::LocalMaximaInput& in) override {
+    return offByOne(saliency::localMaximaReference(in));
+  }
+  Image<std::int64_t> hog3dBinning(const description::Hog3dInput& in) override {
+    return offByOne(description::hog3dBinningReference(in));
+  }
+
+ private:
+  template <class T>
+  static Image<T> offByOne(Image<T> out) {
+    if (!out.empty()) out.data()[out.pixelCount() / 2] ^= 1;
+    return out;
+  }
 };
 }  // namespace
 

@@ -13,4 +13,16 @@ Image<std::int32_t> CpuReferenceBackend::spatialSaliencyFilter(
   return saliency::spatialFilterReference(input);
 }
 
+Image<std::int64_t> CpuReferenceBackend::saliencyResponse(const saliency::ResponseInput& input) {
+  return saliency::saliencyResponseReference(input);
+}
+
+Image<std::uint8_t> CpuReferenceBackend::localMaxima(const saliency::LocalMaximaInput& input) {
+  return saliency::localMaximaReference(input);
+}
+
+Image<std::int64_t> CpuReferenceBackend::hog3dBinning(const description::Hog3dInput& input) {
+  return description::hog3dBinningReference(input);
+}
+
 }  // namespace adhuc

@@ -13,6 +13,9 @@ class CpuReferenceBackend final : public Backend {
   BackendKind kind() const noexcept override { return BackendKind::CpuReference; }
   std::string description() const override;
   Image<std::int32_t> spatialSaliencyFilter(const saliency::SpatialFilterInput& input) override;
+  Image<std::int64_t> saliencyResponse(const saliency::ResponseInput& input) override;
+  Image<std::uint8_t> localMaxima(const saliency::LocalMaximaInput& input) override;
+  Image<std::int64_t> hog3dBinning(const description::Hog3dInput& input) override;
 
  private:
   std::string note_;

@@ -1,6 +1,10 @@
 #include "backend/opencl_backend.hpp"
 
+#include <algorithm>
 #include <array>
+#include <bit>
+#include <cstring>
+#include <limits>
 
 #include "adhuc/kernel_abi.h"
 
@@ -55,7 +59,76 @@ void writeRegion(opencl::Context& ctx, cl_mem buffer, const Image<T>& frame, con
         "clEnqueueWriteBufferRect");
 }
 
+template <class T>
+void writeAll(opencl::Context& ctx, cl_mem buffer, const std::vector<T>& v) {
+  if (v.empty()) return;
+  check(clEnqueueWriteBuffer(ctx.queue(), buffer, CL_FALSE, 0, v.size() * sizeof(T), v.data(), 0,
+                             nullptr, nullptr),
+        "clEnqueueWriteBuffer");
+}
+
+void enqueue3d(opencl::Context& ctx, cl_kernel k, std::size_t x, std::size_t y, std::size_t z) {
+  const std::array<std::size_t, 3> global{x, y, z};
+  check(clEnqueueNDRangeKernel(ctx.queue(), k, 3, nullptr, global.data(), nullptr, 0, nullptr,
+                               nullptr),
+        "clEnqueueNDRangeKernel");
+}
+
+cl_mem makeBuffer(opencl::Context& ctx, cl_mem_flags flags, std::size_t bytes,
+                  opencl::BufferHandle& into) {
+  cl_int err = CL_SUCCESS;
+  into = opencl::BufferHandle(
+      clCreateBuffer(ctx.context(), flags, std::max<std::size_t>(bytes, 1), nullptr, &err));
+  check(err, "clCreateBuffer");
+  return into.get();
+}
+
+int slotOf(std::int64_t frame, int capacity) {
+  return int(((frame % capacity) + capacity) % capacity);
+}
+
 }  // namespace
+
+OpenClBackend::DeviceFrames& OpenClBackend::residentFrames(const saliency::FrameHistory& history,
+                                                           std::int64_t first, std::int64_t last) {
+  DeviceFrames& d = frames_;
+  if (d.generation != history.generation() || d.capacity != history.capacity() ||
+      d.width != history.width() || d.height != history.height() || d.color != history.hasColor()) {
+    const bool realloc = d.capacity != history.capacity() || d.width != history.width() ||
+                         d.height != history.height() || !d.depthM;
+    d.generation = history.generation();
+    d.capacity = history.capacity();
+    d.width = history.width();
+    d.height = history.height();
+    d.color = history.hasColor();
+    d.slotFrame.assign(std::size_t(d.capacity), std::numeric_limits<std::int64_t>::min());
+    if (realloc) {
+      const std::size_t px = std::size_t(d.capacity) * std::size_t(d.width) * std::size_t(d.height);
+      makeBuffer(ctx_, CL_MEM_READ_ONLY, px * sizeof(std::uint16_t), d.intensity);
+      makeBuffer(ctx_, CL_MEM_READ_ONLY, px * sizeof(std::uint16_t), d.depthCm);
+      makeBuffer(ctx_, CL_MEM_READ_ONLY, px * sizeof(float), d.depthM);
+    }
+  }
+  const std::size_t px = std::size_t(d.width) * std::size_t(d.height);
+  for (std::int64_t t = first; t <= last; ++t) {
+    const int slot = slotOf(t, d.capacity);
+    if (d.slotFrame[std::size_t(slot)] == t) continue;
+    const saliency::ChannelFrame& f = history.at(t);
+    auto put = [&](cl_mem buffer, const void* data, std::size_t bytes) {
+      check(clEnqueueWriteBuffer(ctx_.queue(), buffer, CL_FALSE, std::size_t(slot) * px * bytes,
+                                 px * bytes, data, 0, nullptr, nullptr),
+            "clEnqueueWriteBuffer");
+    };
+    if (d.color) put(d.intensity.get(), f.intensity.data(), sizeof(std::uint16_t));
+    put(d.depthCm.get(), f.depthCm.data(), sizeof(std::uint16_t));
+    put(d.depthM.get(), f.depthM.data(), sizeof(float));
+    d.slotFrame[std::size_t(slot)] = t;
+  }
+  // The history's images stay alive and unchanged while the caller holds
+  // it, but not necessarily after: wait for the copies before returning.
+  check(clFinish(ctx_.queue()), "clFinish");
+  return d;
+}
 
 OpenClBackend::OpenClBackend(const opencl::DeviceEntry& device) : ctx_(device) {}
 
@@ -110,6 +183,144 @@ Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::Spatial
                                 extent.data(), stride * sizeof(std::int32_t), 0, extent[0], 0,
                                 out.data(), 0, nullptr, nullptr),
         "clEnqueueReadBufferRect");
+  return out;
+}
+
+Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInput& in) {
+  in.validate();
+  const int w = std::max(in.region.width, 0), h = std::max(in.region.height, 0);
+  Image<std::int64_t> out(w, h);
+  if (in.region.empty()) return out;
+  const int rt = in.temporal.radius;
+  DeviceFrames& ring = residentFrames(in.history, in.centreFrame - rt, in.centreFrame + rt);
+
+  const std::size_t vw = ADHUC_SPATIAL_VECTOR_WIDTH;
+  const std::size_t r = std::size_t(in.spatial.radius);
+  const std::size_t stride = roundUp(std::size_t(w), vw);
+  const std::size_t taps = std::size_t(2 * rt + 1);
+  std::vector<cl_int> slots(taps);
+  std::vector<cl_float> nearM(taps), farM(taps);
+  for (std::size_t i = 0; i < taps; ++i) {
+    slots[i] = slotOf(in.centreFrame - rt + std::int64_t(i), ring.capacity);
+    nearM[i] = in.windows[i].nearM;
+    farM[i] = in.windows[i].farM;
+  }
+  cl_mem slotBuf = frameTable_.get(ctx_, taps * sizeof(cl_int));
+  cl_mem nearBuf = nearTable_.get(ctx_, taps * sizeof(cl_float));
+  cl_mem farBuf = farTable_.get(ctx_, taps * sizeof(cl_float));
+  cl_mem evenBuf = evenTaps_.get(ctx_, taps * sizeof(cl_int));
+  cl_mem oddBuf = oddTaps_.get(ctx_, taps * sizeof(cl_int));
+  cl_mem spatialTaps = taps_.get(ctx_, in.spatial.q15.size() * sizeof(std::int32_t));
+  cl_mem planes = planes_.get(ctx_, 4 * (stride + 2 * r) * std::size_t(h) * sizeof(cl_int));
+  cl_mem rows = rows_.get(ctx_, 4 * stride * (std::size_t(h) + 2 * r) * sizeof(cl_int));
+  cl_mem result = response_.get(ctx_, stride * std::size_t(h) * sizeof(cl_long));
+  writeAll(ctx_, slotBuf, slots);
+  writeAll(ctx_, nearBuf, nearM);
+  writeAll(ctx_, farBuf, farM);
+  writeAll(ctx_, evenBuf, in.temporal.even);
+  writeAll(ctx_, oddBuf, in.temporal.odd);
+  writeAll(ctx_, spatialTaps, in.spatial.q15);
+
+  const cl_int useIntensity = in.alphaQ8 != ADHUC_ALPHA_ONE ? 1 : 0;
+  const cl_int useDepth = in.alphaQ8 != 0 ? 1 : 0;
+  const cl_int fw = ring.width, fpx = ring.width * ring.height, ntaps = cl_int(taps);
+  const cl_int rx = in.region.x, ry = in.region.y, cw = w, ch = h, cstride = cl_int(stride),
+               radius = in.spatial.radius, alpha = in.alphaQ8;
+  // A depth-only ring has no intensity buffer content; bind the depth one.
+  cl_mem intensity = ring.color ? ring.intensity.get() : ring.depthCm.get();
+  cl_kernel kt = ctx_.kernel("saliency_response", "saliency_temporal");
+  setArgs(kt, intensity, ring.depthCm.get(), ring.depthM.get(), fw, fpx, slotBuf, nearBuf, farBuf,
+          evenBuf, oddBuf, ntaps, rx, ry, cw, ch, cstride, radius, useIntensity, useDepth, planes);
+  enqueue2d(ctx_, kt, stride + 2 * r, std::size_t(h));
+
+  // The x pass only on the planes R uses.
+  const cl_int firstPlane = useIntensity ? 0 : 2;
+  const std::size_t planeCount = std::size_t(useIntensity + useDepth) * 2;
+  cl_kernel kx = ctx_.kernel("saliency_response", "saliency_response_x");
+  setArgs(kx, planes, ch, cstride, spatialTaps, radius, firstPlane, rows);
+  enqueue3d(ctx_, kx, stride / vw, std::size_t(h) + 2 * r, planeCount);
+
+  cl_kernel ky = ctx_.kernel("saliency_response", "saliency_response_y");
+  setArgs(ky, rows, ch, cstride, spatialTaps, radius, alpha, result);
+  enqueue2d(ctx_, ky, stride / vw, std::size_t(h));
+
+  const std::array<std::size_t, 3> origin{0, 0, 0};
+  const std::array<std::size_t, 3> extent{std::size_t(w) * sizeof(cl_long), std::size_t(h), 1};
+  check(clEnqueueReadBufferRect(ctx_.queue(), result, CL_TRUE, origin.data(), origin.data(),
+                                extent.data(), stride * sizeof(cl_long), 0, extent[0], 0,
+                                out.data(), 0, nullptr, nullptr),
+        "clEnqueueReadBufferRect");
+  return out;
+}
+
+Image<std::uint8_t> OpenClBackend::localMaxima(const saliency::LocalMaximaInput& in) {
+  in.validate();
+  const int w = in.response.width(), h = in.response.height();
+  Image<std::uint8_t> out(w, h);
+  if (out.empty()) return out;
+  const std::size_t px = std::size_t(w) * std::size_t(h);
+  cl_mem response = response_.get(ctx_, px * sizeof(cl_long));
+  cl_mem depth = depth_.get(ctx_, px * sizeof(float));
+  cl_mem flags = flags_.get(ctx_, px);
+  check(clEnqueueWriteBuffer(ctx_.queue(), response, CL_FALSE, 0, px * sizeof(cl_long),
+                             in.response.data(), 0, nullptr, nullptr),
+        "clEnqueueWriteBuffer");
+  writeRegion(ctx_, depth, in.depth, in.region);
+  const cl_int cw = w, ch = h, radius = in.radius;
+  const cl_long threshold = in.threshold;
+  cl_kernel k = ctx_.kernel("local_maxima", "local_maxima");
+  setArgs(k, response, depth, cw, ch, cl_float(in.surface.nearM), cl_float(in.surface.farM),
+          threshold, radius, flags);
+  enqueue2d(ctx_, k, std::size_t(w), std::size_t(h));
+  check(clEnqueueReadBuffer(ctx_.queue(), flags, CL_TRUE, 0, px, out.data(), 0, nullptr, nullptr),
+        "clEnqueueReadBuffer");
+  return out;
+}
+
+Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& in) {
+  in.validate();
+  Image<std::int64_t> out(ADHUC_HOG3D_ROW_VALUES, int(in.supports.size()));
+  if (in.supports.empty()) return out;
+  std::int64_t first = std::numeric_limits<std::int64_t>::max(), last = first + 1;
+  last = std::numeric_limits<std::int64_t>::min();
+  for (const auto& s : in.supports) {
+    first = std::min(first, s.firstFrame - 1);
+    last = std::max(last, s.firstFrame + s.frames);
+  }
+  DeviceFrames& ring = residentFrames(in.history, first, last);
+
+  std::vector<cl_int> table(8 * in.supports.size(), 0);
+  for (std::size_t i = 0; i < in.supports.size(); ++i) {
+    const auto& s = in.supports[i];
+    cl_int* e = &table[8 * i];
+    e[0] = slotOf(s.firstFrame - 1, ring.capacity);
+    e[1] = s.frames;
+    e[2] = s.x;
+    e[3] = s.y;
+    e[4] = s.side;
+    e[5] = std::bit_cast<cl_int>(s.window.nearM);
+    e[6] = std::bit_cast<cl_int>(s.window.farM);
+  }
+  std::vector<cl_int> normals;
+  for (const auto& n : description::icosahedronNormalsQ10())
+    normals.insert(normals.end(), n.begin(), n.end());
+  cl_mem supports = supports_.get(ctx_, table.size() * sizeof(cl_int));
+  cl_mem normalBuf = normals_.get(ctx_, normals.size() * sizeof(cl_int));
+  cl_mem bins = bins_.get(ctx_, out.sizeBytes());
+  writeAll(ctx_, supports, table);
+  writeAll(ctx_, normalBuf, normals);
+
+  const cl_int fw = ring.width, fh = ring.height, cap = ring.capacity,
+               count = cl_int(in.supports.size()), threshold = description::neighbourThresholdQ10(),
+               color = ring.color ? 1 : 0;
+  cl_mem intensity = ring.color ? ring.intensity.get() : ring.depthCm.get();
+  cl_kernel k = ctx_.kernel("hog3d", "hog3d_binning");
+  setArgs(k, intensity, ring.depthCm.get(), ring.depthM.get(), fw, fh, cap, supports, count,
+          normalBuf, threshold, color, bins);
+  enqueue3d(ctx_, k, ADHUC_HOG3D_CELLS, in.supports.size(), 2);
+  check(clEnqueueReadBuffer(ctx_.queue(), bins, CL_TRUE, 0, out.sizeBytes(), out.data(), 0, nullptr,
+                            nullptr),
+        "clEnqueueReadBuffer");
   return out;
 }
 

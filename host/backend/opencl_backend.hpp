@@ -1,4 +1,6 @@
 #pragma once
+#include <vector>
+
 #include "adhuc/backend.hpp"
 #include "opencl/runtime.hpp"
 
@@ -12,11 +14,40 @@ class OpenClBackend final : public Backend {
   BackendKind kind() const noexcept override { return BackendKind::OpenCl; }
   std::string description() const override;
   Image<std::int32_t> spatialSaliencyFilter(const saliency::SpatialFilterInput& input) override;
+  Image<std::int64_t> saliencyResponse(const saliency::ResponseInput& input) override;
+  Image<std::uint8_t> localMaxima(const saliency::LocalMaximaInput& input) override;
+  Image<std::int64_t> hog3dBinning(const description::Hog3dInput& input) override;
 
   opencl::Context& context() noexcept { return ctx_; }
 
  private:
+  // The device copy of a FrameHistory: slot = frame index mod capacity; a
+  // frame is uploaded the first time an operation needs it, so in steady
+  // state each frame crosses to the device once, whoever reads it.
+  struct DeviceFrames {
+    std::uint64_t generation = 0;
+    int capacity = 0, width = 0, height = 0;
+    bool color = false;
+    std::vector<std::int64_t> slotFrame;
+    opencl::BufferHandle intensity, depthCm, depthM;
+  };
+  // Makes frames [first, last] of `history` resident; returns the ring.
+  DeviceFrames& residentFrames(const saliency::FrameHistory& history, std::int64_t first,
+                               std::int64_t last);
+
   opencl::Context ctx_;
+  DeviceFrames frames_;
+  opencl::ScratchBuffer frameTable_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer evenTaps_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer oddTaps_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer nearTable_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer farTable_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer planes_{CL_MEM_READ_WRITE};
+  opencl::ScratchBuffer response_{CL_MEM_READ_WRITE};
+  opencl::ScratchBuffer flags_{CL_MEM_WRITE_ONLY};
+  opencl::ScratchBuffer supports_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer normals_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer bins_{CL_MEM_WRITE_ONLY};
   opencl::ScratchBuffer channel_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer depth_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer taps_{CL_MEM_READ_ONLY};

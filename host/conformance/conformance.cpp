@@ -4,6 +4,9 @@
 
 #include "adhuc/backend.hpp"
 #include "conformance/compare.hpp"
+#include "description/hog3d_op.hpp"
+#include "saliency/local_maxima_op.hpp"
+#include "saliency/saliency_response_op.hpp"
 #include "saliency/spatial_filter_op.hpp"
 
 namespace adhuc::conformance {
@@ -40,6 +43,7 @@ OperationReport runOperation(
     const std::function<void(const std::string&, const CaseResult&)>& onCase) {
   OperationReport report;
   report.operation = Op::kName;
+  if (!options.operation.empty() && options.operation != Op::kName) return report;
   for (const auto& problem : Op::conformanceProblems(options)) {
     report.cases.push_back(runCase<Op>(device, problem));
     if (onCase) onCase(report.operation, report.cases.back());
@@ -49,12 +53,27 @@ OperationReport runOperation(
 
 }  // namespace
 
-std::vector<std::string> operationNames() { return {saliency::SpatialFilterOp::kName}; }
+std::vector<std::string> operationNames() {
+  return {saliency::SpatialFilterOp::kName, saliency::ResponseOp::kName,
+          saliency::LocalMaximaOp::kName, description::Hog3dOp::kName};
+}
 
 std::vector<OperationReport> run(
     Backend& device, const Options& options,
     const std::function<void(const std::string&, const CaseResult&)>& onCase) {
-  return {runOperation<saliency::SpatialFilterOp>(device, options, onCase)};
+  const auto names = operationNames();
+  if (!options.operation.empty() &&
+      std::find(names.begin(), names.end(), options.operation) == names.end())
+    throw InvalidArgument("conformance: no operation named '" + options.operation + "'");
+  std::vector<OperationReport> reports{
+      runOperation<saliency::SpatialFilterOp>(device, options, onCase),
+      runOperation<saliency::ResponseOp>(device, options, onCase),
+      runOperation<saliency::LocalMaximaOp>(device, options, onCase),
+      runOperation<description::Hog3dOp>(device, options, onCase)};
+  if (!options.operation.empty())
+    std::erase_if(reports,
+                  [&](const OperationReport& r) { return r.operation != options.operation; });
+  return reports;
 }
 
 }  // namespace adhuc::conformance

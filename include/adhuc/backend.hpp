@@ -6,8 +6,11 @@
 #include <memory>
 #include <string>
 
+#include "adhuc/description/hog3d.hpp"
 #include "adhuc/device.hpp"
 #include "adhuc/image.hpp"
+#include "adhuc/saliency/local_maxima.hpp"
+#include "adhuc/saliency/saliency_response.hpp"
 #include "adhuc/saliency/spatial_filter.hpp"
 
 namespace adhuc {
@@ -26,6 +29,16 @@ class Backend {
   // eq. (1)-(3): pass-through mask times separable Gaussian over the region.
   // Output: region-sized Q8 image (kernel_abi.h). Throws InvalidArgument.
   virtual Image<std::int32_t> spatialSaliencyFilter(const saliency::SpatialFilterInput& input) = 0;
+
+  // eq. (1)-(6): the saliency response R over one affiliation region.
+  // Region-sized int64 (kernel_abi.h). Throws InvalidArgument.
+  virtual Image<std::int64_t> saliencyResponse(const saliency::ResponseInput& input) = 0;
+
+  // Sec. 3: 1 at each local maximum of R on the person's surface, else 0.
+  virtual Image<std::uint8_t> localMaxima(const saliency::LocalMaximaInput& input) = 0;
+
+  // Sec. 4: HOG3D votes and gradient counts, one row per support region.
+  virtual Image<std::int64_t> hog3dBinning(const description::Hog3dInput& input) = 0;
 };
 
 // The backend the selection names. Cpu and Auto never fail; OpenCl throws

@@ -30,7 +30,8 @@ struct OperationReport {
 
 struct Options {
   std::uint64_t seed = 20260613;
-  int randomCases = 24;  // seeded random sizes and regions, beyond the fixed ones
+  int randomCases = 24;   // seeded random sizes and regions, beyond the fixed ones
+  std::string operation;  // run only this one (operationNames()); empty: all
 };
 
 // Names of the operations the suite covers.

@@ -40,4 +40,75 @@ typedef int64_t adhuc_i64;
 #define ADHUC_PASSES_THROUGH(z, near_m, far_m) \
   ((z) > 0.0f && (z) >= (near_m) && (z) < (far_m))
 
+
+/* ---- channel samples (saliency/frame_history.hpp) ------------------------------
+ * Both channels are small unsigned integers so every filter below is exact in
+ * int32/int64: intensity is 8-bit luma, depth is centimetres, both clamped to
+ * ADHUC_MAX_SAMPLE. Centimetres put depth on intensity's scale (a person 2.5 m
+ * away against nothing is a 250-unit step; a bright shirt against a dark wall
+ * is a 100-200 unit step), so alpha = 0.5 weighs the channels alike, and a
+ * centimetre is the Kinect's own noise at 2.5 m (docs/features.md).        */
+#define ADHUC_MAX_SAMPLE 1023
+
+/* ---- temporal Gabor and the saliency response, eq. (4)-(6) ------------------
+ * Temporal taps: the even (cos) and odd (sin) halves of eq. (5) at integer
+ * frame offsets -radius..radius, Q15. Per pixel the temporal sum of masked
+ * samples is an exact int32 (|sample| <= 1023, sum |tap| < 2^16), rounded
+ * once to Q4 (arithmetic shift: floor((v + 2^10) / 2^11)). The spatial
+ * Gaussian of eq. (3) then runs on those Q4 planes exactly as in the spatial
+ * filter (x pass int32, y pass int64, one rounding to Q(4+8) = Q12). The
+ * energy of a channel is even^2 + odd^2 (int64 < 2^45); R mixes the two
+ * channels with alpha in Q8: R = (256 - a) E_i + a E_d (< 2^54).          */
+#define ADHUC_MAX_TEMPORAL_RADIUS 31
+#define ADHUC_TEMPORAL_SHIFT 11
+#define ADHUC_TEMPORAL_ROUND (1 << (ADHUC_TEMPORAL_SHIFT - 1))
+#define ADHUC_ALPHA_ONE 256
+
+/* ---- local maxima of R, sec. 3 ------------------------------------------------
+ * A pixel is a feature iff R > threshold, its depth lies on the person's
+ * surface (the pass-through window given) and it beats every other pixel of
+ * the (2 radius + 1)^2 window inside the region: strictly those before it in
+ * row-major order, or equally those after it. A plateau therefore yields
+ * exactly one feature, its first pixel, on every backend.                  */
+#define ADHUC_MAX_SUPPRESSION_RADIUS 31
+
+/* ---- HOG3D gradient binning, eq. (9)-(12) -------------------------------------
+ * Per support region: Nx x Ny x Nt cells, 20 bins (the icosahedron's face
+ * normals, Q10 integers), per cell 20 integer votes and the count of voxels
+ * with a non-zero gradient (the M of eq. (12) is their sum over the cells).
+ * A voxel's gradient is the central difference of masked samples (exact
+ * ints, |g_k| <= 2046); it votes max(0, n_b . g - T |g|) into bin b, T the
+ * Q10 cosine between neighbouring normals and |g| the floor of the exact
+ * integer square root. Output row per support: channel-major, then cell
+ * (t, y, x order), then 20 votes and the count.                           */
+#define ADHUC_HOG3D_BINS 20
+#define ADHUC_HOG3D_NORMAL_ONE 1024
+#define ADHUC_HOG3D_CELLS_X 4
+#define ADHUC_HOG3D_CELLS_Y 4
+#define ADHUC_HOG3D_CELLS_T 3
+#define ADHUC_HOG3D_CELLS (ADHUC_HOG3D_CELLS_X * ADHUC_HOG3D_CELLS_Y * ADHUC_HOG3D_CELLS_T)
+#define ADHUC_HOG3D_CELL_VALUES (ADHUC_HOG3D_BINS + 1)
+#define ADHUC_HOG3D_CHANNEL_VALUES (ADHUC_HOG3D_CELLS * ADHUC_HOG3D_CELL_VALUES)
+#define ADHUC_HOG3D_ROW_VALUES (2 * ADHUC_HOG3D_CHANNEL_VALUES)
+#define ADHUC_HOG3D_MAX_SIDE 255
+
+/* floor(sqrt(v)) for v < 2^30, by the digit-by-digit method: the same
+ * integer steps on every backend (a float sqrt would differ by rounding). */
+static inline adhuc_i32 adhuc_isqrt(adhuc_i32 v)
+{
+  adhuc_i32 root = 0;
+  adhuc_i32 bit = 1 << 28;
+  while (bit > v) bit >>= 2;
+  while (bit != 0) {
+    if (v >= root + bit) {
+      v -= root + bit;
+      root = (root >> 1) + bit;
+    } else {
+      root >>= 1;
+    }
+    bit >>= 2;
+  }
+  return root;
+}
+
 #endif /* ADHUC_KERNEL_ABI_H */

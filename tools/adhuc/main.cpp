@@ -15,7 +15,7 @@ constexpr const char* kUsage =
 
 commands:
   devices                 list the OpenCL platforms and devices, and the default choice
-  conformance [--seed S] [--random-cases N]
+  conformance [--seed S] [--random-cases N] [--operation NAME]
                           run every operation on the CPU reference and on the OpenCL
                           device, compare whole outputs byte for byte; exit 1 on any
                           difference, 2 when no OpenCL device can be used
@@ -144,6 +144,8 @@ int cmdConformance(const Args& a) {
         options.seed = v;
       else
         options.randomCases = int(std::min<std::uint64_t>(v, 100000));
+    } else if (s == "--operation" && i + 1 < a.rest.size()) {
+      options.operation = a.rest[++i];
     } else {
       usageError("conformance: unknown option '" + s + "'");
     }
