@@ -16,12 +16,20 @@ target_link_libraries(adhuc_bench_localization PRIVATE adhuc::adhuc benchmark::b
 adhuc_project_options(adhuc_bench_localization)
 set_target_properties(adhuc_bench_localization PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+add_executable(adhuc_bench_features bench_features.cpp)
+target_link_libraries(adhuc_bench_features PRIVATE adhuc::adhuc benchmark::benchmark)
+target_include_directories(adhuc_bench_features PRIVATE ${PROJECT_SOURCE_DIR}/host)
+adhuc_project_options(adhuc_bench_features)
+set_target_properties(adhuc_bench_features PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 if(ADHUC_BUILD_TESTS)
   # Only that it runs and its self-check passes; the figures are in docs/benchmarks.md.
   add_test(NAME bench_kernels_smoke
     COMMAND adhuc_bench_kernels --benchmark_min_time=0.01)
   add_test(NAME bench_sources_smoke
     COMMAND adhuc_bench_sources --benchmark_min_time=0.01)
+  add_test(NAME bench_features_smoke
+    COMMAND adhuc_bench_features --benchmark_min_time=0.01 --benchmark_filter=OpenCl)
   add_test(NAME bench_localization_smoke
     COMMAND adhuc_bench_localization --benchmark_min_time=0.01)
 endif()

@@ -12,9 +12,8 @@
 #include "adhuc/kernel_abi.h"
 
 inline int masked_sample(__global const ushort* samples, __global const float* depth_m,
-                         const int slot, const int frame_width, const int frame_height,
-                         const int x, const int y, const float near_m, const float far_m)
-{
+                         const int slot, const int frame_width, const int frame_height, const int x,
+                         const int y, const float near_m, const float far_m) {
   if (x < 0 || y < 0 || x >= frame_width || y >= frame_height) return 0;
   const int at = (slot * frame_height + y) * frame_width + x;
   return ADHUC_PASSES_THROUGH(depth_m[at], near_m, far_m) ? (int)samples[at] : 0;
@@ -22,12 +21,11 @@ inline int masked_sample(__global const ushort* samples, __global const float* d
 
 __kernel void hog3d_binning(__global const ushort* restrict ring_intensity,
                             __global const ushort* restrict ring_depth_cm,
-                            __global const float* restrict ring_depth_m,
-                            const int frame_width, const int frame_height, const int capacity,
+                            __global const float* restrict ring_depth_m, const int frame_width,
+                            const int frame_height, const int capacity,
                             __global const int* restrict supports, const int support_count,
-                            __constant int* normals, const int threshold,
-                            const int has_color, __global long* restrict out)
-{
+                            __constant int* normals, const int threshold, const int has_color,
+                            __global long* restrict out) {
   const int cell = (int)get_global_id(0);
   const int s = (int)get_global_id(1);
   const int channel = (int)get_global_id(2);
@@ -63,16 +61,18 @@ __kernel void hog3d_binning(__global const ushort* restrict ring_intensity,
           if (gx == 0 && gy == 0 && gt == 0) continue;
           count += 1;
           const int magnitude = adhuc_isqrt(gx * gx + gy * gy + gt * gt);
-          for (int b = 0; b < ADHUC_HOG3D_BINS; ++b) {
-            const int p = normals[3 * b] * gx + normals[3 * b + 1] * gy +
-                          normals[3 * b + 2] * gt - threshold * magnitude;
-            if (p > 0) votes[b] += p;
+          const int t = threshold * magnitude;
+          /* normal b + 10 = -normal b: one projection votes both ways */
+          for (int b = 0; b < ADHUC_HOG3D_BINS / 2; ++b) {
+            const int p = normals[3 * b] * gx + normals[3 * b + 1] * gy + normals[3 * b + 2] * gt;
+            votes[b] += max(p - t, 0);
+            votes[b + ADHUC_HOG3D_BINS / 2] += max(-p - t, 0);
           }
         }
     }
   }
-  __global long* o = out + (long)s * ADHUC_HOG3D_ROW_VALUES +
-                     channel * ADHUC_HOG3D_CHANNEL_VALUES + cell * ADHUC_HOG3D_CELL_VALUES;
+  __global long* o = out + (long)s * ADHUC_HOG3D_ROW_VALUES + channel * ADHUC_HOG3D_CHANNEL_VALUES +
+                     cell * ADHUC_HOG3D_CELL_VALUES;
   for (int b = 0; b < ADHUC_HOG3D_BINS; ++b) o[b] = votes[b];
   o[ADHUC_HOG3D_BINS] = count;
 }

@@ -8,11 +8,9 @@
 #include "adhuc/kernel_abi.h"
 
 __kernel void local_maxima(__global const long* restrict response,
-                           __global const float* restrict depth, const int width,
-                           const int height, const float near_m, const float far_m,
-                           const long threshold, const int radius,
-                           __global uchar* restrict out)
-{
+                           __global const float* restrict depth, const int width, const int height,
+                           const float near_m, const float far_m, const long threshold,
+                           const int radius, __global uchar* restrict out) {
   const int x = (int)get_global_id(0);
   const int y = (int)get_global_id(1);
   if (x >= width || y >= height) return;

@@ -67,10 +67,15 @@ void writeAll(opencl::Context& ctx, cl_mem buffer, const std::vector<T>& v) {
         "clEnqueueWriteBuffer");
 }
 
-void enqueue3d(opencl::Context& ctx, cl_kernel k, std::size_t x, std::size_t y, std::size_t z) {
-  const std::array<std::size_t, 3> global{x, y, z};
-  check(clEnqueueNDRangeKernel(ctx.queue(), k, 3, nullptr, global.data(), nullptr, 0, nullptr,
-                               nullptr),
+// A fixed local size (PoCL compiles a work-group function per local size:
+// letting it choose from the global size would compile anew for each region
+// size). The kernels return early outside their range.
+void enqueue3d(opencl::Context& ctx, cl_kernel k, std::size_t x, std::size_t y, std::size_t z,
+               std::array<std::size_t, 3> local) {
+  const std::array<std::size_t, 3> global{roundUp(x, local[0]), roundUp(y, local[1]),
+                                          roundUp(z, local[2])};
+  check(clEnqueueNDRangeKernel(ctx.queue(), k, 3, nullptr, global.data(), local.data(), 0,
+                               nullptr, nullptr),
         "clEnqueueNDRangeKernel");
 }
 
@@ -211,7 +216,8 @@ Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInpu
   cl_mem evenBuf = evenTaps_.get(ctx_, taps * sizeof(cl_int));
   cl_mem oddBuf = oddTaps_.get(ctx_, taps * sizeof(cl_int));
   cl_mem spatialTaps = taps_.get(ctx_, in.spatial.q15.size() * sizeof(std::int32_t));
-  cl_mem planes = planes_.get(ctx_, 4 * (stride + 2 * r) * std::size_t(h) * sizeof(cl_int));
+  const std::size_t pitch = roundUp(stride + 2 * r, vw);
+  cl_mem planes = planes_.get(ctx_, 4 * pitch * std::size_t(h) * sizeof(cl_int));
   cl_mem rows = rows_.get(ctx_, 4 * stride * (std::size_t(h) + 2 * r) * sizeof(cl_int));
   cl_mem result = response_.get(ctx_, stride * std::size_t(h) * sizeof(cl_long));
   writeAll(ctx_, slotBuf, slots);
@@ -225,20 +231,20 @@ Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInpu
   const cl_int useDepth = in.alphaQ8 != 0 ? 1 : 0;
   const cl_int fw = ring.width, fpx = ring.width * ring.height, ntaps = cl_int(taps);
   const cl_int rx = in.region.x, ry = in.region.y, cw = w, ch = h, cstride = cl_int(stride),
-               radius = in.spatial.radius, alpha = in.alphaQ8;
+               cpitch = cl_int(pitch), radius = in.spatial.radius, alpha = in.alphaQ8;
   // A depth-only ring has no intensity buffer content; bind the depth one.
   cl_mem intensity = ring.color ? ring.intensity.get() : ring.depthCm.get();
   cl_kernel kt = ctx_.kernel("saliency_response", "saliency_temporal");
   setArgs(kt, intensity, ring.depthCm.get(), ring.depthM.get(), fw, fpx, slotBuf, nearBuf, farBuf,
-          evenBuf, oddBuf, ntaps, rx, ry, cw, ch, cstride, radius, useIntensity, useDepth, planes);
-  enqueue2d(ctx_, kt, stride + 2 * r, std::size_t(h));
+          evenBuf, oddBuf, ntaps, rx, ry, cw, ch, cpitch, radius, useIntensity, useDepth, planes);
+  enqueue2d(ctx_, kt, pitch / vw, std::size_t(h));
 
   // The x pass only on the planes R uses.
   const cl_int firstPlane = useIntensity ? 0 : 2;
   const std::size_t planeCount = std::size_t(useIntensity + useDepth) * 2;
   cl_kernel kx = ctx_.kernel("saliency_response", "saliency_response_x");
-  setArgs(kx, planes, ch, cstride, spatialTaps, radius, firstPlane, rows);
-  enqueue3d(ctx_, kx, stride / vw, std::size_t(h) + 2 * r, planeCount);
+  setArgs(kx, planes, ch, cstride, cpitch, spatialTaps, radius, firstPlane, rows);
+  enqueue3d(ctx_, kx, stride / vw, std::size_t(h) + 2 * r, planeCount, {16, 16, 1});
 
   cl_kernel ky = ctx_.kernel("saliency_response", "saliency_response_y");
   setArgs(ky, rows, ch, cstride, spatialTaps, radius, alpha, result);
@@ -317,7 +323,7 @@ Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& i
   cl_kernel k = ctx_.kernel("hog3d", "hog3d_binning");
   setArgs(k, intensity, ring.depthCm.get(), ring.depthM.get(), fw, fh, cap, supports, count,
           normalBuf, threshold, color, bins);
-  enqueue3d(ctx_, k, ADHUC_HOG3D_CELLS, in.supports.size(), 2);
+  enqueue3d(ctx_, k, ADHUC_HOG3D_CELLS, in.supports.size(), 2, {16, 1, 1});
   check(clEnqueueReadBuffer(ctx_.queue(), bins, CL_TRUE, 0, out.sizeBytes(), out.data(), 0, nullptr,
                             nullptr),
         "clEnqueueReadBuffer");

@@ -25,10 +25,24 @@ const std::array<std::array<std::int32_t, 3>, 20>& icosahedronNormalsQ10() {
         v[std::size_t(i++)] = {a * ip, b * phi, 0.0};
         v[std::size_t(i++)] = {a * phi, 0.0, b * ip};
       }
+    // Antipodal pairs: normal b + 10 = -normal b (the kernel projects on 10
+    // and votes both ways); lround is symmetric, so the pairs stay exact.
     std::array<std::array<std::int32_t, 3>, 20> q{};
-    for (std::size_t k = 0; k < 20; ++k)
-      for (std::size_t d = 0; d < 3; ++d)
-        q[k][d] = std::int32_t(std::lround(v[k][d] / n * ADHUC_HOG3D_NORMAL_ONE));
+    std::array<bool, 20> used{};
+    std::size_t next = 0;
+    for (std::size_t k = 0; k < 20; ++k) {
+      if (used[k]) continue;
+      for (std::size_t j = 0; j < 20; ++j)
+        if (v[j][0] == -v[k][0] && v[j][1] == -v[k][1] && v[j][2] == -v[k][2]) {
+          used[k] = used[j] = true;
+          for (std::size_t d = 0; d < 3; ++d) {
+            q[next][d] = std::int32_t(std::lround(v[k][d] / n * ADHUC_HOG3D_NORMAL_ONE));
+            q[next + 10][d] = -q[next][d];
+          }
+          ++next;
+          break;
+        }
+    }
     return q;
   }();
   return table;

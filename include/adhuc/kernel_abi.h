@@ -74,10 +74,10 @@ typedef int64_t adhuc_i64;
 
 /* ---- HOG3D gradient binning, eq. (9)-(12) -------------------------------------
  * Per support region: Nx x Ny x Nt cells, 20 bins (the icosahedron's face
- * normals, Q10 integers), per cell 20 integer votes and the count of voxels
+ * normals, Q10 integers, ordered so that normal b + 10 = -normal b), per cell 20 integer votes and the count of voxels
  * with a non-zero gradient (the M of eq. (12) is their sum over the cells).
  * A voxel's gradient is the central difference of masked samples (exact
- * ints, |g_k| <= 2046); it votes max(0, n_b . g - T |g|) into bin b, T the
+ * ints, |g_k| <= 1023); it votes max(0, n_b . g - T |g|) into bin b, T the
  * Q10 cosine between neighbouring normals and |g| the floor of the exact
  * integer square root. Output row per support: channel-major, then cell
  * (t, y, x order), then 20 votes and the count.                           */
@@ -92,22 +92,20 @@ typedef int64_t adhuc_i64;
 #define ADHUC_HOG3D_ROW_VALUES (2 * ADHUC_HOG3D_CHANNEL_VALUES)
 #define ADHUC_HOG3D_MAX_SIDE 255
 
-/* floor(sqrt(v)) for v < 2^30, by the digit-by-digit method: the same
- * integer steps on every backend (a float sqrt would differ by rounding). */
+/* floor(sqrt(v)) for 0 <= v < 2^24, exactly: a float square root (v is
+ * exact in a float), then integer corrections, so the result does not
+ * depend on how the square root is rounded on any backend. */
+#ifdef __OPENCL_C_VERSION__
+#define ADHUC_SQRTF(v) sqrt(v)
+#else
+#include <math.h>
+#define ADHUC_SQRTF(v) sqrtf(v)
+#endif
 static inline adhuc_i32 adhuc_isqrt(adhuc_i32 v)
 {
-  adhuc_i32 root = 0;
-  adhuc_i32 bit = 1 << 28;
-  while (bit > v) bit >>= 2;
-  while (bit != 0) {
-    if (v >= root + bit) {
-      v -= root + bit;
-      root = (root >> 1) + bit;
-    } else {
-      root >>= 1;
-    }
-    bit >>= 2;
-  }
+  adhuc_i32 root = (adhuc_i32)ADHUC_SQRTF((float)v);
+  while (root * root > v) --root;
+  while ((root + 1) * (root + 1) <= v) ++root;
   return root;
 }
 

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "adhuc/device.hpp"
+
 namespace adhuc::cli {
 
 [[noreturn]] void usageError(const std::string& message);
@@ -13,5 +15,6 @@ int cmdSim(const std::vector<std::string>& args);
 int cmdTrack(const std::vector<std::string>& args);
 int cmdEvalTracking(const std::vector<std::string>& args);
 int cmdTrainRejector(const std::vector<std::string>& args);
+int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& device);
 
 }  // namespace adhuc::cli

@@ -226,6 +226,7 @@ int main(int argc, char** argv) {
     if (a.command == "track") return adhuc::cli::cmdTrack(a.rest);
     if (a.command == "eval-tracking") return adhuc::cli::cmdEvalTracking(a.rest);
     if (a.command == "train-rejector") return adhuc::cli::cmdTrainRejector(a.rest);
+    if (a.command == "features") return adhuc::cli::cmdFeatures(a.rest, selection(a));
     if (a.command == "version") {
       std::cout << "adhuc " << adhuc::kVersionString << "\n";
       return 0;

@@ -1,0 +1,222 @@
+// Human-centred feature detection and description (METHOD.md sec. 3-4), the
+// engine's hot path. Issue 5's target: detection plus description for 3
+// people at 640x480 at >= 30 frames/s (<= 33.3 ms per frame, median) on a
+// 2-core machine with PoCL. Each kernel also runs alone, beside a memcpy of
+// the same traffic measured in the same run, and on the CPU reference.
+// Every backend's result is checked against the reference before timing.
+// Run: build/bin/adhuc_bench_features --benchmark_repetitions=5  (docs/benchmarks.md)
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "adhuc/backend.hpp"
+#include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/localization/localizer.hpp"
+#include "adhuc/sources/simulator.hpp"
+#include "adhuc/tracking/tracker.hpp"
+#include "conformance/compare.hpp"
+#include "description/hog3d_op.hpp"
+#include "saliency/local_maxima_op.hpp"
+#include "saliency/saliency_response_op.hpp"
+
+namespace {
+
+using namespace adhuc;
+
+std::unique_ptr<Backend> backendOrSkip(benchmark::State& state, const char* device) {
+  try {
+    return makeBackend(DeviceSelection::parse(device));
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return nullptr;
+  }
+}
+
+// ---- the whole stage over a simulated sequence -------------------------------
+
+struct Recorded {
+  std::uint64_t seed = 0;
+  std::vector<RgbdFrame> frames;
+  std::vector<std::vector<tracking::AffiliationRegion>> regions;
+};
+
+// 120 frames of the paper preset with 3 players (from frame 45: the first
+// round's activity), localized and tracked once before timing: what the
+// stage receives in the pipeline. The seed is the first from 1 whose
+// stretch has all three players tracked in at least 90% of the frames.
+Recorded record(std::uint64_t seed) {
+  auto cfg = sim::SimConfig::preset("paper");
+  cfg.players = 3;
+  cfg.rounds = 1;
+  sim::SceneSimulator s(cfg, seed);
+  localization::Localizer loc;
+  tracking::Tracker tracker;
+  Recorded out;
+  out.seed = seed;
+  while (auto f = s.next()) {
+    const auto result = loc.localize(*f);
+    auto regions = tracker.update(*f, result);
+    if (f->index < 45) continue;
+    out.frames.push_back(std::move(*f));
+    out.regions.push_back(std::move(regions));
+    if (out.frames.size() == 120) break;
+  }
+  return out;
+}
+
+const Recorded& recorded() {
+  static const Recorded r = [] {
+    for (std::uint64_t seed = 1;; ++seed) {
+      Recorded rec = record(seed);
+      std::size_t full = 0;
+      for (const auto& regions : rec.regions) full += regions.size() >= 3;
+      if (full * 10 >= rec.regions.size() * 9 || seed == 20) return rec;
+    }
+  }();
+  return r;
+}
+
+void runStage(benchmark::State& state, const char* device, bool describe) {
+  auto backend = backendOrSkip(state, device);
+  if (!backend) return;
+  const auto& rec = recorded();
+  features::HumanCenteredFeatures::Parameters p;
+  p.describe = describe;
+  auto extractor = std::make_unique<features::HumanCenteredFeatures>(p);
+  // One untimed pass builds every kernel; then warm up past the filter's latency.
+  for (std::size_t j = 0; j < rec.frames.size(); ++j)
+    extractor->process(*backend, rec.frames[j], rec.regions[j]);
+  extractor = std::make_unique<features::HumanCenteredFeatures>(p);
+  std::size_t i = 0;
+  for (; i < std::size_t(extractor->latencyFrames() + 2); ++i)
+    extractor->process(*backend, rec.frames[i], rec.regions[i]);
+  std::size_t feats = 0, people = 0, timed = 0;
+  std::vector<double> perFrame;
+  for (auto _ : state) {
+    if (i == rec.frames.size()) {  // start the sequence again, untimed warm-up
+      state.PauseTiming();
+      extractor = std::make_unique<features::HumanCenteredFeatures>(p);
+      for (i = 0; i < std::size_t(extractor->latencyFrames() + 2); ++i)
+        extractor->process(*backend, rec.frames[i], rec.regions[i]);
+      state.ResumeTiming();
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto out = extractor->process(*backend, rec.frames[i], rec.regions[i]);
+    perFrame.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    feats += out.size();
+    people += rec.regions[i].size();
+    ++timed;
+    ++i;
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations());  // items = frames
+  state.counters["features_per_frame"] = double(feats) / double(std::max<std::size_t>(timed, 1));
+  state.counters["people_per_frame"] = double(people) / double(std::max<std::size_t>(timed, 1));
+  std::nth_element(perFrame.begin(), perFrame.begin() + long(perFrame.size() / 2), perFrame.end());
+  if (!perFrame.empty()) state.counters["median_ms_per_frame"] = perFrame[perFrame.size() / 2];
+  state.counters["seed"] = double(rec.seed);
+  state.SetLabel(backend->description().substr(0, 40));
+}
+
+void BM_Features_OpenCl(benchmark::State& s) { runStage(s, "opencl", true); }
+void BM_Features_CpuReference(benchmark::State& s) { runStage(s, "cpu", true); }
+void BM_DetectionOnly_OpenCl(benchmark::State& s) { runStage(s, "opencl", false); }
+
+// ---- each kernel alone ------------------------------------------------------
+
+// One person's affiliation region (a 1.7 m adult at 2.5 m: ~190 x 360 px).
+const saliency::ResponseOp::Problem& responseProblem() {
+  static const auto p =
+      saliency::ResponseOp::makeProblem(640, 480, {220, 60, 190, 360}, 5.0, 3.0, 128, true, 42);
+  return p;
+}
+
+const saliency::LocalMaximaOp::Problem& maximaProblem() {
+  static const auto p =
+      saliency::LocalMaximaOp::makeProblem(640, 480, {220, 60, 190, 360}, 5, false, 43);
+  return p;
+}
+
+// Three people's worth of supports: 60 regions of the sizes people at 1.5-5 m give.
+const description::Hog3dOp::Problem& hog3dProblem() {
+  static const auto p = description::Hog3dOp::makeProblem(640, 480, 60, 8, 27, true, 44);
+  return p;
+}
+
+template <class Op>
+void runOp(benchmark::State& state, const char* device, const typename Op::Problem& p) {
+  auto backend = backendOrSkip(state, device);
+  if (!backend) return;
+  static const auto reference = Op::runReference(p);
+  if (auto diff = conformance::firstDifference(reference, Op::runOn(*backend, p))) {
+    state.SkipWithError(("result differs from the reference: " + *diff).c_str());
+    return;
+  }
+  for (auto _ : state) {
+    auto out = Op::runOn(*backend, p);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetBytesProcessed(state.iterations() * std::int64_t(Op::bytesMoved(p)));
+  state.counters["int_ops"] = benchmark::Counter(double(state.iterations()) * Op::operations(p),
+                                                 benchmark::Counter::kIsRate);
+  state.SetLabel(p.label.substr(0, 60));
+}
+
+void BM_Response_OpenCl(benchmark::State& s) {
+  runOp<saliency::ResponseOp>(s, "opencl", responseProblem());
+}
+void BM_Response_CpuReference(benchmark::State& s) {
+  runOp<saliency::ResponseOp>(s, "cpu", responseProblem());
+}
+void BM_LocalMaxima_OpenCl(benchmark::State& s) {
+  runOp<saliency::LocalMaximaOp>(s, "opencl", maximaProblem());
+}
+void BM_LocalMaxima_CpuReference(benchmark::State& s) {
+  runOp<saliency::LocalMaximaOp>(s, "cpu", maximaProblem());
+}
+void BM_Hog3d_OpenCl(benchmark::State& s) {
+  runOp<description::Hog3dOp>(s, "opencl", hog3dProblem());
+}
+void BM_Hog3d_CpuReference(benchmark::State& s) {
+  runOp<description::Hog3dOp>(s, "cpu", hog3dProblem());
+}
+
+// The physical limit of a kernel that moves `bytes`: a memcpy of half of
+// them (read half, write half).
+void memcpyOf(benchmark::State& state, double bytesMoved) {
+  const std::size_t bytes = std::size_t(bytesMoved / 2);
+  std::vector<unsigned char> src(bytes, 1), dst(bytes);
+  for (auto _ : state) {
+    std::memcpy(dst.data(), src.data(), bytes);
+    benchmark::DoNotOptimize(dst.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(state.iterations() * std::int64_t(2 * bytes));
+}
+void BM_MemoryCopy_ResponseTraffic(benchmark::State& s) {
+  memcpyOf(s, saliency::ResponseOp::bytesMoved(responseProblem()));
+}
+void BM_MemoryCopy_Hog3dTraffic(benchmark::State& s) {
+  memcpyOf(s, description::Hog3dOp::bytesMoved(hog3dProblem()));
+}
+
+}  // namespace
+
+// Wall time throughout: PoCL runs the kernels on its own threads.
+BENCHMARK(BM_Features_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DetectionOnly_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Features_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MemoryCopy_ResponseTraffic)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_Response_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Response_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LocalMaxima_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LocalMaxima_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MemoryCopy_Hog3dTraffic)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_Hog3d_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Hog3d_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_MAIN();

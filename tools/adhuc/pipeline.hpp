@@ -1,0 +1,182 @@
+#pragma once
+// What the pipeline commands (track, eval-tracking, train-rejector,
+// features) share: their common options, the localizer choice, and the loop
+// that runs localization and tracking over one sequence.
+#include <algorithm>
+#include <chrono>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "adhuc/adhuc.hpp"
+#include "tools/adhuc/commands.hpp"
+
+namespace adhuc::cli {
+
+using localization::Localizer;
+using tracking::AffiliationRegion;
+using tracking::Tracker;
+
+struct PipelineOptions {
+  std::string rejector = "sim";  // HogModel::fromSpec, or "none"
+  bool baseline = false;         // --localizer baseline: HOG sliding windows
+  std::int64_t maxFrames = -1;   // per sequence
+  std::size_t maxSequences = 0;  // 0: all
+  int confirm = -1;              // Tracker::Parameters::confirmFrames; -1: its default
+  std::optional<armi::Split> split;
+};
+
+// Options shared by the three commands; returns false if `a` is not one.
+inline bool pipelineOption(const std::vector<std::string>& args, std::size_t& i, PipelineOptions& o,
+                           const std::string& cmd) {
+  const std::string& a = args[i];
+  auto value = [&]() -> const std::string& {
+    if (i + 1 >= args.size()) usageError(cmd + ": " + a + " needs a value");
+    return args[++i];
+  };
+  if (a == "--rejector") {
+    o.rejector = value();
+  } else if (a == "--localizer") {
+    const std::string& v = value();
+    if (v != "adhuc" && v != "baseline") usageError(cmd + ": --localizer needs adhuc or baseline");
+    o.baseline = v == "baseline";
+  } else if (a == "--frames") {
+    o.maxFrames = std::int64_t(parseNumber(a, value()));
+  } else if (a == "--confirm") {
+    o.confirm = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 1000));
+  } else if (a == "--sequences") {
+    o.maxSequences = std::size_t(parseNumber(a, value()));
+  } else if (a == "--split") {
+    const std::string& s = value();
+    if (s == "train")
+      o.split = armi::Split::Train;
+    else if (s == "test")
+      o.split = armi::Split::Test;
+    else if (s == "all")
+      o.split.reset();
+    else
+      usageError(cmd + ": --split needs train, test or all");
+  } else {
+    return false;
+  }
+  return true;
+}
+
+inline std::vector<SequenceOpener> limit(std::vector<SequenceOpener> s, const PipelineOptions& o) {
+  if (o.maxSequences && s.size() > o.maxSequences) s.resize(o.maxSequences);
+  return s;
+}
+
+// A sequence of fewer frames than the confirmation needs (one point cloud)
+// reports what it sees at once.
+inline Tracker::Parameters trackerParameters(const PipelineOptions& o, const SequenceOpener& s) {
+  Tracker::Parameters p;
+  if (o.confirm > 0) p.confirmFrames = o.confirm;
+  if (s.frames && *s.frames < p.confirmFrames)
+    p.confirmFrames = int(std::max<std::int64_t>(1, *s.frames));
+  return p;
+}
+
+// The AdHuC localizer or the sliding-window baseline, one interface.
+class AnyLocalizer {
+ public:
+  AnyLocalizer(const PipelineOptions& o, const Localizer::Parameters& p) {
+    if (o.baseline)
+      baseline_.emplace();
+    else
+      adhuc_.emplace(p);
+  }
+  localization::LocalizationResult localize(const RgbdFrame& f) {
+    return adhuc_ ? adhuc_->localize(f) : baseline_->localize(f);
+  }
+  std::string describe() const {
+    if (baseline_)
+      return "baseline HOG sliding windows (" + std::to_string(baseline_->windowsPerFrame()) +
+             " windows per frame, stride " + std::to_string(baseline_->stride()) + ")";
+    return std::string("AdHuC, HOG rejector: ") +
+           (adhuc_->hogModel() ? adhuc_->hogModel()->name : "none");
+  }
+
+ private:
+  std::optional<Localizer> adhuc_;
+  std::optional<localization::BaselineLocalizer> baseline_;
+};
+
+inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
+  Localizer::Parameters p;
+  if (o.rejector == "none") {
+    p.useHog = false;
+  } else {
+    p.hog = std::make_shared<const localization::HogModel>(
+        localization::HogModel::fromSpec(o.rejector));
+  }
+  return p;
+}
+
+inline cv::Scalar idColor(int id) {
+  static const cv::Scalar palette[] = {{60, 180, 75},  {48, 130, 245}, {25, 225, 255},
+                                       {200, 130, 0},  {180, 30, 145}, {240, 240, 70},
+                                       {230, 50, 240}, {60, 20, 220},  {128, 128, 0}};
+  return palette[std::size_t(id) % (sizeof palette / sizeof palette[0])];
+}
+
+// The frame as a BGR picture: its color, or its depth in grey for a
+// depth-only source (near is bright).
+inline cv::Mat frameImage(const RgbdFrame& f) {
+  cv::Mat img(f.depthM.height(), f.depthM.width(), CV_8UC3);
+  for (int y = 0; y < img.rows; ++y) {
+    auto* row = img.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < img.cols; ++x) {
+      if (f.hasColor()) {
+        const Rgb8& p = f.color.at(x, y);
+        row[x] = cv::Vec3b(p.b, p.g, p.r);
+      } else {
+        const float z = f.depthM.at(x, y);
+        const auto g = std::uint8_t(z > 0 ? std::clamp(255.0f - z * 30.0f, 0.0f, 255.0f) : 0.0f);
+        row[x] = cv::Vec3b(g, g, g);
+      }
+    }
+  }
+  return img;
+}
+
+inline double msSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+// What one frame of a sequence gave, for the commands to use.
+struct FrameRun {
+  std::int64_t n = 0;  // position in the sequence
+  const RgbdFrame& frame;
+  const localization::LocalizationResult& loc;
+  const std::vector<AffiliationRegion>& regions;
+  double localizeMs = 0, trackMs = 0;
+};
+
+// Opens one sequence, runs the localizer and the tracker over its frames (at
+// most o.maxFrames), and hands each frame to `use`. `check` sees each frame
+// before it is processed (to refuse it). Returns the localizer's description.
+template <typename Check, typename Use>
+std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o,
+                        const Localizer::Parameters& lp, Check&& check, Use&& use) {
+  auto src = seq.open();
+  AnyLocalizer localizer(o, lp);
+  Tracker tracker(trackerParameters(o, seq));
+  for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
+    auto f = src->next();
+    if (!f) break;
+    check(*f, *src);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto loc = localizer.localize(*f);
+    const auto t1 = std::chrono::steady_clock::now();
+    const auto regions = tracker.update(*f, loc);
+    const double trackMs = msSince(t1);
+    use(FrameRun{n, *f, loc, regions, std::chrono::duration<double, std::milli>(t1 - t0).count(),
+                 trackMs},
+        *src);
+  }
+  return localizer.describe();
+}
+
+}  // namespace adhuc::cli
