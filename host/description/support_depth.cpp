@@ -33,7 +33,10 @@ AdaptiveSupport adaptiveSupport(double zs, double sigmaPx, double deltaM, double
     throw InvalidArgument("adaptive support: z_s " + std::to_string(zs) + ", sigma " +
                           std::to_string(sigmaPx) + ", delta " + std::to_string(deltaM) + ", tau " +
                           std::to_string(tau) + " must all be positive");
-  return {p.sigma0 * sigmaPx / zs, p.sigma0 * deltaM / zs, int(std::lround(p.tau0 * tau))};
+  if (!(p.fixedSupportDepthM >= 0.0) || !std::isfinite(p.fixedSupportDepthM))
+    throw InvalidArgument("adaptive support: fixedSupportDepthM must be >= 0");
+  const double z = p.fixedSupportDepthM > 0.0 ? p.fixedSupportDepthM : zs;
+  return {p.sigma0 * sigmaPx / z, p.sigma0 * deltaM / z, int(std::lround(p.tau0 * tau))};
 }
 
 }  // namespace adhuc::description

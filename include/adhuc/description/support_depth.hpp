@@ -27,6 +27,10 @@ struct AdaptiveSupport {
 struct AdaptiveSupportParameters {
   double sigma0 = 8.0;  // paper sec. IV
   double tau0 = 5.0;    // paper sec. IV
+  // 0: adaptive, eq. (11) at each feature's z_s (the paper). > 0: every
+  // support sized as if at this depth: the fixed-size ablation the adaptive
+  // descriptor is measured against (docs/features.md).
+  double fixedSupportDepthM = 0.0;
 };
 
 // Throws InvalidArgument unless z_s and the scales are positive and finite.

@@ -1,0 +1,428 @@
+// The human-centred features and the adaptive HOG3D descriptor (METHOD.md
+// sec. 3-4): each piece against its definition, Proposition 1, and the
+// stage's promises on simulated scenes (no background features; adaptive
+// support sizes).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <deque>
+#include <iostream>
+#include <limits>
+#include <numeric>
+#include <random>
+
+#include "adhuc/backend.hpp"
+#include "adhuc/description/hog3d.hpp"
+#include "adhuc/description/support_depth.hpp"
+#include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/kernel_abi.h"
+#include "adhuc/localization/localizer.hpp"
+#include "adhuc/sources/simulator.hpp"
+#include "adhuc/tracking/tracker.hpp"
+
+using namespace adhuc;
+using namespace adhuc::saliency;
+using namespace adhuc::description;
+
+namespace {
+
+// A history of `n` frames whose samples come from f(x, y, t); depth 2 m everywhere.
+template <class F>
+FrameHistory syntheticHistory(int w, int h, int n, F f, bool color = true) {
+  FrameHistory history(n);
+  for (int t = 0; t < n; ++t) {
+    ChannelFrame c;
+    c.index = t;
+    c.depthM = Image<float>(w, h, 2.0f);
+    c.depthCm = Image<std::uint16_t>(w, h);
+    if (color) c.intensity = Image<std::uint16_t>(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        c.depthCm.at(x, y) = std::uint16_t(f(x, y, t));
+        if (color) c.intensity.at(x, y) = std::uint16_t(f(x, y, t));
+      }
+    history.push(std::move(c));
+  }
+  return history;
+}
+
+std::unique_ptr<Backend> fastestBackend() { return makeBackend(DeviceSelection::parse("auto")); }
+
+}  // namespace
+
+TEST(GaborTaps, QuadraturePairOfEquationFive) {
+  const GaborTaps g = GaborTaps::make(3.0);
+  EXPECT_EQ(g.radius, 9);                                          // ceil(3 tau)
+  EXPECT_DOUBLE_EQ(g.omega, 0.2);                                  // 0.6 / tau
+  EXPECT_EQ(std::accumulate(g.even.begin(), g.even.end(), 0), 0);  // no response to stillness
+  EXPECT_EQ(std::accumulate(g.odd.begin(), g.odd.end(), 0), 0);
+  // omega = 0.2 cycles per frame: cos(2 pi 0.2 k) > 0 at k = 0, 1 and < 0 at k = 2.
+  EXPECT_GT(g.even[9], 0);
+  EXPECT_GT(g.even[10], 0);
+  EXPECT_LT(g.even[11], 0);
+  EXPECT_EQ(g.odd[9], 0);
+  EXPECT_GT(g.odd[10], 0);
+  EXPECT_THROW(GaborTaps::make(0.0), InvalidArgument);
+  EXPECT_THROW(GaborTaps::make(20.0), InvalidArgument);  // radius 60 > 31
+}
+
+TEST(IntegerSquareRoot, ExactOverTheWholeRangeTheDescriptorUses) {
+  // |g|^2 <= 3 * 1023^2 (kernel_abi.h); check far beyond it.
+  for (adhuc_i32 v = 0; v < (1 << 23); v += 1 + v / 4096) {
+    const adhuc_i32 r = adhuc_isqrt(v);
+    ASSERT_TRUE(std::int64_t(r) * r <= v && std::int64_t(r + 1) * (r + 1) > v) << v;
+  }
+  for (adhuc_i32 r = 0; r < 4096; ++r) {  // perfect squares and their neighbours
+    ASSERT_EQ(adhuc_isqrt(r * r), r);
+    if (r > 0) {
+      ASSERT_EQ(adhuc_isqrt(r * r - 1), r - 1);
+    }
+  }
+}
+
+TEST(Icosahedron, TwentyUnitNormalsInAntipodalPairs) {
+  const auto& n = icosahedronNormalsQ10();
+  double maxNeighbourDot = -1;
+  for (int b = 0; b < 20; ++b) {
+    const double len = std::sqrt(double(n[b][0]) * n[b][0] + double(n[b][1]) * n[b][1] +
+                                 double(n[b][2]) * n[b][2]);
+    EXPECT_NEAR(len, 1024.0, 1.5) << b;
+    if (b < 10) {
+      for (int d = 0; d < 3; ++d) EXPECT_EQ(n[b + 10][d], -n[b][d]);
+    }
+    for (int c = 0; c < 20; ++c)
+      if (c != b)
+        maxNeighbourDot = std::max(
+            maxNeighbourDot,
+            (double(n[b][0]) * n[c][0] + double(n[b][1]) * n[c][1] + double(n[b][2]) * n[c][2]) /
+                1024.0);
+  }
+  // Klaser's threshold is the cosine between neighbouring face normals.
+  EXPECT_NEAR(maxNeighbourDot, neighbourThresholdQ10(), 2.0);
+  EXPECT_EQ(neighbourThresholdQ10(), 763);  // round(1024 sqrt(5) / 3)
+}
+
+TEST(SupportDepth, EquationEightByHand) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // z_h = 3, s_z = 1: 2.9 and 3.4 are affiliated, 5.0 (background) and NaN are not.
+  const std::vector<float> z{2.9f, 5.0f, 3.4f, nan};
+  EXPECT_NEAR(supportDepth(z, 3.0, 1.0), (2.9 + 3.0 + 3.4 + 3.0) / 4.0, 1e-6);
+  EXPECT_TRUE(depthAffiliated(2.5f, 3.0, 1.0));  // the edges belong (eq. 7's >= and <=)
+  EXPECT_TRUE(depthAffiliated(3.5f, 3.0, 1.0));
+  EXPECT_FALSE(depthAffiliated(0.0f, 3.0, 1.0));  // no reading
+  EXPECT_THROW(supportDepth({}, 3.0, 1.0), InvalidArgument);
+}
+
+TEST(SupportDepth, PropositionOneHoldsForRandomRegionsAndDepths) {
+  std::mt19937_64 rng(20261213);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double zh = 0.5 + 7.5 * u(rng), sz = 2.0 * u(rng);
+    const int tau = 1 + int(rng() % 9);
+    std::vector<float> z(static_cast<std::size_t>(tau));
+    for (auto& v : z) {
+      const double k = u(rng);
+      v = k < 0.1   ? std::numeric_limits<float>::quiet_NaN()
+          : k < 0.2 ? 0.0f
+          : k < 0.3 ? std::numeric_limits<float>::infinity()
+          : k < 0.6 ? float(zh + sz * (u(rng) - 0.5))  // on the person
+                    : float(10.0 * u(rng));            // anything: clutter, background
+    }
+    const double zs = supportDepth(z, zh, sz);
+    ASSERT_GE(zs, zh - sz / 2.0 - 1e-9) << "trial " << trial;
+    ASSERT_LE(zs, zh + sz / 2.0 + 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(AdaptiveSupport, EquationElevenScalesWithDepth) {
+  const AdaptiveSupport s2 = adaptiveSupport(2.0, 5.0, 0.25, 3.0);
+  EXPECT_DOUBLE_EQ(s2.sigmaPx, 20.0);  // sigma_0 sigma / z_s = 8 * 5 / 2
+  EXPECT_DOUBLE_EQ(s2.deltaM, 1.0);    // 8 * 0.25 / 2
+  EXPECT_EQ(s2.tauFrames, 15);         // tau_0 tau, not adapted
+  const AdaptiveSupport s4 = adaptiveSupport(4.0, 5.0, 0.25, 3.0);
+  EXPECT_DOUBLE_EQ(s2.sigmaPx / s4.sigmaPx, 2.0);
+  AdaptiveSupportParameters fixed;
+  fixed.fixedSupportDepthM = 3.0;
+  EXPECT_DOUBLE_EQ(adaptiveSupport(2.0, 5.0, 0.25, 3.0, fixed).sigmaPx,
+                   adaptiveSupport(4.0, 5.0, 0.25, 3.0, fixed).sigmaPx);
+  EXPECT_THROW(adaptiveSupport(0.0, 5.0, 0.25, 3.0), InvalidArgument);
+}
+
+TEST(SaliencyResponse, StillSceneGivesNothingAndMotionGivesAResponse) {
+  const GaborTaps g = GaborTaps::make(3.0);
+  const GaussianTaps p = GaussianTaps::make(5.0);
+  const int n = 2 * g.radius + 1;
+  const std::vector<PassThroughWindow> windows(std::size_t(n),
+                                               PassThroughWindow::around(2.0, 0.25));
+  // A textured but still scene: exactly zero (the even taps sum to 0).
+  const auto still =
+      syntheticHistory(40, 30, n, [](int x, int y, int) { return (x * 13 + y * 7) % 200; });
+  const auto r0 = saliencyResponseReference({still, g.radius, {0, 0, 40, 30}, windows, g, p, 128});
+  for (const auto v : r0.pixels()) ASSERT_EQ(v, 0);
+  // A blinking square: a response, peaked on the square.
+  const auto blink = syntheticHistory(40, 30, n, [](int x, int y, int t) {
+    return (x >= 15 && x < 25 && y >= 10 && y < 20 && (t / 3) % 2 == 0) ? 200 : 20;
+  });
+  const auto r1 = saliencyResponseReference({blink, g.radius, {0, 0, 40, 30}, windows, g, p, 128});
+  EXPECT_GT(r1.at(20, 15), 0);
+  EXPECT_GT(r1.at(20, 15), 10 * r1.at(2, 2));
+}
+
+TEST(SaliencyResponse, PassThroughMasksOtherDepths) {
+  const GaborTaps g = GaborTaps::make(3.0);
+  const GaussianTaps p = GaussianTaps::make(5.0);
+  const int n = 2 * g.radius + 1;
+  const auto blink =
+      syntheticHistory(40, 30, n, [](int, int, int t) { return (t / 3) % 2 ? 200 : 0; });
+  // The frames are at 2 m: a window at 4 m lets nothing through.
+  const std::vector<PassThroughWindow> far(std::size_t(n), PassThroughWindow::around(4.0, 0.25));
+  const auto r = saliencyResponseReference({blink, g.radius, {0, 0, 40, 30}, far, g, p, 128});
+  for (const auto v : r.pixels()) ASSERT_EQ(v, 0);
+  EXPECT_THROW(saliencyResponseReference({blink, 0, {0, 0, 40, 30}, far, g, p, 128}),
+               InvalidArgument);  // frames before the history
+}
+
+TEST(LocalMaxima, APlateauGivesExactlyOneFeatureAtItsFirstPixel) {
+  Image<std::int64_t> r(20, 20, 5);
+  for (int y = 8; y < 11; ++y)
+    for (int x = 6; x < 10; ++x) r.at(x, y) = 100;
+  const Image<float> depth(20, 20, 2.0f);
+  const auto flags =
+      localMaximaReference({r, depth, {0, 0, 20, 20}, PassThroughWindow::around(2.0, 0.5), 50, 3});
+  int count = 0;
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 20; ++x)
+      if (flags.at(x, y)) {
+        ++count;
+        EXPECT_EQ(x, 6);
+        EXPECT_EQ(y, 8);
+      }
+  EXPECT_EQ(count, 1);
+  // Off the person's surface: nothing.
+  const auto none =
+      localMaximaReference({r, depth, {0, 0, 20, 20}, PassThroughWindow::around(4.0, 0.5), 50, 3});
+  for (const auto v : none.pixels()) EXPECT_EQ(v, 0);
+}
+
+TEST(Hog3d, AMovingEdgeVotesForItsSpaceTimeDirection) {
+  // Bright left of a vertical edge that moves right one pixel per frame:
+  // at the edge g = (negative x, 0, positive t), direction (-1, 0, 1)/sqrt 2.
+  const auto h =
+      syntheticHistory(64, 48, 20, [](int x, int, int t) { return x < 20 + t ? 200 : 50; });
+  const std::vector<SupportRegion> s{{3, 15, 16, 8, 32, PassThroughWindow::around(2.0, 0.5)}};
+  const auto row = hog3dBinningReference({h, s});
+  std::array<std::int64_t, 20> total{};
+  std::int64_t m = 0;
+  for (int ch = 0; ch < 2; ++ch)
+    for (int c = 0; c < ADHUC_HOG3D_CELLS; ++c) {
+      const std::int64_t* v =
+          &row.at(ch * ADHUC_HOG3D_CHANNEL_VALUES + c * ADHUC_HOG3D_CELL_VALUES, 0);
+      for (int b = 0; b < 20; ++b) total[std::size_t(b)] += v[b];
+      m += v[20];
+    }
+  EXPECT_GT(m, 0);
+  const int best = int(std::max_element(total.begin(), total.end()) - total.begin());
+  const auto& n = icosahedronNormalsQ10();
+  int expected = 0;
+  double bestDot = -1e9;
+  for (int b = 0; b < 20; ++b) {
+    const double d = -double(n[b][0]) + double(n[b][2]);
+    if (d > bestDot) bestDot = d, expected = b;
+  }
+  EXPECT_EQ(best, expected);
+  // eq. (12): each channel divided by its own count; depth-only leaves intensity zero.
+  const auto d = normalizeDescriptor({&row.at(0, 0), std::size_t(ADHUC_HOG3D_ROW_VALUES)});
+  ASSERT_EQ(d.size(), std::size_t(kDescriptorLength));
+  const auto hd = syntheticHistory(
+      64, 48, 20, [](int x, int, int t) { return x < 20 + t ? 200 : 50; }, false);
+  const auto rowd = hog3dBinningReference({hd, s});
+  const auto dd = normalizeDescriptor({&rowd.at(0, 0), std::size_t(ADHUC_HOG3D_ROW_VALUES)});
+  for (int i = 0; i < kDescriptorLength / 2; ++i) ASSERT_EQ(dd[std::size_t(i)], 0.0f);
+  for (int i = kDescriptorLength / 2; i < kDescriptorLength; ++i)
+    ASSERT_EQ(dd[std::size_t(i)], d[std::size_t(i)]);
+}
+
+TEST(FrameHistory, AGapStartsAnewAndMissingFramesAreNamed) {
+  FrameHistory h(5);
+  auto frame = [](std::int64_t i) {
+    ChannelFrame c;
+    c.index = i;
+    c.depthM = Image<float>(4, 4, 1.0f);
+    c.depthCm = Image<std::uint16_t>(4, 4, 100);
+    return c;
+  };
+  for (int i = 0; i < 7; ++i) h.push(frame(i));
+  EXPECT_EQ(h.oldest(), 2);
+  EXPECT_EQ(h.newest(), 6);
+  const auto generation = h.generation();
+  h.push(frame(9));  // frames 7 and 8 never came
+  EXPECT_EQ(h.oldest(), 9);
+  EXPECT_NE(h.generation(), generation);
+  try {
+    h.at(6);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 6 is not held (frames 9-9)"), std::string::npos)
+        << e.what();
+  }
+}
+
+// ---- the stage on simulated scenes ---------------------------------------------
+
+namespace {
+
+struct SceneRun {
+  std::int64_t ours = 0, oursInBox = 0, whole = 0, wholeOnPerson = 0, wholeInBox = 0;
+  std::vector<features::Feature> features;
+  std::vector<std::pair<double, double>> supportBounds;  // per feature: z_h -+ s_z/2
+};
+
+bool insideAnyBox(const std::vector<PersonTruth>& truth, int x, int y) {
+  for (const auto& p : truth)
+    if (x >= p.box.x && y >= p.box.y && x < p.box.x + p.box.width && y < p.box.y + p.box.height)
+      return true;
+  return false;
+}
+
+SceneRun runScene(const sim::SimConfig& cfg, std::uint64_t seed, int frames, bool whole,
+                  features::HumanCenteredFeatures::Parameters fp = {}, bool depthOnly = false) {
+  auto backend = fastestBackend();
+  sim::SceneSimulator s(cfg, seed);
+  localization::Localizer loc;
+  tracking::Tracker tracker;
+  features::HumanCenteredFeatures extractor(fp);
+  features::WholeFrameCuboidDetector cuboid;
+  std::deque<std::pair<RgbdFrame, Image<std::int8_t>>> past;
+  std::deque<std::vector<tracking::AffiliationRegion>> pastRegions;
+  SceneRun run;
+  for (int n = 0; n < frames; ++n) {
+    auto f = s.next();
+    if (!f) break;
+    if (depthOnly) f->color = Image<Rgb8>();
+    const auto regions = tracker.update(*f, loc.localize(*f));
+    past.emplace_back(*f, s.objectLabels());
+    pastRegions.push_back(regions);
+    if (past.size() > std::size_t(extractor.latencyFrames() + 1)) {
+      past.pop_front();
+      pastRegions.pop_front();
+    }
+    const auto feats = extractor.process(*backend, *f, regions);
+    const auto& then = past.front();
+    if (!feats.empty()) {
+      EXPECT_EQ(feats.front().frame, then.first.index);
+    }
+    for (const auto& ft : feats) {
+      ++run.ours;
+      run.oursInBox += insideAnyBox(*then.first.truth, ft.x, ft.y);
+      for (const auto& r : pastRegions.front())
+        if (r.id == ft.person)
+          run.supportBounds.emplace_back(r.center[2] - r.size[2] / 2, r.center[2] + r.size[2] / 2);
+      run.features.push_back(ft);
+    }
+    if (whole) {
+      const auto wf = cuboid.process(*backend, *f);
+      for (const auto& ft : wf) {
+        ++run.whole;
+        run.wholeInBox += insideAnyBox(*then.first.truth, ft.x, ft.y);
+        run.wholeOnPerson += then.second.at(ft.x, ft.y) >= 0;
+      }
+    }
+  }
+  return run;
+}
+
+}  // namespace
+
+// Issue 5: on scenes with a TV, monitors, a moving robot and a moving
+// camera, >= 98% of features inside a ground-truth person box, while a
+// whole-frame cuboid detector puts a large share on the clutter.
+TEST(HumanCenteredFeatures, NoBackgroundFeaturesWhereAWholeFrameDetectorFindsMany) {
+  auto cfg = sim::SimConfig::preset("paper");  // TV, monitors, robot, camera pan + move
+  cfg.rounds = 2;
+  const SceneRun run = runScene(cfg, 1001, 150, true);
+  ASSERT_GT(run.ours, 50);
+  const double inBox = double(run.oursInBox) / double(run.ours);
+  EXPECT_GE(inBox, 0.98) << run.oursInBox << " of " << run.ours;
+  ASSERT_GT(run.whole, 50);
+  const double wholeOffPerson = 1.0 - double(run.wholeOnPerson) / double(run.whole);
+  EXPECT_GE(wholeOffPerson, 0.3) << "whole-frame: " << run.wholeOnPerson << " of " << run.whole
+                                 << " on a person";
+  std::cout << "[ measured ] human-centred: " << run.oursInBox << "/" << run.ours
+            << " inside a person box; whole-frame cuboid: " << run.wholeInBox << "/" << run.whole
+            << " inside a person box, " << run.wholeOnPerson << " on a person's pixels\n";
+  // Proposition 1 on the real thing: every support depth inside its region.
+  ASSERT_EQ(run.supportBounds.size(), run.features.size());
+  for (std::size_t i = 0; i < run.features.size(); ++i) {
+    EXPECT_GE(run.features[i].supportDepthM, run.supportBounds[i].first - 1e-6);
+    EXPECT_LE(run.features[i].supportDepthM, run.supportBounds[i].second + 1e-6);
+    EXPECT_EQ(run.features[i].descriptor.size(), std::size_t(kDescriptorLength));
+  }
+}
+
+namespace {
+
+// One player alone at a fixed depth, static camera, no clutter: the same
+// body and motion at every depth (the simulator draws them from the seed).
+sim::SimConfig alone(double depthM) {
+  auto cfg = sim::SimConfig::preset("easy");
+  cfg.players = 1;
+  cfg.rounds = 2;
+  cfg.minDepthM = depthM;
+  cfg.maxDepthM = depthM + 1e-3;
+  return cfg;
+}
+
+std::vector<double> meanDescriptor(const SceneRun& run) {
+  std::vector<double> m(std::size_t(kDescriptorLength), 0.0);
+  for (const auto& f : run.features)
+    for (std::size_t i = 0; i < m.size(); ++i) m[i] += f.descriptor[i];
+  for (auto& v : m) v /= double(std::max<std::size_t>(run.features.size(), 1));
+  return m;
+}
+
+double chiSquared(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i] + b[i] > 0) d += (a[i] - b[i]) * (a[i] - b[i]) / (a[i] + b[i]);
+  return d;
+}
+
+double meanSide(const SceneRun& run) {
+  double s = 0;
+  for (const auto& f : run.features) s += f.support.sigmaPx;
+  return s / double(std::max<std::size_t>(run.features.size(), 1));
+}
+
+}  // namespace
+
+// Issue 5: the same person at 2 m and 4 m gives support regions whose pixel
+// size differs by the depth ratio, and descriptors closer to each other than
+// with a fixed support size.
+TEST(HumanCenteredFeatures, AdaptiveSupportFollowsDepthAndKeepsDescriptorsAlike) {
+  const SceneRun near = runScene(alone(2.0), 77, 160, false);
+  const SceneRun far = runScene(alone(4.0), 77, 160, false);
+  ASSERT_GT(near.features.size(), 20u);
+  ASSERT_GT(far.features.size(), 20u);
+  const double ratio = meanSide(near) / meanSide(far);
+  EXPECT_NEAR(ratio, 2.0, 0.2) << "support side " << meanSide(near) << " px at 2 m, "
+                               << meanSide(far) << " px at 4 m";
+  features::HumanCenteredFeatures::Parameters fixed;
+  fixed.support.fixedSupportDepthM = 3.0;  // the same pixel size at both depths
+  const SceneRun nearFixed = runScene(alone(2.0), 77, 160, false, fixed);
+  const SceneRun farFixed = runScene(alone(4.0), 77, 160, false, fixed);
+  const double adaptive = chiSquared(meanDescriptor(near), meanDescriptor(far));
+  const double fixedSize = chiSquared(meanDescriptor(nearFixed), meanDescriptor(farFixed));
+  std::cout << "[ measured ] support side ratio 2 m / 4 m: " << ratio
+            << "; chi-squared distance of mean descriptors 2 m vs 4 m: adaptive " << adaptive
+            << ", fixed size " << fixedSize << "\n";
+  EXPECT_LT(adaptive, fixedSize);
+}
+
+TEST(HumanCenteredFeatures, DepthOnlyInputUsesDepthAlone) {
+  auto cfg = sim::SimConfig::preset("easy");
+  cfg.rounds = 1;
+  const SceneRun run = runScene(cfg, 5, 90, false, {}, true);
+  ASSERT_GT(run.ours, 0);
+  for (const auto& f : run.features)
+    for (int i = 0; i < kDescriptorLength / 2; ++i) ASSERT_EQ(f.descriptor[std::size_t(i)], 0.0f);
+}
