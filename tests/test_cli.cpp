@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "adhuc/device.hpp"
@@ -177,4 +178,56 @@ TEST(Cli, TrainRejectorWritesAModelTheLocalizerTakes) {
   EXPECT_EQ(t.status, 0) << t.output;
   EXPECT_NE(t.output.find("HOG rejector: trained on sim:paper:5"), std::string::npos) << t.output;
   std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, FeaturesWritesEachPersonsFeaturesAndPictures) {
+  const auto dir = cliTemp("features");
+  const Result r = run("features sim:easy:3 --frames 40 --out " + (dir / "f.txt").string() +
+                       " --draw " + (dir / "pics").string() + " --json " +
+                       (dir / "s.json").string() + " --compare-whole-frame");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir / "f.txt");
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("# adhuc-features/1:", 0), 0u) << header;
+  ASSERT_TRUE(std::getline(in, line)) << "no feature in 40 frames of two people";
+  // sequence frame person x y z response z_s side delta frames + 1920 values
+  std::istringstream fields(line);
+  std::size_t n = 0;
+  for (std::string f; fields >> f;) ++n;
+  EXPECT_EQ(n, 11u + 1920u) << line.substr(0, 200);
+  std::ifstream js(dir / "s.json");
+  const std::string text((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
+  for (const char* k : {"\"features_per_person_frame\"", "\"inside_truth_box\"",
+                        "\"whole_frame_cuboid\"", "\"ms_per_frame_features\""})
+    EXPECT_NE(text.find(k), std::string::npos) << k;
+  // The first frame with features: frames come out 9 frames late.
+  bool picture = false;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "pics"))
+    picture = picture || e.path().extension() == ".png";
+  EXPECT_TRUE(picture);
+  // Binary: a magic and fixed-size records (docs/formats.md).
+  const Result b = run("features sim:easy:3 --frames 30 --no-descriptors --format binary --out " +
+                       (dir / "f.bin").string());
+  ASSERT_EQ(b.status, 0) << b.output;
+  std::ifstream bin(dir / "f.bin", std::ios::binary);
+  char magic[8] = {};
+  bin.read(magic, 8);
+  EXPECT_EQ(std::string(magic, 8), "ADHUCF01");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, FeaturesRefusesBadInputByName) {
+  Result r = run("features /nonexistent/place");
+  EXPECT_EQ(r.status, 64);
+  EXPECT_NE(r.output.find("/nonexistent/place"), std::string::npos) << r.output;
+  r = run("features sim:easy:1 --format yaml");
+  EXPECT_EQ(r.status, 64);
+  r = run("features sim:easy:1 --format binary");  // binary needs a file
+  EXPECT_EQ(r.status, 64);
+  r = run("features sim:easy:1 --alpha 2 --frames 1");
+  EXPECT_EQ(r.status, 64);
+  EXPECT_NE(r.output.find("alpha must be in [0, 1]"), std::string::npos) << r.output;
+  r = run("features sim:easy:1 --threshold nope");
+  EXPECT_EQ(r.status, 64);
 }

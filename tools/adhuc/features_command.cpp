@@ -1,6 +1,7 @@
 // adhuc features: the human-centred features of every person (METHOD.md
 // sec. 3-4) written as text or binary (docs/formats.md), drawn like the
 // paper's Fig. 5(h), and summarized: how many, where they fall, how long.
+#include <cmath>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -107,6 +108,16 @@ int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& dev
   PipelineOptions o;
   std::string source, out, draw, jsonOut, format = "text";
   bool describe = true, compare = false;
+  features::DetectionParameters detection;
+  auto real = [&](const std::string& option, const std::string& v) {
+    try {
+      std::size_t used = 0;
+      const double d = std::stod(v, &used);
+      if (used == v.size() && std::isfinite(d)) return d;
+    } catch (const std::exception&) {
+    }
+    usageError("features: " + option + " needs a number, got '" + v + "'");
+  };
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (pipelineOption(args, i, o, "features")) continue;
     const std::string& a = args[i];
@@ -114,6 +125,9 @@ int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& dev
         i + 1 < args.size()) {
       const std::string& v = args[++i];
       (a == "--draw" ? draw : a == "--json" ? jsonOut : a == "--format" ? format : out) = v;
+    } else if ((a == "--threshold" || a == "--alpha") && i + 1 < args.size()) {
+      (a == "--alpha" ? detection.alpha : detection.threshold) = real(a, args[i + 1]);
+      ++i;
     } else if (a == "--no-descriptors") {
       describe = false;
     } else if (a == "--compare-whole-frame") {
@@ -149,8 +163,9 @@ int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& dev
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     features::HumanCenteredFeatures::Parameters fp;
     fp.describe = describe;
+    fp.detection = detection;
     features::HumanCenteredFeatures extractor(fp);
-    features::WholeFrameCuboidDetector cuboid;
+    features::WholeFrameCuboidDetector cuboid(detection);
     // What the delayed features need of their frame: truth, objects, picture.
     struct Past {
       RgbdFrame frame;

@@ -40,6 +40,11 @@ commands:
   train-rejector SOURCE -o MODEL.json [--every N] [--name NAME] [--split train|test|all]
                           train the HOG rejector's linear SVM on a labelled source's
                           candidates (default split: train)
+  features SOURCE [--out FILE] [--format text|binary] [--draw DIR] [--json SUMMARY]
+      [--no-descriptors] [--compare-whole-frame] [--threshold T] [--alpha A]
+                          each person's human-centred features and HOG3D descriptors
+                          (docs/formats.md); --draw pictures them (the paper's Fig. 5h);
+                          --compare-whole-frame also runs a whole-frame cuboid detector
   version                 print the version
 
 Common options: --frames N (per sequence), --sequences N (the first N), --split,
