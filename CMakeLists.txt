@@ -62,6 +62,9 @@ add_library(adhuc SHARED
   host/description/support_depth.cpp
   host/description/hog3d.cpp
   host/features/feature_extractor.cpp
+  host/recognition/codebook.cpp
+  host/recognition/chi_squared.cpp
+  host/recognition/nearest_word_op.cpp
   host/saliency/saliency_response_op.cpp
   host/saliency/local_maxima_op.cpp
   host/description/hog3d_op.cpp

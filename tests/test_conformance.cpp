@@ -99,3 +99,14 @@ TEST_F(Conformance, Hog3dBinningOtherSeed) {
   options.randomCases = 40;
   expectAllPass(*device_, options, "description.hog3d_binning");
 }
+
+TEST_F(Conformance, NearestWord) { expectAllPass(*device_, {}, "recognition.nearest_word"); }
+
+TEST_F(Conformance, ChiSquared) { expectAllPass(*device_, {}, "recognition.chi_squared"); }
+
+TEST_F(Conformance, ChiSquaredOtherSeed) {
+  adhuc::conformance::Options options;
+  options.seed = 977;
+  options.randomCases = 40;
+  expectAllPass(*device_, options, "recognition.chi_squared");
+}

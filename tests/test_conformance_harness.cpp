@@ -49,6 +49,14 @@ class OffByOneBackend final : public Backend {
   Image<std::int64_t> hog3dBinning(const description::Hog3dInput& in) override {
     return offByOne(description::hog3dBinningReference(in));
   }
+  Image<std::int64_t> nearestWord(const recognition::NearestWordInput& in) override {
+    return offByOne(recognition::nearestWordReference(in));
+  }
+  Image<float> chiSquaredDistances(const recognition::ChiSquaredInput& in) override {
+    auto out = recognition::chiSquaredReference(in);
+    if (!out.empty()) out.data()[out.pixelCount() / 2] += 1.0f;
+    return out;
+  }
 
  private:
   template <class T>

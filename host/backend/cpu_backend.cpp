@@ -25,4 +25,12 @@ Image<std::int64_t> CpuReferenceBackend::hog3dBinning(const description::Hog3dIn
   return description::hog3dBinningReference(input);
 }
 
+Image<std::int64_t> CpuReferenceBackend::nearestWord(const recognition::NearestWordInput& input) {
+  return recognition::nearestWordReference(input);
+}
+
+Image<float> CpuReferenceBackend::chiSquaredDistances(const recognition::ChiSquaredInput& input) {
+  return recognition::chiSquaredReference(input);
+}
+
 }  // namespace adhuc

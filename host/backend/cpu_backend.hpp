@@ -16,6 +16,8 @@ class CpuReferenceBackend final : public Backend {
   Image<std::int64_t> saliencyResponse(const saliency::ResponseInput& input) override;
   Image<std::uint8_t> localMaxima(const saliency::LocalMaximaInput& input) override;
   Image<std::int64_t> hog3dBinning(const description::Hog3dInput& input) override;
+  Image<std::int64_t> nearestWord(const recognition::NearestWordInput& input) override;
+  Image<float> chiSquaredDistances(const recognition::ChiSquaredInput& input) override;
 
  private:
   std::string note_;

@@ -74,8 +74,8 @@ void enqueue3d(opencl::Context& ctx, cl_kernel k, std::size_t x, std::size_t y, 
                std::array<std::size_t, 3> local) {
   const std::array<std::size_t, 3> global{roundUp(x, local[0]), roundUp(y, local[1]),
                                           roundUp(z, local[2])};
-  check(clEnqueueNDRangeKernel(ctx.queue(), k, 3, nullptr, global.data(), local.data(), 0,
-                               nullptr, nullptr),
+  check(clEnqueueNDRangeKernel(ctx.queue(), k, 3, nullptr, global.data(), local.data(), 0, nullptr,
+                               nullptr),
         "clEnqueueNDRangeKernel");
 }
 
@@ -326,6 +326,75 @@ Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& i
   enqueue3d(ctx_, k, ADHUC_HOG3D_CELLS, in.supports.size(), 2, {16, 1, 1});
   check(clEnqueueReadBuffer(ctx_.queue(), bins, CL_TRUE, 0, out.sizeBytes(), out.data(), 0, nullptr,
                             nullptr),
+        "clEnqueueReadBuffer");
+  return out;
+}
+
+Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInput& in) {
+  in.validate();
+  const int rows = in.descriptors.rows(), dims = in.descriptors.dims(), k = in.words.rows();
+  Image<std::int64_t> out(2, rows);
+  if (rows == 0) return out;
+  if (descriptorGeneration_ != in.descriptors.generation() || !descriptors_) {
+    std::vector<std::uint16_t> t(std::size_t(rows) * std::size_t(dims));
+    for (int i = 0; i < rows; ++i) {
+      const auto r = in.descriptors.row(i);
+      for (int d = 0; d < dims; ++d)
+        t[std::size_t(d) * std::size_t(rows) + std::size_t(i)] = r[std::size_t(d)];
+    }
+    makeBuffer(ctx_, CL_MEM_READ_ONLY, t.size() * sizeof(std::uint16_t), descriptors_);
+    // Blocking: `t` ends with this scope.
+    check(clEnqueueWriteBuffer(ctx_.queue(), descriptors_.get(), CL_TRUE, 0,
+                               t.size() * sizeof(std::uint16_t), t.data(), 0, nullptr, nullptr),
+          "clEnqueueWriteBuffer");
+    descriptorGeneration_ = in.descriptors.generation();
+  }
+  const int padded = int(roundUp(std::size_t(k), ADHUC_WORD_BLOCK));
+  std::vector<std::uint16_t> w(std::size_t(padded) * std::size_t(dims), 0);
+  std::vector<cl_int> norms(std::size_t(padded), 0);
+  for (int j = 0; j < k; ++j) {
+    const auto r = in.words.row(j);
+    cl_int n = 0;
+    for (int d = 0; d < dims; ++d) {
+      w[std::size_t(d) * std::size_t(padded) + std::size_t(j)] = r[std::size_t(d)];
+      n += cl_int(r[std::size_t(d)]) * cl_int(r[std::size_t(d)]);
+    }
+    norms[std::size_t(j)] = n;
+  }
+  cl_mem words = words_.get(ctx_, w.size() * sizeof(std::uint16_t));
+  cl_mem wordNorms = wordNorms_.get(ctx_, norms.size() * sizeof(cl_int));
+  cl_mem result = nearest_.get(ctx_, out.sizeBytes());
+  writeAll(ctx_, words, w);
+  writeAll(ctx_, wordNorms, norms);
+  const cl_int crows = rows, cdims = dims, ck = k, cpadded = padded;
+  cl_kernel kn = ctx_.kernel("words", "nearest_word");
+  setArgs(kn, descriptors_.get(), crows, cdims, words, wordNorms, ck, cpadded, result);
+  enqueue3d(ctx_, kn, std::size_t(rows), 1, 1, {64, 1, 1});
+  check(clEnqueueReadBuffer(ctx_.queue(), result, CL_TRUE, 0, out.sizeBytes(), out.data(), 0,
+                            nullptr, nullptr),
+        "clEnqueueReadBuffer");
+  return out;
+}
+
+Image<float> OpenClBackend::chiSquaredDistances(const recognition::ChiSquaredInput& in) {
+  in.validate();
+  Image<float> out(in.b.height(), in.a.height());
+  if (out.empty()) return out;
+  cl_mem a = histA_.get(ctx_, in.a.sizeBytes());
+  cl_mem b = histB_.get(ctx_, in.b.sizeBytes());
+  cl_mem result = distances_.get(ctx_, out.sizeBytes());
+  check(clEnqueueWriteBuffer(ctx_.queue(), a, CL_FALSE, 0, in.a.sizeBytes(), in.a.data(), 0,
+                             nullptr, nullptr),
+        "clEnqueueWriteBuffer");
+  check(clEnqueueWriteBuffer(ctx_.queue(), b, CL_FALSE, 0, in.b.sizeBytes(), in.b.data(), 0,
+                             nullptr, nullptr),
+        "clEnqueueWriteBuffer");
+  const cl_int ar = in.a.height(), br = in.b.height(), bins = in.a.width();
+  cl_kernel k = ctx_.kernel("chi_squared", "chi_squared");
+  setArgs(k, a, ar, b, br, bins, result);
+  enqueue2d(ctx_, k, std::size_t(br), std::size_t(ar));
+  check(clEnqueueReadBuffer(ctx_.queue(), result, CL_TRUE, 0, out.sizeBytes(), out.data(), 0,
+                            nullptr, nullptr),
         "clEnqueueReadBuffer");
   return out;
 }

@@ -17,6 +17,8 @@ class OpenClBackend final : public Backend {
   Image<std::int64_t> saliencyResponse(const saliency::ResponseInput& input) override;
   Image<std::uint8_t> localMaxima(const saliency::LocalMaximaInput& input) override;
   Image<std::int64_t> hog3dBinning(const description::Hog3dInput& input) override;
+  Image<std::int64_t> nearestWord(const recognition::NearestWordInput& input) override;
+  Image<float> chiSquaredDistances(const recognition::ChiSquaredInput& input) override;
 
   opencl::Context& context() noexcept { return ctx_; }
 
@@ -48,6 +50,16 @@ class OpenClBackend final : public Backend {
   opencl::ScratchBuffer supports_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer normals_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer bins_{CL_MEM_WRITE_ONLY};
+  // The last descriptor matrix, dimension-major, kept while its generation
+  // lasts (k-means asks for it once per seeding step and iteration).
+  std::uint64_t descriptorGeneration_ = 0;
+  opencl::BufferHandle descriptors_;
+  opencl::ScratchBuffer words_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer wordNorms_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer nearest_{CL_MEM_WRITE_ONLY};
+  opencl::ScratchBuffer histA_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer histB_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer distances_{CL_MEM_WRITE_ONLY};
   opencl::ScratchBuffer channel_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer depth_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer taps_{CL_MEM_READ_ONLY};

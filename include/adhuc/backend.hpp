@@ -7,6 +7,8 @@
 #include <string>
 
 #include "adhuc/description/hog3d.hpp"
+#include "adhuc/recognition/chi_squared.hpp"
+#include "adhuc/recognition/codebook.hpp"
 #include "adhuc/device.hpp"
 #include "adhuc/image.hpp"
 #include "adhuc/saliency/local_maxima.hpp"
@@ -39,6 +41,12 @@ class Backend {
 
   // Sec. 4: HOG3D votes and gradient counts, one row per support region.
   virtual Image<std::int64_t> hog3dBinning(const description::Hog3dInput& input) = 0;
+
+  // Sec. 5: per descriptor, (nearest word, squared distance).
+  virtual Image<std::int64_t> nearestWord(const recognition::NearestWordInput& input) = 0;
+
+  // Sec. 5: chi-squared distances, M x N.
+  virtual Image<float> chiSquaredDistances(const recognition::ChiSquaredInput& input) = 0;
 };
 
 // The backend the selection names. Cpu and Auto never fail; OpenCl throws

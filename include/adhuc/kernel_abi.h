@@ -109,4 +109,24 @@ static inline adhuc_i32 adhuc_isqrt(adhuc_i32 v)
   return root;
 }
 
+
+/* ---- bag of words: nearest codebook word, METHOD.md sec. 5 ------------------------
+ * Descriptors and words are quantized to unsigned Q8 (value * 256, rounded,
+ * saturated at ADHUC_MAX_WORD_VALUE), so x . c, |x|^2 and |c|^2 over the 1920
+ * dimensions are exact int32 (1000^2 * 1920 < 2^31) and the squared distance
+ * |x|^2 + |c|^2 - 2 x . c an exact int64, whatever the summation order. The
+ * nearest word is the one of least distance, the lowest index on a tie.
+ * The device keeps descriptors dimension-major (d * rows + i) and words
+ * dimension-major padded to a multiple of ADHUC_WORD_BLOCK.              */
+#define ADHUC_WORD_FRAC_BITS 8
+#define ADHUC_MAX_WORD_VALUE 1000
+#define ADHUC_MAX_WORD_DIMS 1920
+#define ADHUC_WORD_BLOCK 16
+
+/* ---- chi-squared distance between histograms, sec. 5 -----------------------------
+ * D(x, y) = sum_i (x_i - y_i)^2 / (x_i + y_i) over bins with x_i + y_i > 0, in
+ * float, bins in increasing order, each term rounded as IEEE does (no
+ * contraction; correctly rounded division), so every backend gives the same
+ * float. K = exp(-gamma D) is taken on the host.                          */
+
 #endif /* ADHUC_KERNEL_ABI_H */
