@@ -32,6 +32,10 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation people)
 find_package(Threads REQUIRED)
 pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
+# LIBSVM (Debian's libsvm-dev ships no CMake or pkg-config file): the SVM
+# solver of recognition (docs/recognition.md says what it replaces).
+find_path(LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
+find_library(LIBSVM_LIBRARY svm REQUIRED)
 
 # ---- the library ---------------------------------------------------------------
 set(ADHUC_KERNEL_ABI_HEADER ${CMAKE_CURRENT_SOURCE_DIR}/include/adhuc/kernel_abi.h)
@@ -65,6 +69,8 @@ add_library(adhuc SHARED
   host/recognition/codebook.cpp
   host/recognition/chi_squared.cpp
   host/recognition/nearest_word_op.cpp
+  host/recognition/activity_model.cpp
+  host/recognition/instances.cpp
   host/saliency/saliency_response_op.cpp
   host/saliency/local_maxima_op.cpp
   host/description/hog3d_op.cpp
@@ -93,8 +99,9 @@ target_include_directories(adhuc
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/host)
 adhuc_project_options(adhuc)
 target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc opencv_objdetect nlohmann_json::nlohmann_json
-                                    PkgConfig::MATIO PkgConfig::OPENNI2 ${PCL_LIBRARIES} Threads::Threads)
-target_include_directories(adhuc SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+                                    PkgConfig::MATIO PkgConfig::OPENNI2 ${PCL_LIBRARIES} Threads::Threads
+                                    ${LIBSVM_LIBRARY})
+target_include_directories(adhuc SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${LIBSVM_INCLUDE_DIR})
 target_compile_definitions(adhuc PRIVATE ${PCL_DEFINITIONS})
 set_target_properties(adhuc PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 

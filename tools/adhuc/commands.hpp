@@ -16,5 +16,7 @@ int cmdTrack(const std::vector<std::string>& args);
 int cmdEvalTracking(const std::vector<std::string>& args);
 int cmdTrainRejector(const std::vector<std::string>& args);
 int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& device);
+int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device);
+int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device);
 
 }  // namespace adhuc::cli

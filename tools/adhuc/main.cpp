@@ -45,6 +45,13 @@ commands:
                           each person's human-centred features and HOG3D descriptors
                           (docs/formats.md); --draw pictures them (the paper's Fig. 5h);
                           --compare-whole-frame also runs a whole-frame cuboid detector
+  train SOURCE -o MODEL [--split train|test|all] [--words N] [--samples N]
+      [--iterations N] [--seed S] [--name NAME]
+                          learn the codebook and the one-vs-all chi-squared SVMs from
+                          the instances of a labelled source (default split: train)
+  eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S]
+                          the paper's Table I for a labelled source (default split:
+                          test): per-activity and overall accuracy, frames/s
   version                 print the version
 
 Common options: --frames N (per sequence), --sequences N (the first N), --split,
@@ -232,6 +239,8 @@ int main(int argc, char** argv) {
     if (a.command == "eval-tracking") return adhuc::cli::cmdEvalTracking(a.rest);
     if (a.command == "train-rejector") return adhuc::cli::cmdTrainRejector(a.rest);
     if (a.command == "features") return adhuc::cli::cmdFeatures(a.rest, selection(a));
+    if (a.command == "train") return adhuc::cli::cmdTrain(a.rest, selection(a));
+    if (a.command == "eval") return adhuc::cli::cmdEval(a.rest, selection(a));
     if (a.command == "version") {
       std::cout << "adhuc " << adhuc::kVersionString << "\n";
       return 0;

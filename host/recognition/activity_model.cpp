@@ -1,0 +1,372 @@
+#include "adhuc/recognition/activity_model.hpp"
+
+#include <libsvm/svm.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "adhuc/backend.hpp"
+#include "adhuc/files.hpp"
+#include "adhuc/kernel_abi.h"
+#include "adhuc/recognition/chi_squared.hpp"
+#include "adhuc/sources/frame_source.hpp"
+
+namespace adhuc::recognition {
+
+namespace {
+
+// ---- LIBSVM on a precomputed kernel ------------------------------------------
+
+void quiet(const char*) {}
+
+// One binary C-SVC on rows `train` of the kernel matrix K (N x N), labels
+// +1 / -1. Returns the support vectors as indices into `train`'s rows of K.
+BinarySvm trainBinary(const Image<float>& kernel, const std::vector<int>& train,
+                      const std::vector<double>& y, double c) {
+  const int n = int(train.size());
+  std::vector<std::vector<svm_node>> nodes(static_cast<std::size_t>(n));
+  std::vector<svm_node*> rows(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    auto& r = nodes[std::size_t(i)];
+    r.resize(std::size_t(n) + 2);
+    r[0] = {0, double(i + 1)};  // PRECOMPUTED: the sample's serial number
+    for (int j = 0; j < n; ++j)
+      r[std::size_t(j) + 1] = {j + 1,
+                               double(kernel.at(train[std::size_t(j)], train[std::size_t(i)]))};
+    r[std::size_t(n) + 1] = {-1, 0.0};
+    rows[std::size_t(i)] = r.data();
+  }
+  std::vector<double> labels = y;
+  svm_problem problem{n, labels.data(), rows.data()};
+  svm_parameter param{};
+  param.svm_type = C_SVC;
+  param.kernel_type = PRECOMPUTED;
+  param.C = c;
+  param.eps = 1e-3;
+  param.cache_size = 64;
+  param.shrinking = 1;
+  param.probability = 0;
+  if (const char* err = svm_check_parameter(&problem, &param))
+    throw InvalidArgument(std::string("LIBSVM: ") + err);
+  svm_set_print_string_function(quiet);
+  svm_model* m = svm_train(&problem, &param);
+  BinarySvm out;
+  // LIBSVM's decision is for its first label: make it for +1.
+  const double sign = m->nr_class == 2 && m->label[0] == -1 ? -1.0 : 1.0;
+  if (m->nr_class == 2) {
+    for (int k = 0; k < m->l; ++k) {
+      out.supportVectors.push_back(train[std::size_t(int(m->SV[k][0].value) - 1)]);
+      out.coefficients.push_back(sign * m->sv_coef[0][k]);
+    }
+    out.rho = sign * m->rho[0];
+  } else {
+    out.rho = m->label[0] == 1 ? -1.0 : 1.0;  // one class only: a constant decision
+  }
+  svm_free_and_destroy_model(&m);
+  return out;
+}
+
+double decide(const BinarySvm& s, const Image<float>& kernel, int row) {
+  double f = -s.rho;
+  for (std::size_t k = 0; k < s.supportVectors.size(); ++k)
+    f += s.coefficients[k] * double(kernel.at(s.supportVectors[k], row));
+  return f;
+}
+
+// One-vs-all on `train`, then the accuracy of argmax on `test` (indices into K).
+double foldAccuracy(const Image<float>& kernel, const std::vector<int>& labels, int classes,
+                    const std::vector<int>& train, const std::vector<int>& test, double c) {
+  std::vector<BinarySvm> svms;
+  for (int a = 0; a < classes; ++a) {
+    std::vector<double> y;
+    for (const int i : train) y.push_back(labels[std::size_t(i)] == a ? 1.0 : -1.0);
+    svms.push_back(trainBinary(kernel, train, y, c));
+  }
+  int correct = 0;
+  for (const int i : test) {
+    int best = 0;
+    double bestValue = -1e300;
+    for (int a = 0; a < classes; ++a) {
+      const double v = decide(svms[std::size_t(a)], kernel, i);
+      if (v > bestValue) bestValue = v, best = a;
+    }
+    correct += best == labels[std::size_t(i)];
+  }
+  return test.empty() ? 0.0 : double(correct) / double(test.size());
+}
+
+// ---- files -----------------------------------------------------------------------
+
+std::string base64(const void* data, std::size_t bytes) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const auto* p = static_cast<const unsigned char*>(data);
+  std::string out;
+  out.reserve((bytes + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes; i += 3) {
+    const unsigned v = unsigned(p[i]) << 16 | (i + 1 < bytes ? unsigned(p[i + 1]) << 8 : 0u) |
+                       (i + 2 < bytes ? unsigned(p[i + 2]) : 0u);
+    out += t[(v >> 18) & 63];
+    out += t[(v >> 12) & 63];
+    out += i + 1 < bytes ? t[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes ? t[v & 63] : '=';
+  }
+  return out;
+}
+
+std::vector<unsigned char> unbase64(const std::string& s, const std::string& where) {
+  auto value = [&](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    throw DataError(where + ": not base64");
+  };
+  if (s.size() % 4 != 0)
+    throw DataError(where + ": not base64 (length " + std::to_string(s.size()) + ")");
+  std::vector<unsigned char> out;
+  for (std::size_t i = 0; i < s.size(); i += 4) {
+    const int a = value(s[i]), b = value(s[i + 1]);
+    const int c = s[i + 2] == '=' ? 0 : value(s[i + 2]), d = s[i + 3] == '=' ? 0 : value(s[i + 3]);
+    const unsigned v = unsigned(a) << 18 | unsigned(b) << 12 | unsigned(c) << 6 | unsigned(d);
+    out.push_back((unsigned char)(v >> 16));
+    if (s[i + 2] != '=') out.push_back((unsigned char)(v >> 8));
+    if (s[i + 3] != '=') out.push_back((unsigned char)v);
+  }
+  return out;
+}
+
+}  // namespace
+
+Image<double> ActivityModel::decisions(Backend& backend, const Image<float>& histograms) const {
+  const Image<float> d = backend.chiSquaredDistances({histograms, trainingHistograms});
+  const Image<float> k = chiSquaredKernel(d, gamma);  // M x N, row = histogram
+  Image<double> out(int(svms.size()), histograms.height());
+  for (int i = 0; i < histograms.height(); ++i)
+    for (std::size_t a = 0; a < svms.size(); ++a) {
+      const BinarySvm& s = svms[a];
+      double f = -s.rho;
+      for (std::size_t j = 0; j < s.supportVectors.size(); ++j)
+        f += s.coefficients[j] * double(k.at(s.supportVectors[j], i));
+      out.at(int(a), i) = f;
+    }
+  return out;
+}
+
+std::vector<int> ActivityModel::predict(Backend& backend, const Image<float>& histograms) const {
+  const Image<double> d = decisions(backend, histograms);
+  std::vector<int> out(std::size_t(d.height()), 0);
+  for (int i = 0; i < d.height(); ++i)
+    for (int a = 1; a < d.width(); ++a)
+      if (d.at(a, i) > d.at(out[std::size_t(i)], i)) out[std::size_t(i)] = a;
+  return out;
+}
+
+void trainSvms(Backend& backend, ActivityModel& model, const Image<float>& histograms,
+               const std::vector<int>& labels, const SvmParameters& p,
+               const std::function<void(const std::string&)>& log) {
+  const int n = histograms.height(), classes = int(model.activities.size());
+  if (n < 2 || int(labels.size()) != n || classes < 2)
+    throw InvalidArgument("SVM training: " + std::to_string(n) + " instances, " +
+                          std::to_string(classes) + " activities");
+  for (const int l : labels)
+    if (l < 0 || l >= classes) throw InvalidArgument("SVM training: label out of range");
+  const Image<float> distances = backend.chiSquaredDistances({histograms, histograms});
+  double mean = 0;
+  for (const float v : distances.pixels()) mean += double(v);
+  mean /= double(std::max<std::size_t>(distances.pixelCount() - std::size_t(n), 1));
+  if (!(mean > 0)) mean = 1.0;
+  // Folds: a seeded shuffle, position mod folds.
+  std::vector<int> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(p.seed);
+  for (int i = n - 1; i > 0; --i)
+    std::swap(order[std::size_t(i)], order[rng() % std::uint64_t(i + 1)]);
+  const int folds = std::clamp(p.folds, 2, n);
+  double best = -1;
+  for (const double scale : p.gammaScales) {
+    const Image<float> kernel = chiSquaredKernel(distances, scale / mean);
+    for (const double c : p.cGrid) {
+      double acc = 0;
+      for (int f = 0; f < folds; ++f) {
+        std::vector<int> train, test;
+        for (int i = 0; i < n; ++i)
+          (i % folds == f ? test : train).push_back(order[std::size_t(i)]);
+        acc += foldAccuracy(kernel, labels, classes, train, test, c) * double(test.size());
+      }
+      acc /= double(n);
+      if (log) {
+        std::ostringstream s;
+        s << "cross-validation: gamma " << scale << "/mean, C " << c << ": " << acc;
+        log(s.str());
+      }
+      if (acc > best) {
+        best = acc;
+        model.gamma = scale / mean;
+        model.c = c;
+      }
+    }
+  }
+  model.crossValidationAccuracy = best;
+  const Image<float> kernel = chiSquaredKernel(distances, model.gamma);
+  std::vector<int> all(static_cast<std::size_t>(n));
+  std::iota(all.begin(), all.end(), 0);
+  model.svms.clear();
+  for (int a = 0; a < classes; ++a) {
+    std::vector<double> y;
+    for (const int l : labels) y.push_back(l == a ? 1.0 : -1.0);
+    model.svms.push_back(trainBinary(kernel, all, y, model.c));
+  }
+  model.trainingHistograms = histograms;
+}
+
+void ActivityModel::save(const std::filesystem::path& file) const {
+  using nlohmann::json;
+  const auto& d = features.detection;
+  json svmJson = json::array();
+  for (std::size_t a = 0; a < svms.size(); ++a)
+    svmJson.push_back({{"activity", activities[a]},
+                       {"rho", svms[a].rho},
+                       {"support_vectors", svms[a].supportVectors},
+                       {"coefficients", svms[a].coefficients}});
+  const json doc{{"format", kFormat},
+                 {"name", name},
+                 {"activities", activities},
+                 {"features",
+                  {{"sigma_px", d.sigmaPx},
+                   {"delta_m", d.deltaM},
+                   {"tau", d.tau},
+                   {"omega_tau", d.omegaTau},
+                   {"alpha", d.alpha},
+                   {"threshold", d.threshold},
+                   {"suppression_radius_px", d.suppressionRadiusPx},
+                   {"sigma0", features.support.sigma0},
+                   {"tau0", features.support.tau0},
+                   {"fixed_support_depth_m", features.support.fixedSupportDepthM}}},
+                 {"codebook",
+                  {{"words", codebook.words.rows()},
+                   {"dims", codebook.words.dims()},
+                   {"samples", codebookParameters.samples},
+                   {"max_iterations", codebookParameters.maxIterations},
+                   {"seed", codebookParameters.seed},
+                   {"iterations", codebook.iterations},
+                   {"values_u16_base64",
+                    base64(codebook.words.values().data(), codebook.words.values().size() * 2)}}},
+                 {"svm",
+                  {{"gamma", gamma},
+                   {"c", c},
+                   {"cross_validation_accuracy", crossValidationAccuracy},
+                   {"training_instances", trainingHistograms.height()},
+                   {"training_histograms_f32_base64",
+                    base64(trainingHistograms.data(), trainingHistograms.sizeBytes())},
+                   {"one_vs_all", svmJson}}}};
+  writeFileAtomically(file, doc.dump() + "\n");
+}
+
+ActivityModel ActivityModel::load(const std::filesystem::path& file) {
+  using nlohmann::json;
+  const std::string where = file.string();
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw DataError(where + ": cannot open the model");
+  std::stringstream text;
+  text << in.rdbuf();
+  json doc;
+  try {
+    doc = json::parse(text.str());
+  } catch (const std::exception& e) {
+    throw DataError(where + ": not a model file (" + e.what() + ")");
+  }
+  auto field = [&](const json& j, const char* key, const std::string& path) -> const json& {
+    if (!j.is_object() || !j.contains(key))
+      throw DataError(where + ": missing field " + path + key);
+    return j.at(key);
+  };
+  try {
+    const std::string format = field(doc, "format", "").get<std::string>();
+    if (format != kFormat)
+      throw DataError(where + ": format '" + format + "', this engine reads '" + kFormat + "'");
+    ActivityModel m;
+    m.name = field(doc, "name", "").get<std::string>();
+    m.activities = field(doc, "activities", "").get<std::vector<std::string>>();
+    const json& f = field(doc, "features", "");
+    auto& d = m.features.detection;
+    d.sigmaPx = field(f, "sigma_px", "features.").get<double>();
+    d.deltaM = field(f, "delta_m", "features.").get<double>();
+    d.tau = field(f, "tau", "features.").get<double>();
+    d.omegaTau = field(f, "omega_tau", "features.").get<double>();
+    d.alpha = field(f, "alpha", "features.").get<double>();
+    d.threshold = field(f, "threshold", "features.").get<double>();
+    d.suppressionRadiusPx = field(f, "suppression_radius_px", "features.").get<int>();
+    m.features.support.sigma0 = field(f, "sigma0", "features.").get<double>();
+    m.features.support.tau0 = field(f, "tau0", "features.").get<double>();
+    m.features.support.fixedSupportDepthM =
+        field(f, "fixed_support_depth_m", "features.").get<double>();
+    const json& cb = field(doc, "codebook", "");
+    const int words = field(cb, "words", "codebook.").get<int>();
+    const int dims = field(cb, "dims", "codebook.").get<int>();
+    m.codebookParameters.words = words;
+    m.codebookParameters.samples = field(cb, "samples", "codebook.").get<int>();
+    m.codebookParameters.maxIterations = field(cb, "max_iterations", "codebook.").get<int>();
+    m.codebookParameters.seed = field(cb, "seed", "codebook.").get<std::uint64_t>();
+    m.codebook.iterations = field(cb, "iterations", "codebook.").get<int>();
+    const auto raw = unbase64(field(cb, "values_u16_base64", "codebook.").get<std::string>(),
+                              where + ": codebook.values_u16_base64");
+    if (words < 1 || dims != description::kDescriptorLength ||
+        raw.size() != std::size_t(words) * std::size_t(dims) * 2)
+      throw DataError(where + ": codebook.values_u16_base64 holds " + std::to_string(raw.size()) +
+                      " bytes for " + std::to_string(words) + " words of " + std::to_string(dims));
+    m.codebook.words = DescriptorMatrix(dims);
+    std::vector<std::uint16_t> row(static_cast<std::size_t>(dims));
+    for (int w = 0; w < words; ++w) {
+      std::memcpy(row.data(), raw.data() + std::size_t(w) * std::size_t(dims) * 2,
+                  std::size_t(dims) * 2);
+      m.codebook.words.addQuantized(row);
+    }
+    const json& s = field(doc, "svm", "");
+    m.gamma = field(s, "gamma", "svm.").get<double>();
+    m.c = field(s, "c", "svm.").get<double>();
+    m.crossValidationAccuracy = field(s, "cross_validation_accuracy", "svm.").get<double>();
+    const int n = field(s, "training_instances", "svm.").get<int>();
+    const auto hist =
+        unbase64(field(s, "training_histograms_f32_base64", "svm.").get<std::string>(),
+                 where + ": svm.training_histograms_f32_base64");
+    if (n < 1 || hist.size() != std::size_t(n) * std::size_t(words) * 4)
+      throw DataError(where + ": svm.training_histograms_f32_base64 holds " +
+                      std::to_string(hist.size()) + " bytes for " + std::to_string(n) +
+                      " histograms of " + std::to_string(words) + " words");
+    m.trainingHistograms = Image<float>(words, n);
+    std::memcpy(m.trainingHistograms.data(), hist.data(), hist.size());
+    const json& ova = field(s, "one_vs_all", "svm.");
+    if (!ova.is_array() || ova.size() != m.activities.size())
+      throw DataError(where + ": svm.one_vs_all needs one model per activity (" +
+                      std::to_string(m.activities.size()) + ")");
+    for (const auto& a : ova) {
+      BinarySvm b;
+      b.rho = field(a, "rho", "svm.one_vs_all[].").get<double>();
+      b.supportVectors = field(a, "support_vectors", "svm.one_vs_all[].").get<std::vector<int>>();
+      b.coefficients = field(a, "coefficients", "svm.one_vs_all[].").get<std::vector<double>>();
+      if (b.supportVectors.size() != b.coefficients.size())
+        throw DataError(where +
+                        ": svm.one_vs_all[]: support vectors and coefficients differ in number");
+      for (const int v : b.supportVectors)
+        if (v < 0 || v >= n)
+          throw DataError(where + ": svm.one_vs_all[]: support vector index out of range");
+      m.svms.push_back(std::move(b));
+    }
+    if (!std::isfinite(m.gamma) || !(m.gamma > 0))
+      throw DataError(where + ": svm.gamma must be positive");
+    return m;
+  } catch (const DataError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw DataError(where + ": " + e.what());
+  }
+}
+
+}  // namespace adhuc::recognition

@@ -1,0 +1,111 @@
+#include "adhuc/recognition/instances.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include "adhuc/backend.hpp"
+#include "adhuc/sources/simulator.hpp"
+
+namespace adhuc::recognition {
+
+const armi::SequenceLabels* segmentsOf(const FrameSource& source) {
+  if (const auto* s = dynamic_cast<const armi::SequenceSource*>(&source)) return &s->labels();
+  if (const auto* s = dynamic_cast<const sim::SceneSimulator*>(&source)) return &s->segments();
+  return nullptr;
+}
+
+namespace {
+
+double iou(const Rect& a, const Rect& b) {
+  const int x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
+  const int x1 = std::min(a.x + a.width, b.x + b.width),
+            y1 = std::min(a.y + a.height, b.y + b.height);
+  if (x1 <= x0 || y1 <= y0) return 0.0;
+  const double inter = double(x1 - x0) * double(y1 - y0);
+  return inter / (double(a.area()) + double(b.area()) - inter);
+}
+
+// The ARMI matching rule for one frame.
+bool matches(const tracking::AffiliationRegion& r, const PersonTruth& p) {
+  const double dx = r.centroid[0] - p.center[0], dy = r.centroid[1] - p.center[1],
+               dz = r.centroid[2] - p.center[2];
+  return std::sqrt(dx * dx + dy * dy + dz * dz) <= 0.5 || iou(r.box, p.box) >= 0.5;
+}
+
+}  // namespace
+
+std::vector<Instance> collectInstances(
+    Backend& backend, FrameSource& source, const std::string& sequence,
+    std::optional<armi::Split> split, const localization::Localizer::Parameters& lp,
+    const tracking::Tracker::Parameters& tp, const features::HumanCenteredFeatures::Parameters& fp,
+    std::int64_t maxFrames, CollectionStats& stats, const std::function<void()>& onFrame) {
+  localization::Localizer localizer(lp);
+  tracking::Tracker tracker(tp);
+  features::HumanCenteredFeatures extractor(fp);
+  struct TrackFeature {
+    std::int64_t frame;
+    std::vector<std::uint16_t> descriptor;
+  };
+  std::map<int, std::vector<TrackFeature>> byTrack;
+  // (person, frame) -> tracks matched in that frame; person -> frames in view.
+  std::map<std::pair<int, std::int64_t>, std::vector<int>> matched;
+  std::map<int, std::vector<std::int64_t>> inView;
+  std::vector<std::uint16_t> q(static_cast<std::size_t>(description::kDescriptorLength));
+  for (std::int64_t n = 0; maxFrames < 0 || n < maxFrames; ++n) {
+    auto f = source.next();
+    if (!f) break;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto regions = tracker.update(*f, localizer.localize(*f));
+    const auto feats = extractor.process(backend, *f, regions);
+    stats.pipelineMs +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ++stats.frames;
+    stats.features += std::int64_t(feats.size());
+    for (const auto& ft : feats) {
+      for (std::size_t k = 0; k < q.size(); ++k) q[k] = quantizeDescriptorValue(ft.descriptor[k]);
+      byTrack[ft.person].push_back({ft.frame, q});
+    }
+    if (f->truth)
+      for (const auto& p : *f->truth) {
+        inView[p.id].push_back(f->index);
+        auto& m = matched[{p.id, f->index}];
+        for (const auto& r : regions)
+          if (matches(r, p)) m.push_back(r.id);
+      }
+    if (onFrame) onFrame();
+  }
+  std::vector<Instance> out;
+  const armi::SequenceLabels* labels = segmentsOf(source);
+  if (!labels) return out;
+  for (const auto& person : labels->people)
+    for (const auto& seg : person.segments) {
+      Instance in;
+      in.sequence = sequence;
+      in.split = split;
+      in.person = person.id;
+      in.activity = seg.activity;
+      in.start = seg.start;
+      in.end = seg.end;
+      std::map<int, int> votes;
+      int frames = 0;
+      for (const std::int64_t t : inView[person.id]) {
+        if (t < seg.start || t > seg.end) continue;
+        ++frames;
+        for (const int track : matched[{person.id, t}]) ++votes[track];
+      }
+      int best = -1, bestVotes = 0;
+      for (const auto& [track, v] : votes)
+        if (v > bestVotes) best = track, bestVotes = v;
+      if (best >= 0 && 2 * bestVotes > frames) {
+        in.track = best;
+        for (const auto& tf : byTrack[best])
+          if (tf.frame >= seg.start && tf.frame <= seg.end)
+            in.descriptors.addQuantized(tf.descriptor);
+      }
+      out.push_back(std::move(in));
+    }
+  return out;
+}
+
+}  // namespace adhuc::recognition

@@ -1,0 +1,73 @@
+#pragma once
+// Recognition, METHOD.md sec. 5: bag-of-words histograms classified by
+// one-against-all SVMs with a chi-squared kernel. The SVMs are trained by
+// LIBSVM on the precomputed kernel matrix (one binary model per activity),
+// C and gamma chosen by cross-validation on the training split only. An
+// ActivityModel holds everything needed to run: the feature parameters, the
+// codebook, the training histograms the kernel is taken against, and each
+// activity's support vectors; it is saved as one versioned file.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/image.hpp"
+#include "adhuc/recognition/codebook.hpp"
+
+namespace adhuc {
+class Backend;
+}
+
+namespace adhuc::recognition {
+
+struct SvmParameters {
+  std::vector<double> cGrid{0.1, 1.0, 10.0, 100.0, 1000.0};
+  // gamma = scale / (mean chi-squared distance between training histograms),
+  // the usual normalization (Zhang, Marszalek, Lazebnik, Schmid 2007).
+  std::vector<double> gammaScales{0.25, 0.5, 1.0, 2.0, 4.0};
+  int folds = 5;
+  std::uint64_t seed = 1;  // fold assignment
+};
+
+// One activity against the rest: f(x) = sum_k coef_k K(x_k, x) - rho,
+// x_k the training histograms at `supportVectors`.
+struct BinarySvm {
+  std::vector<int> supportVectors;
+  std::vector<double> coefficients;
+  double rho = 0.0;
+};
+
+struct ActivityModel {
+  static constexpr const char* kFormat = "adhuc-activity-model/1";
+  std::string name;                     // free text: what it was trained on
+  std::vector<std::string> activities;  // class index = position
+  features::HumanCenteredFeatures::Parameters features;
+  CodebookParameters codebookParameters;
+  Codebook codebook;
+  Image<float> trainingHistograms;  // N x words
+  double gamma = 1.0, c = 1.0;
+  double crossValidationAccuracy = 0.0;
+  std::vector<BinarySvm> svms;  // one per activity
+
+  // Decision values, one row per histogram (M x activities).
+  Image<double> decisions(Backend& backend, const Image<float>& histograms) const;
+  // The activity of the largest decision value, per histogram.
+  std::vector<int> predict(Backend& backend, const Image<float>& histograms) const;
+
+  // Writes the file atomically (a sibling temporary renamed over it).
+  void save(const std::filesystem::path& file) const;
+  // Throws DataError naming the file and the field for a damaged file or
+  // another format version.
+  static ActivityModel load(const std::filesystem::path& file);
+};
+
+// Trains the one-vs-all SVMs on `histograms` (N x words) with `labels`
+// (activity indices), choosing C and gamma by k-fold cross-validation
+// (instances shuffled by the seed). `log` receives progress lines.
+void trainSvms(Backend& backend, ActivityModel& model, const Image<float>& histograms,
+               const std::vector<int>& labels, const SvmParameters& p,
+               const std::function<void(const std::string&)>& log = {});
+
+}  // namespace adhuc::recognition

@@ -1,0 +1,57 @@
+#pragma once
+// Person-activity instances as recognition sees them (ARMI: one (sequence,
+// person, segment)). The engine finds and tracks people itself; an instance
+// takes the features of the system track matched to its person (3D centres
+// within 0.5 m, or boxes with IoU >= 0.5, for the majority of the segment's
+// frames: ../shared/formats/armi-dataset.md). An instance whose person was
+// never matched has no track and counts as wrong at test time.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/localization/localizer.hpp"
+#include "adhuc/recognition/codebook.hpp"
+#include "adhuc/sources/armi_dataset.hpp"
+#include "adhuc/sources/frame_source.hpp"
+#include "adhuc/tracking/tracker.hpp"
+
+namespace adhuc {
+class Backend;
+}
+
+namespace adhuc::recognition {
+
+struct Instance {
+  std::string sequence;
+  std::optional<armi::Split> split;
+  int person = 0;
+  std::string activity;
+  std::int64_t start = 0, end = 0;  // inclusive frames
+  int track = -1;                   // the matched system track; -1: never matched
+  DescriptorMatrix descriptors{description::kDescriptorLength};  // the track's, in [start, end]
+};
+
+// The segments a source knows (ARMI datasets, the simulator), else null.
+const armi::SequenceLabels* segmentsOf(const FrameSource& source);
+
+struct CollectionStats {
+  std::int64_t frames = 0;
+  double pipelineMs = 0;  // localization + tracking + features, summed
+  std::int64_t features = 0;
+};
+
+// Runs the front half of the pipeline over one source and returns its
+// instances. `maxFrames` < 0: all. `onFrame` (if set) is called per frame.
+std::vector<Instance> collectInstances(Backend& backend, FrameSource& source,
+                                       const std::string& sequence,
+                                       std::optional<armi::Split> split,
+                                       const localization::Localizer::Parameters& localizer,
+                                       const tracking::Tracker::Parameters& tracker,
+                                       const features::HumanCenteredFeatures::Parameters& feats,
+                                       std::int64_t maxFrames, CollectionStats& stats,
+                                       const std::function<void()>& onFrame = {});
+
+}  // namespace adhuc::recognition
