@@ -17,6 +17,7 @@ add_executable(adhuc_tests
   test_tracking.cpp
   test_hog_rejector.cpp
   test_features.cpp
+  test_recognition.cpp
   $<$<BOOL:${ADHUC_WITH_OPENCL}>:test_opencl_runtime.cpp>)
 target_link_libraries(adhuc_tests PRIVATE adhuc::adhuc GTest::gtest GTest::gtest_main)
 target_include_directories(adhuc_tests PRIVATE ${PROJECT_SOURCE_DIR}/host)

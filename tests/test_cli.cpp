@@ -231,3 +231,25 @@ TEST(Cli, FeaturesRefusesBadInputByName) {
   r = run("features sim:easy:1 --threshold nope");
   EXPECT_EQ(r.status, 64);
 }
+
+TEST(CliLong, TrainThenEvalGivesTableOneAndAModelFile) {
+  const auto dir = cliTemp("traineval");
+  const auto model = (dir / "m.json").string();
+  const Result t = run("train sim:easy:3 --split all --frames 420 --words 16 -o " + model);
+  ASSERT_EQ(t.status, 0) << t.output;
+  EXPECT_NE(t.output.find("cross-validation accuracy"), std::string::npos) << t.output;
+  const Result e = run("eval sim:easy:3 --split all --frames 420 --model " + model + " --json " +
+                       (dir / "e.json").string() + " --confusion " + (dir / "c.png").string());
+  ASSERT_EQ(e.status, 0) << e.output;
+  EXPECT_NE(e.output.find("| approach |"), std::string::npos) << e.output;
+  EXPECT_NE(e.output.find("| overall | frame rate |"), std::string::npos) << e.output;
+  std::ifstream in(dir / "e.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* k : {"\"overall\"", "\"per_activity\"", "\"instances\"", "\"fps\""})
+    EXPECT_NE(text.find(k), std::string::npos) << k;
+  EXPECT_TRUE(std::filesystem::exists(dir / "c.png"));
+  const Result bad = run("eval sim:easy:3 --model /nonexistent/m.json");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.output.find("/nonexistent/m.json"), std::string::npos) << bad.output;
+  std::filesystem::remove_all(dir);
+}

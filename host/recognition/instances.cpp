@@ -52,9 +52,11 @@ std::vector<Instance> collectInstances(
   std::map<std::pair<int, std::int64_t>, std::vector<int>> matched;
   std::map<int, std::vector<std::int64_t>> inView;
   std::vector<std::uint16_t> q(static_cast<std::size_t>(description::kDescriptorLength));
+  std::int64_t lastFrame = -1;
   for (std::int64_t n = 0; maxFrames < 0 || n < maxFrames; ++n) {
     auto f = source.next();
     if (!f) break;
+    lastFrame = f->index;
     const auto t0 = std::chrono::steady_clock::now();
     const auto regions = tracker.update(*f, localizer.localize(*f));
     const auto feats = extractor.process(backend, *f, regions);
@@ -80,6 +82,8 @@ std::vector<Instance> collectInstances(
   if (!labels) return out;
   for (const auto& person : labels->people)
     for (const auto& seg : person.segments) {
+      // A segment the run did not reach the end of (maxFrames) is no instance of it.
+      if (seg.end > lastFrame - extractor.latencyFrames()) continue;
       Instance in;
       in.sequence = sequence;
       in.split = split;

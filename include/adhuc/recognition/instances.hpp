@@ -44,7 +44,9 @@ struct CollectionStats {
 };
 
 // Runs the front half of the pipeline over one source and returns its
-// instances. `maxFrames` < 0: all. `onFrame` (if set) is called per frame.
+// instances: every segment whose features were all computed (segments that
+// end in the last frames, within the features' latency, or past `maxFrames`
+// are left out). `maxFrames` < 0: all. `onFrame` (if set) is called per frame.
 std::vector<Instance> collectInstances(Backend& backend, FrameSource& source,
                                        const std::string& sequence,
                                        std::optional<armi::Split> split,

@@ -1,0 +1,179 @@
+// Recognition (METHOD.md sec. 5): the codebook, histograms, the chi-squared
+// kernel, the one-vs-all SVMs and the model file.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "adhuc/backend.hpp"
+#include "adhuc/recognition/activity_model.hpp"
+#include "adhuc/recognition/chi_squared.hpp"
+#include "adhuc/recognition/codebook.hpp"
+#include "adhuc/sources/frame_source.hpp"
+#include "temp_dir.hpp"
+
+using namespace adhuc;
+using namespace adhuc::recognition;
+
+namespace {
+
+// `perCluster` descriptors around each of `centres` (dims 8), well apart.
+DescriptorMatrix clusters(int perCluster, const std::vector<int>& centres, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  DescriptorMatrix m(8);
+  std::vector<std::uint16_t> row(8);
+  for (int i = 0; i < perCluster; ++i)
+    for (const int c : centres) {
+      for (auto& v : row) v = std::uint16_t(c + int(rng() % 21) - 10);
+      m.addQuantized(row);
+    }
+  return m;
+}
+
+}  // namespace
+
+TEST(Codebook, KMeansFindsSeparatedClustersAndIsTheSameOnEveryBackend) {
+  const DescriptorMatrix x = clusters(40, {100, 500, 900}, 3);
+  auto cpu = makeCpuReferenceBackend();
+  CodebookParameters p;
+  p.words = 3;
+  p.seed = 11;
+  const Codebook a = trainCodebook(*cpu, x, p);
+  const auto words = assignWords(*cpu, x, a);
+  // Each cluster's descriptors share one word, and the three words differ.
+  for (int i = 0; i < x.rows(); ++i) EXPECT_EQ(words[std::size_t(i)], words[std::size_t(i % 3)]);
+  EXPECT_NE(words[0], words[1]);
+  EXPECT_NE(words[1], words[2]);
+  EXPECT_NE(words[0], words[2]);
+  EXPECT_EQ(a.changed, 0) << "converged";
+  // Deterministic for a seed, and the same on the device.
+  EXPECT_EQ(trainCodebook(*cpu, x, p).words.values(), a.words.values());
+  auto fast = makeBackend(DeviceSelection::parse("auto"));
+  EXPECT_EQ(trainCodebook(*fast, x, p).words.values(), a.words.values()) << fast->description();
+  p.words = 1000;
+  EXPECT_THROW(trainCodebook(*cpu, x, p), InvalidArgument);  // fewer descriptors than words
+}
+
+TEST(Codebook, QuantizationAndHistograms) {
+  EXPECT_EQ(quantizeDescriptorValue(0.0f), 0);
+  EXPECT_EQ(quantizeDescriptorValue(-1.0f), 0);
+  EXPECT_EQ(quantizeDescriptorValue(1.0f), 256);     // Q8
+  EXPECT_EQ(quantizeDescriptorValue(100.0f), 1000);  // saturates
+  const std::vector<int> w{0, 2, 2, 3};
+  const auto h = wordHistogram(w, 4);
+  EXPECT_FLOAT_EQ(h[0], 0.25f);
+  EXPECT_FLOAT_EQ(h[1], 0.0f);
+  EXPECT_FLOAT_EQ(h[2], 0.5f);
+  EXPECT_EQ(wordHistogram({}, 4), std::vector<float>(4, 0.0f));
+  EXPECT_THROW(wordHistogram(std::vector<int>{4}, 4), InvalidArgument);
+  DescriptorMatrix m(3);
+  EXPECT_THROW(m.add(std::vector<float>{1, 2}), InvalidArgument);
+}
+
+TEST(ChiSquared, ByHandAndAsAKernel) {
+  Image<float> a(3, 1), b(3, 1);
+  a.at(0, 0) = 0.5f, a.at(1, 0) = 0.5f;
+  b.at(0, 0) = 1.0f;
+  const auto d = chiSquaredReference({a, b});
+  // (0.5 - 1)^2 / 1.5 + 0.5^2 / 0.5 + (empty bin) = 1/6 + 1/2
+  EXPECT_NEAR(d.at(0, 0), 2.0 / 3.0, 1e-6);
+  EXPECT_EQ(chiSquaredReference({a, a}).at(0, 0), 0.0f);
+  EXPECT_NEAR(chiSquaredKernel(d, 1.5).at(0, 0), std::exp(-1.0), 1e-6);
+  Image<float> bad(3, 1, -1.0f);
+  EXPECT_THROW(chiSquaredReference({a, bad}), InvalidArgument);
+}
+
+namespace {
+
+// Histograms of `classes` activities over 12 words: each class prefers its own words.
+Image<float> toyHistograms(int perClass, int classes, std::vector<int>& labels,
+                           std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<std::vector<float>> rows;
+  for (int i = 0; i < perClass; ++i)
+    for (int c = 0; c < classes; ++c) {
+      std::vector<int> words;
+      for (int k = 0; k < 40; ++k)
+        words.push_back(rng() % 4 == 0 ? int(rng() % 12) : (4 * c + int(rng() % 4)) % 12);
+      rows.push_back(wordHistogram(words, 12));
+      labels.push_back(c);
+    }
+  return histogramRows(rows, 12);
+}
+
+ActivityModel toyModel(Backend& backend) {
+  ActivityModel m;
+  m.name = "toy";
+  m.activities = {"bend", "clap", "wave"};
+  m.codebook.words = DescriptorMatrix(description::kDescriptorLength);
+  std::vector<std::uint16_t> row(std::size_t(description::kDescriptorLength), 0);
+  for (int w = 0; w < 12; ++w) {
+    row[std::size_t(w)] = 100;
+    m.codebook.words.addQuantized(row);
+  }
+  std::vector<int> labels;
+  const Image<float> h = toyHistograms(20, 3, labels, 5);
+  SvmParameters sp;
+  sp.cGrid = {1.0, 10.0};
+  sp.gammaScales = {0.5, 1.0};
+  trainSvms(backend, m, h, labels, sp);
+  return m;
+}
+
+}  // namespace
+
+TEST(ActivitySvms, OneVsAllSeparatesActivitiesItWasNotTrainedOn) {
+  auto backend = makeCpuReferenceBackend();
+  const ActivityModel m = toyModel(*backend);
+  EXPECT_EQ(m.svms.size(), 3u);
+  EXPECT_GT(m.crossValidationAccuracy, 0.9);
+  std::vector<int> labels;
+  const Image<float> test = toyHistograms(10, 3, labels, 99);  // new draws
+  const auto predicted = m.predict(*backend, test);
+  int correct = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) correct += predicted[i] == labels[i];
+  EXPECT_GE(correct, int(labels.size()) * 9 / 10) << correct << " of " << labels.size();
+}
+
+TEST(ActivityModelFile, RoundTripAndClearErrors) {
+  auto backend = makeCpuReferenceBackend();
+  const ActivityModel m = toyModel(*backend);
+  TempDir dir;
+  const auto file = dir.path / "m.json";
+  m.save(file);
+  const ActivityModel back = ActivityModel::load(file);
+  EXPECT_EQ(back.activities, m.activities);
+  EXPECT_EQ(back.codebook.words.values(), m.codebook.words.values());
+  EXPECT_EQ(back.gamma, m.gamma);
+  std::vector<int> labels;
+  const Image<float> test = toyHistograms(5, 3, labels, 7);
+  EXPECT_EQ(back.predict(*backend, test), m.predict(*backend, test));
+
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto expectError = [&](const std::string& content, const std::string& needle) {
+    const auto bad = dir.path / "bad.json";
+    std::ofstream(bad) << content;
+    try {
+      ActivityModel::load(bad);
+      ADD_FAILURE() << "accepted: " << needle;
+    } catch (const DataError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(bad.string()), std::string::npos) << what;
+      EXPECT_NE(what.find(needle), std::string::npos) << what;
+    }
+  };
+  expectError(text.substr(0, text.size() / 2), "not a model file");  // truncated
+  std::string other = text;
+  other.replace(other.find("adhuc-activity-model/1"), 22, "adhuc-activity-model/0");
+  expectError(other, "format 'adhuc-activity-model/0'");
+  std::string noGamma = text;
+  noGamma.replace(noGamma.find("\"gamma\""), 7, "\"gamme\"");
+  expectError(noGamma, "missing field svm.gamma");
+  std::string badWords = text;
+  const auto at = badWords.find("values_u16_base64\":\"") + 20;
+  badWords[at] = '!';
+  expectError(badWords, "codebook.values_u16_base64");
+  EXPECT_THROW(ActivityModel::load(dir.path / "absent.json"), DataError);
+}
