@@ -26,6 +26,13 @@ __kernel void nearest_word(__global const ushort* restrict descriptors, /* dims 
   }
   long best = LONG_MAX;
   int best_word = 0;
+  if (word_count == 1) { /* k-means++ seeding asks one word at a time */
+    int dot = 0;
+    for (int d = 0; d < dims; ++d) dot += (int)descriptors[d * rows + i] * (int)words[d * padded];
+    out[2 * i] = 0;
+    out[2 * i + 1] = (long)xx + (long)word_norms[0] - 2 * (long)dot;
+    return;
+  }
   for (int w0 = 0; w0 < word_count; w0 += ADHUC_WORD_BLOCK) {
     int16 dot = (int16)(0);
     for (int d = 0; d < dims; ++d) {

@@ -1,8 +1,12 @@
 add_executable(adhuc_cli adhuc/main.cpp adhuc/sim_command.cpp adhuc/track_commands.cpp
-  adhuc/features_command.cpp adhuc/recognition_commands.cpp)
+  adhuc/features_command.cpp adhuc/recognition_commands.cpp adhuc/run_command.cpp)
 set_target_properties(adhuc_cli PROPERTIES OUTPUT_NAME adhuc RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(adhuc_cli PRIVATE adhuc::adhuc opencv_core opencv_imgproc opencv_imgcodecs
+                                        opencv_videoio
                                         nlohmann_json::nlohmann_json)
 target_include_directories(adhuc_cli PRIVATE ${PROJECT_SOURCE_DIR})
+# The shipped activity model (models/README.md): the demo's and run's default.
+target_compile_definitions(adhuc_cli PRIVATE
+  ADHUC_DEFAULT_ACTIVITY_MODEL="${PROJECT_SOURCE_DIR}/models/activity_sim.json")
 adhuc_project_options(adhuc_cli)
 install(TARGETS adhuc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

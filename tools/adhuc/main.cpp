@@ -52,6 +52,14 @@ commands:
   eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S]
                           the paper's Table I for a labelled source (default split:
                           test): per-activity and overall accuracy, frames/s
+  run SOURCE [--model MODEL] [--window FRAMES] [--json FILE] [--draw DIR] [--video FILE.avi]
+                          streaming recognition: each person's activity over the last
+                          FRAMES frames (default 90), as JSON lines; --draw/--video
+                          draw box, identity, activity and features
+  demo [--frames N] [--video FILE.avi] [--model MODEL]
+                          the main job: simulate a Simon Says scene, recognize every
+                          player with the shipped model, write adhuc_demo.avi and
+                          adhuc_demo.jsonl
   version                 print the version
 
 Common options: --frames N (per sequence), --sequences N (the first N), --split,
@@ -241,6 +249,8 @@ int main(int argc, char** argv) {
     if (a.command == "features") return adhuc::cli::cmdFeatures(a.rest, selection(a));
     if (a.command == "train") return adhuc::cli::cmdTrain(a.rest, selection(a));
     if (a.command == "eval") return adhuc::cli::cmdEval(a.rest, selection(a));
+    if (a.command == "run") return adhuc::cli::cmdRun(a.rest, selection(a));
+    if (a.command == "demo") return adhuc::cli::cmdDemo(a.rest, selection(a));
     if (a.command == "version") {
       std::cout << "adhuc " << adhuc::kVersionString << "\n";
       return 0;
