@@ -19,6 +19,8 @@ set_target_properties(adhuc_bench_localization PROPERTIES RUNTIME_OUTPUT_DIRECTO
 add_executable(adhuc_bench_features bench_features.cpp)
 target_link_libraries(adhuc_bench_features PRIVATE adhuc::adhuc benchmark::benchmark)
 target_include_directories(adhuc_bench_features PRIVATE ${PROJECT_SOURCE_DIR}/host)
+target_compile_definitions(adhuc_bench_features PRIVATE
+  ADHUC_DEFAULT_ACTIVITY_MODEL="${PROJECT_SOURCE_DIR}/models/activity_sim.json")
 adhuc_project_options(adhuc_bench_features)
 set_target_properties(adhuc_bench_features PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 

@@ -10,16 +10,22 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <deque>
+#include <map>
+#include <optional>
+#include <tuple>
 #include <memory>
 #include <vector>
 
 #include "adhuc/backend.hpp"
 #include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/localization/localizer.hpp"
 #include "adhuc/sources/simulator.hpp"
 #include "adhuc/tracking/tracker.hpp"
 #include "conformance/compare.hpp"
 #include "description/hog3d_op.hpp"
+#include "recognition/nearest_word_op.hpp"
 #include "saliency/local_maxima_op.hpp"
 #include "saliency/saliency_response_op.hpp"
 
@@ -127,6 +133,71 @@ void BM_Features_OpenCl(benchmark::State& s) { runStage(s, "opencl", true); }
 void BM_Features_CpuReference(benchmark::State& s) { runStage(s, "cpu", true); }
 void BM_DetectionOnly_OpenCl(benchmark::State& s) { runStage(s, "opencl", false); }
 
+// ---- the whole pipeline, as `adhuc run` does it per frame --------------------------
+// Localization, tracking, features, descriptors, word assignment and the
+// one-vs-all decision for every person over a 90-frame window, with the
+// shipped model (issue 6's target: >= 30 frames/s for 3 people at 640x480).
+void BM_WholePipeline_OpenCl(benchmark::State& state) {
+  auto backend = backendOrSkip(state, "opencl");
+  if (!backend) return;
+  std::optional<recognition::ActivityModel> model;
+  try {
+    model = recognition::ActivityModel::load(ADHUC_DEFAULT_ACTIVITY_MODEL);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const auto& rec = recorded();
+  std::vector<double> perFrame;
+  std::size_t i = 0;
+  auto fresh = [&] {
+    return std::make_tuple(localization::Localizer(), tracking::Tracker(),
+                           features::HumanCenteredFeatures(model->features),
+                           std::map<int, std::deque<std::pair<std::int64_t, int>>>());
+  };
+  auto [loc, tracker, extractor, windows] = fresh();
+  auto step = [&](const RgbdFrame& f) {
+    const auto regions = tracker.update(f, loc.localize(f));
+    const auto feats = extractor.process(*backend, f, regions);
+    recognition::DescriptorMatrix d(description::kDescriptorLength);
+    for (const auto& ft : feats) d.add(ft.descriptor);
+    const auto words = recognition::assignWords(*backend, d, model->codebook);
+    for (std::size_t k = 0; k < feats.size(); ++k)
+      windows[feats[k].person].emplace_back(feats[k].frame, words[k]);
+    std::vector<std::vector<float>> histograms;
+    for (const auto& r : regions) {
+      auto& w = windows[r.id];
+      while (!w.empty() && w.front().first <= f.index - 90) w.pop_front();
+      std::vector<int> ws;
+      for (const auto& [t, word] : w) ws.push_back(word);
+      if (!ws.empty()) histograms.push_back(recognition::wordHistogram(ws, model->codebook.words.rows()));
+    }
+    if (!histograms.empty())
+      benchmark::DoNotOptimize(
+          model->decisions(*backend, recognition::histogramRows(histograms, model->codebook.words.rows()))
+              .data());
+  };
+  for (const auto& f : rec.frames) step(f);  // builds every kernel, untimed
+  for (auto _ : state) {
+    if (i == rec.frames.size()) {
+      state.PauseTiming();
+      loc = localization::Localizer();
+      tracker.reset();
+      extractor = features::HumanCenteredFeatures(model->features);
+      windows.clear();
+      i = 0;
+      state.ResumeTiming();
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    step(rec.frames[i++]);
+    perFrame.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::nth_element(perFrame.begin(), perFrame.begin() + long(perFrame.size() / 2), perFrame.end());
+  if (!perFrame.empty()) state.counters["median_ms_per_frame"] = perFrame[perFrame.size() / 2];
+  state.SetItemsProcessed(state.iterations());
+}
+
 // ---- each kernel alone ------------------------------------------------------
 
 // One person's affiliation region (a 1.7 m adult at 2.5 m: ~190 x 360 px).
@@ -152,7 +223,7 @@ template <class Op>
 void runOp(benchmark::State& state, const char* device, const typename Op::Problem& p) {
   auto backend = backendOrSkip(state, device);
   if (!backend) return;
-  static const auto reference = Op::runReference(p);
+  const auto reference = Op::runReference(p);  // per problem: one template serves several
   if (auto diff = conformance::firstDifference(reference, Op::runOn(*backend, p))) {
     state.SkipWithError(("result differs from the reference: " + *diff).c_str());
     return;
@@ -186,6 +257,17 @@ void BM_Hog3d_CpuReference(benchmark::State& s) {
   runOp<description::Hog3dOp>(s, "cpu", hog3dProblem());
 }
 
+const recognition::NearestWordOp::Problem& wordProblem(int words) {
+  static std::map<int, recognition::NearestWordOp::Problem> problems;
+  auto it = problems.find(words);
+  if (it == problems.end())
+    it = problems.emplace(words, recognition::NearestWordOp::makeProblem(4000, 1920, words, 45)).first;
+  return it->second;
+}
+void BM_NearestWord_OpenCl(benchmark::State& s) {
+  runOp<recognition::NearestWordOp>(s, "opencl", wordProblem(int(s.range(0))));
+}
+
 // The physical limit of a kernel that moves `bytes`: a memcpy of half of
 // them (read half, write half).
 void memcpyOf(benchmark::State& state, double bytesMoved) {
@@ -210,6 +292,7 @@ void BM_MemoryCopy_Hog3dTraffic(benchmark::State& s) {
 // Wall time throughout: PoCL runs the kernels on its own threads.
 BENCHMARK(BM_Features_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DetectionOnly_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WholePipeline_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Features_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MemoryCopy_ResponseTraffic)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_Response_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -219,4 +302,5 @@ BENCHMARK(BM_LocalMaxima_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTi
 BENCHMARK(BM_MemoryCopy_Hog3dTraffic)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_Hog3d_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Hog3d_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_NearestWord_OpenCl)->Arg(1)->Arg(64)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

@@ -3,50 +3,59 @@
  * Nearest codebook word of each descriptor, METHOD.md sec. 5 (the assignment
  * step of k-means and the bag-of-words encoding). Exact integers
  * (kernel_abi.h): the squared distance |x|^2 + |c|^2 - 2 x . c with int32 dot
- * products. One work-item per descriptor; descriptors dimension-major (lanes
- * of a work-group read adjacent descriptors), words dimension-major in
- * blocks of ADHUC_WORD_BLOCK, so one descriptor value meets 16 words at a
- * time. The reference is host/recognition/codebook.cpp:nearestWordReference.
+ * products, so the summation order is free. One work-item per descriptor,
+ * which reads its own row (row-major, contiguous, cache-resident) against the
+ * words in blocks of ADHUC_WORD_BLOCK: words are dimension-major in blocks,
+ * so one descriptor value meets 16 words in one vector multiply-add, and a
+ * block (dims x 16 words, 61 KB) stays in cache while the work-group's
+ * descriptors pass over it. The reference is
+ * host/recognition/codebook.cpp:nearestWordReference.
  */
 #include "adhuc/kernel_abi.h"
 
-__kernel void nearest_word(__global const ushort* restrict descriptors, /* dims x rows */
+/* x . y over n values of two contiguous rows, 16 at a time. */
+inline int dot_rows(__global const ushort* x, __global const ushort* y, const int n)
+{
+  int16 acc = (int16)(0);
+  int d = 0;
+  for (; d + 16 <= n; d += 16)
+    acc += convert_int16(vload16(0, x + d)) * convert_int16(vload16(0, y + d));
+  int s = acc.s0 + acc.s1 + acc.s2 + acc.s3 + acc.s4 + acc.s5 + acc.s6 + acc.s7 + acc.s8 +
+          acc.s9 + acc.sa + acc.sb + acc.sc + acc.sd + acc.se + acc.sf;
+  for (; d < n; ++d) s += (int)x[d] * (int)y[d];
+  return s;
+}
+
+__kernel void nearest_word(__global const ushort* restrict descriptors, /* rows x dims */
                            const int rows, const int dims,
                            __global const ushort* restrict words, /* dims x padded */
+                           __global const ushort* restrict first_word, /* dims */
                            __global const int* restrict word_norms, /* |c|^2, padded */
                            const int word_count, const int padded,
                            __global long* restrict out) /* rows x 2 */
 {
   const int i = (int)get_global_id(0);
   if (i >= rows) return;
-  int xx = 0;
-  for (int d = 0; d < dims; ++d) {
-    const int v = (int)descriptors[d * rows + i];
-    xx += v * v;
-  }
+  __global const ushort* x = descriptors + (long)i * dims;
+  const int xx = dot_rows(x, x, dims);
   long best = LONG_MAX;
   int best_word = 0;
   if (word_count == 1) { /* k-means++ seeding asks one word at a time */
-    int dot = 0;
-    for (int d = 0; d < dims; ++d) dot += (int)descriptors[d * rows + i] * (int)words[d * padded];
-    out[2 * i] = 0;
-    out[2 * i + 1] = (long)xx + (long)word_norms[0] - 2 * (long)dot;
-    return;
-  }
-  for (int w0 = 0; w0 < word_count; w0 += ADHUC_WORD_BLOCK) {
-    int16 dot = (int16)(0);
-    for (int d = 0; d < dims; ++d) {
-      const int v = (int)descriptors[d * rows + i];
-      dot += v * convert_int16(vload16(0, words + d * padded + w0));
-    }
-    const int n = min(ADHUC_WORD_BLOCK, word_count - w0);
-    int dots[ADHUC_WORD_BLOCK];
-    vstore16(dot, 0, dots);
-    for (int k = 0; k < n; ++k) {
-      const long dist = (long)xx + (long)word_norms[w0 + k] - 2 * (long)dots[k];
-      if (dist < best) {
-        best = dist;
-        best_word = w0 + k;
+    best = (long)xx + (long)word_norms[0] - 2 * (long)dot_rows(x, first_word, dims);
+  } else {
+    for (int w0 = 0; w0 < word_count; w0 += ADHUC_WORD_BLOCK) {
+      int16 dot = (int16)(0);
+      for (int d = 0; d < dims; ++d)
+        dot += (int)x[d] * convert_int16(vload16(0, words + (long)d * padded + w0));
+      const int n = min(ADHUC_WORD_BLOCK, word_count - w0);
+      int dots[ADHUC_WORD_BLOCK];
+      vstore16(dot, 0, dots);
+      for (int k = 0; k < n; ++k) {
+        const long dist = (long)xx + (long)word_norms[w0 + k] - 2 * (long)dots[k];
+        if (dist < best) {
+          best = dist;
+          best_word = w0 + k;
+        }
       }
     }
   }

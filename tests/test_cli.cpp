@@ -248,6 +248,18 @@ TEST(CliLong, TrainThenEvalGivesTableOneAndAModelFile) {
   for (const char* k : {"\"overall\"", "\"per_activity\"", "\"instances\"", "\"fps\""})
     EXPECT_NE(text.find(k), std::string::npos) << k;
   EXPECT_TRUE(std::filesystem::exists(dir / "c.png"));
+  // Streaming: a JSON line per frame, each person with an activity once
+  // features have come (9 frames late).
+  const Result r = run("run sim:easy:3 --frames 40 --model " + model + " --json " +
+                       (dir / "r.jsonl").string() + " --video " + (dir / "r.avi").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream rl(dir / "r.jsonl");
+  std::string line, last;
+  int lines = 0;
+  while (std::getline(rl, line)) ++lines, last = line;
+  EXPECT_EQ(lines, 40);
+  EXPECT_NE(last.find("\"activity\":\""), std::string::npos) << last;
+  EXPECT_GT(std::filesystem::file_size(dir / "r.avi"), 10000u);
   const Result bad = run("eval sim:easy:3 --model /nonexistent/m.json");
   EXPECT_EQ(bad.status, 1);
   EXPECT_NE(bad.output.find("/nonexistent/m.json"), std::string::npos) << bad.output;

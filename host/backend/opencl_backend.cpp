@@ -336,16 +336,10 @@ Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInp
   Image<std::int64_t> out(2, rows);
   if (rows == 0) return out;
   if (descriptorGeneration_ != in.descriptors.generation() || !descriptors_) {
-    std::vector<std::uint16_t> t(std::size_t(rows) * std::size_t(dims));
-    for (int i = 0; i < rows; ++i) {
-      const auto r = in.descriptors.row(i);
-      for (int d = 0; d < dims; ++d)
-        t[std::size_t(d) * std::size_t(rows) + std::size_t(i)] = r[std::size_t(d)];
-    }
-    makeBuffer(ctx_, CL_MEM_READ_ONLY, t.size() * sizeof(std::uint16_t), descriptors_);
-    // Blocking: `t` ends with this scope.
+    const auto& v = in.descriptors.values();  // row-major, as the kernel reads it
+    makeBuffer(ctx_, CL_MEM_READ_ONLY, v.size() * sizeof(std::uint16_t), descriptors_);
     check(clEnqueueWriteBuffer(ctx_.queue(), descriptors_.get(), CL_TRUE, 0,
-                               t.size() * sizeof(std::uint16_t), t.data(), 0, nullptr, nullptr),
+                               v.size() * sizeof(std::uint16_t), v.data(), 0, nullptr, nullptr),
           "clEnqueueWriteBuffer");
     descriptorGeneration_ = in.descriptors.generation();
   }
@@ -362,13 +356,18 @@ Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInp
     norms[std::size_t(j)] = n;
   }
   cl_mem words = words_.get(ctx_, w.size() * sizeof(std::uint16_t));
+  cl_mem firstWord = firstWord_.get(ctx_, std::size_t(dims) * sizeof(std::uint16_t));
   cl_mem wordNorms = wordNorms_.get(ctx_, norms.size() * sizeof(cl_int));
+  check(clEnqueueWriteBuffer(ctx_.queue(), firstWord, CL_FALSE, 0,
+                             std::size_t(dims) * sizeof(std::uint16_t), in.words.row(0).data(), 0,
+                             nullptr, nullptr),
+        "clEnqueueWriteBuffer");
   cl_mem result = nearest_.get(ctx_, out.sizeBytes());
   writeAll(ctx_, words, w);
   writeAll(ctx_, wordNorms, norms);
   const cl_int crows = rows, cdims = dims, ck = k, cpadded = padded;
   cl_kernel kn = ctx_.kernel("words", "nearest_word");
-  setArgs(kn, descriptors_.get(), crows, cdims, words, wordNorms, ck, cpadded, result);
+  setArgs(kn, descriptors_.get(), crows, cdims, words, firstWord, wordNorms, ck, cpadded, result);
   enqueue3d(ctx_, kn, std::size_t(rows), 1, 1, {64, 1, 1});
   check(clEnqueueReadBuffer(ctx_.queue(), result, CL_TRUE, 0, out.sizeBytes(), out.data(), 0,
                             nullptr, nullptr),

@@ -50,12 +50,13 @@ class OpenClBackend final : public Backend {
   opencl::ScratchBuffer supports_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer normals_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer bins_{CL_MEM_WRITE_ONLY};
-  // The last descriptor matrix, dimension-major, kept while its generation
+  // The last descriptor matrix, row-major, kept while its generation
   // lasts (k-means asks for it once per seeding step and iteration).
   std::uint64_t descriptorGeneration_ = 0;
   opencl::BufferHandle descriptors_;
   opencl::ScratchBuffer words_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer wordNorms_{CL_MEM_READ_ONLY};
+  opencl::ScratchBuffer firstWord_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer nearest_{CL_MEM_WRITE_ONLY};
   opencl::ScratchBuffer histA_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer histB_{CL_MEM_READ_ONLY};

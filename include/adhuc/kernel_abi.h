@@ -116,8 +116,8 @@ static inline adhuc_i32 adhuc_isqrt(adhuc_i32 v)
  * dimensions are exact int32 (1000^2 * 1920 < 2^31) and the squared distance
  * |x|^2 + |c|^2 - 2 x . c an exact int64, whatever the summation order. The
  * nearest word is the one of least distance, the lowest index on a tie.
- * The device keeps descriptors dimension-major (d * rows + i) and words
- * dimension-major padded to a multiple of ADHUC_WORD_BLOCK.              */
+ * The device keeps descriptors row-major and words dimension-major padded
+ * to a multiple of ADHUC_WORD_BLOCK (kernels/words.cl).                   */
 #define ADHUC_WORD_FRAC_BITS 8
 #define ADHUC_MAX_WORD_VALUE 1000
 #define ADHUC_MAX_WORD_DIMS 1920

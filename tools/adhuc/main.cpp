@@ -46,12 +46,14 @@ commands:
                           (docs/formats.md); --draw pictures them (the paper's Fig. 5h);
                           --compare-whole-frame also runs a whole-frame cuboid detector
   train SOURCE -o MODEL [--split train|test|all] [--words N] [--samples N]
-      [--iterations N] [--seed S] [--name NAME]
+      [--iterations N] [--seed S] [--name NAME] [--workers N]
                           learn the codebook and the one-vs-all chi-squared SVMs from
                           the instances of a labelled source (default split: train)
-  eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S]
+  eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S] [--workers N]
                           the paper's Table I for a labelled source (default split:
                           test): per-activity and overall accuracy, frames/s
+                          (sequences run on --workers threads, default one per core;
+                          frames/s is per stream: --workers 1 for one stream alone)
   run SOURCE [--model MODEL] [--window FRAMES] [--json FILE] [--draw DIR] [--video FILE.avi]
                           streaming recognition: each person's activity over the last
                           FRAMES frames (default 90), as JSON lines; --draw/--video

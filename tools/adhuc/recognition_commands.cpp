@@ -1,17 +1,20 @@
 // adhuc train and adhuc eval: recognition end to end (METHOD.md sec. 5,
 // docs/recognition.md). Both run the engine's own localization, tracking and
 // features; instances take the features of the track matched to them.
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "adhuc/adhuc.hpp"
 #include "adhuc/recognition/activity_model.hpp"
@@ -52,25 +55,62 @@ class ProgressBar {
 struct Collected {
   std::vector<Instance> instances;
   recognition::CollectionStats stats;
+  int workers = 1;
 };
 
-// Every instance of every sequence, with a progress bar over frames.
-Collected collect(Backend& backend, const std::vector<SequenceOpener>& sequences,
-                  const PipelineOptions& o, const features::HumanCenteredFeatures::Parameters& fp) {
+// Every instance of every sequence, with a progress bar over frames. The
+// sequences are shared among as many workers as the machine has cores, each
+// with its own backend (a Backend serves one thread); results keep the
+// sequences' order, so they do not depend on the number of workers.
+Collected collect(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
+                  const PipelineOptions& o, const features::HumanCenteredFeatures::Parameters& fp,
+                  unsigned maxWorkers) {
   std::int64_t total = 0;
   for (const auto& s : sequences)
     total += s.frames ? (o.maxFrames >= 0 ? std::min(*s.frames, o.maxFrames) : *s.frames) : 0;
-  Collected c;
-  ProgressBar bar("features");
   const Localizer::Parameters lp = localizerParameters(o);
-  for (const auto& s : sequences) {
-    auto src = s.open();
-    auto part = recognition::collectInstances(backend, *src, s.name, s.split, lp,
-                                              trackerParameters(o, s), fp, o.maxFrames, c.stats,
-                                              [&] { bar.show(c.stats.frames, total, s.name); });
-    for (auto& in : part) c.instances.push_back(std::move(in));
+  std::vector<std::vector<Instance>> parts(sequences.size());
+  std::vector<recognition::CollectionStats> stats(sequences.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::int64_t> frames{0};
+  std::mutex printing;
+  std::exception_ptr failure;
+  ProgressBar bar("features");
+  auto work = [&] {
+    try {
+      auto backend = makeBackend(device);
+      for (std::size_t s; (s = next++) < sequences.size();) {
+        auto src = sequences[s].open();
+        parts[s] = recognition::collectInstances(
+            *backend, *src, sequences[s].name, sequences[s].split, lp,
+            trackerParameters(o, sequences[s]), fp, o.maxFrames, stats[s], [&] {
+              const auto n = ++frames;
+              std::lock_guard lock(printing);
+              bar.show(n, total, sequences[s].name);
+            });
+      }
+    } catch (...) {
+      std::lock_guard lock(printing);
+      if (!failure) failure = std::current_exception();
+      next = sequences.size();
+    }
+  };
+  const unsigned workers =
+      std::max(1u, std::min<unsigned>(maxWorkers ? maxWorkers : std::thread::hardware_concurrency(),
+                                      unsigned(sequences.size())));
+  std::vector<std::thread> threads;
+  for (unsigned w = 0; w < workers; ++w) threads.emplace_back(work);
+  for (auto& t : threads) t.join();
+  if (failure) std::rethrow_exception(failure);
+  Collected c;
+  for (std::size_t s = 0; s < sequences.size(); ++s) {
+    for (auto& in : parts[s]) c.instances.push_back(std::move(in));
+    c.stats.frames += stats[s].frames;
+    c.stats.pipelineMs += stats[s].pipelineMs;
+    c.stats.features += stats[s].features;
   }
   bar.show(c.stats.frames, c.stats.frames);
+  c.workers = int(workers);
   return c;
 }
 
@@ -88,6 +128,7 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
   std::string source, out, name;
   recognition::CodebookParameters cp;
   recognition::SvmParameters sp;
+  unsigned workers = 0;  // 0: one per core
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (pipelineOption(args, i, o, "train")) continue;
     const std::string& a = args[i];
@@ -99,6 +140,8 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
       out = value();
     else if (a == "--name")
       name = value();
+    else if (a == "--workers")
+      workers = unsigned(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 64));
     else if (a == "--words")
       cp.words = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 2, 100000));
     else if (a == "--samples")
@@ -122,7 +165,7 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
   recognition::ActivityModel model;
   model.name = name.empty() ? "trained on " + source : name;
   model.codebookParameters = cp;
-  Collected c = collect(*backend, sequences, o, model.features);
+  Collected c = collect(device, sequences, o, model.features, workers);
   std::set<std::string> activities;
   recognition::DescriptorMatrix all(description::kDescriptorLength);
   std::size_t used = 0, unmatched = 0, empty = 0;
@@ -179,10 +222,13 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
   PipelineOptions o;
   o.split = armi::Split::Test;
   std::string source, modelFile, jsonOut, confusionOut;
+  unsigned workers = 0;  // 0: one per core
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (pipelineOption(args, i, o, "eval")) continue;
     const std::string& a = args[i];
-    if ((a == "--model" || a == "--json" || a == "--confusion") && i + 1 < args.size())
+    if (a == "--workers" && i + 1 < args.size())
+      workers = unsigned(std::clamp<std::uint64_t>(parseNumber(a, args[++i]), 1, 64));
+    else if ((a == "--model" || a == "--json" || a == "--confusion") && i + 1 < args.size())
       (a == "--model" ? modelFile : a == "--json" ? jsonOut : confusionOut) = args[++i];
     else if (!a.starts_with("-") && source.empty())
       source = a;
@@ -195,7 +241,7 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
   if (sequences.empty()) usageError("eval: '" + source + "' holds no sequence");
   auto backend = makeBackend(device);
   std::cerr << "eval: " << backend->description() << "\n";
-  Collected c = collect(*backend, sequences, o, model.features);
+  Collected c = collect(device, sequences, o, model.features, workers);
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<float>> histograms;
@@ -250,7 +296,12 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
   nlohmann::json per = nlohmann::json::object();
   for (const auto& a : acts) {
     const auto& pa = perActivity[a];
-    const double v = pa.second ? double(pa.first) / double(pa.second) : 0.0;
+    if (pa.second == 0) {  // no test instance of it
+      per[a] = nullptr;
+      md << " - |";
+      continue;
+    }
+    const double v = double(pa.first) / double(pa.second);
     per[a] = v;
     md << " " << 100.0 * v << " |";
   }
@@ -262,7 +313,8 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
             << counted << " test instances (" << unmatched
             << " never matched to a track, counted wrong";
   if (unknown) std::cout << "; " << unknown << " of activities the model does not know";
-  std::cout << "), " << c.stats.frames << " frames, " << std::setprecision(2)
+  std::cout << "), " << c.stats.frames << " frames on " << c.workers << " worker(s), "
+            << std::setprecision(2)
             << (c.stats.frames ? c.stats.pipelineMs / double(c.stats.frames) : 0.0)
             << " ms per frame for localization + tracking + features, " << classifyMs
             << " ms to encode and classify every instance\n";
