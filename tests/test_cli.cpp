@@ -265,3 +265,18 @@ TEST(CliLong, TrainThenEvalGivesTableOneAndAModelFile) {
   EXPECT_NE(bad.output.find("/nonexistent/m.json"), std::string::npos) << bad.output;
   std::filesystem::remove_all(dir);
 }
+
+// The README's main job, shortened: the shipped model on a simulated scene.
+TEST(Cli, DemoWritesAnAnnotatedVideoWithTheShippedModel) {
+  const auto dir = cliTemp("demo");
+  const Result r = run("demo --frames 20 --video " + (dir / "d.avi").string() + " --json " +
+                       (dir / "d.jsonl").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(std::filesystem::file_size(dir / "d.avi"), 10000u);
+  std::ifstream in(dir / "d.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  EXPECT_EQ(lines, 20);
+  EXPECT_NE(r.output.find("shipped model"), std::string::npos) << r.output;
+  std::filesystem::remove_all(dir);
+}
