@@ -31,6 +31,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation people)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
 pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 # LIBSVM (Debian's libsvm-dev ships no CMake or pkg-config file): the SVM
 # solver of recognition (docs/recognition.md says what it replaces).
@@ -99,7 +100,7 @@ target_include_directories(adhuc
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/host)
 adhuc_project_options(adhuc)
 target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc opencv_objdetect nlohmann_json::nlohmann_json
-                                    PkgConfig::MATIO PkgConfig::OPENNI2 ${PCL_LIBRARIES} Threads::Threads
+                                    PkgConfig::MATIO PkgConfig::OPENNI2 ${PCL_LIBRARIES} Threads::Threads ZLIB::ZLIB
                                     ${LIBSVM_LIBRARY})
 target_include_directories(adhuc SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${LIBSVM_INCLUDE_DIR})
 target_compile_definitions(adhuc PRIVATE ${PCL_DEFINITIONS})

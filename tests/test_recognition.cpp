@@ -2,8 +2,10 @@
 // kernel, the one-vs-all SVMs and the model file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "adhuc/backend.hpp"
@@ -166,14 +168,62 @@ TEST(ActivityModelFile, RoundTripAndClearErrors) {
   };
   expectError(text.substr(0, text.size() / 2), "not a model file");  // truncated
   std::string other = text;
-  other.replace(other.find("adhuc-activity-model/1"), 22, "adhuc-activity-model/0");
+  other.replace(other.find("adhuc-activity-model/2"), 22, "adhuc-activity-model/0");
   expectError(other, "format 'adhuc-activity-model/0'");
   std::string noGamma = text;
   noGamma.replace(noGamma.find("\"gamma\""), 7, "\"gamme\"");
   expectError(noGamma, "missing field svm.gamma");
   std::string badWords = text;
-  const auto at = badWords.find("values_u16_base64\":\"") + 20;
+  const auto at = badWords.find("values_u16_zlib_base64\":\"") + 25;
   badWords[at] = '!';
-  expectError(badWords, "codebook.values_u16_base64");
+  expectError(badWords, "codebook.values_u16_zlib_base64: not base64");
+  // Valid base64 of a damaged deflate stream (the zlib header's check bits).
+  std::string badStream = text;
+  badStream[at] = badStream[at] == 'e' ? 'f' : 'e';
+  expectError(badStream, "codebook.values_u16_zlib_base64: not a zlib stream");
+  // Sizes that disagree with the arrays: more instances than histograms stored.
+  std::string moreInstances = text;
+  const auto n = moreInstances.find("\"training_instances\":") + 21;
+  moreInstances.insert(n, "1");
+  expectError(moreInstances, "svm.training_histograms_f32_zlib_base64: inflates to");
+  std::string hugeCount = text;
+  hugeCount.insert(n, "999");
+  expectError(hugeCount, "svm.training_histograms_f32_zlib_base64");
   EXPECT_THROW(ActivityModel::load(dir.path / "absent.json"), DataError);
+}
+
+// Models written before the arrays were deflated still load, to the same model.
+TEST(ActivityModelFile, ReadsVersionOneFiles) {
+  auto backend = makeCpuReferenceBackend();
+  const ActivityModel m = toyModel(*backend);
+  TempDir dir;
+  m.save(dir.path / "v2.json");
+  nlohmann::json doc;
+  std::ifstream(dir.path / "v2.json") >> doc;
+  auto base64 = [](const void* data, std::size_t bytes) {  // RFC 4648, padded
+    static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    const auto* p = static_cast<const unsigned char*>(data);
+    std::string out;
+    for (std::size_t i = 0; i < bytes; i += 3) {
+      unsigned v = unsigned(p[i]) << 16;
+      if (i + 1 < bytes) v |= unsigned(p[i + 1]) << 8;
+      if (i + 2 < bytes) v |= p[i + 2];
+      for (int k = 0; k < 4; ++k) out += k <= int(bytes - i) ? t[(v >> (18 - 6 * k)) & 63] : '=';
+    }
+    return out;
+  };
+  doc["format"] = "adhuc-activity-model/1";
+  doc["codebook"].erase("values_u16_zlib_base64");
+  doc["codebook"]["values_u16_base64"] =
+      base64(m.codebook.words.values().data(), m.codebook.words.values().size() * 2);
+  doc["svm"].erase("training_histograms_f32_zlib_base64");
+  doc["svm"]["training_histograms_f32_base64"] =
+      base64(m.trainingHistograms.data(), m.trainingHistograms.sizeBytes());
+  std::ofstream(dir.path / "v1.json") << doc.dump();
+  const ActivityModel v1 = ActivityModel::load(dir.path / "v1.json");
+  EXPECT_EQ(v1.codebook.words.values(), m.codebook.words.values());
+  EXPECT_TRUE(std::ranges::equal(v1.trainingHistograms.pixels(), m.trainingHistograms.pixels()));
+  std::vector<int> labels;
+  const Image<float> test = toyHistograms(5, 3, labels, 7);
+  EXPECT_EQ(v1.predict(*backend, test), m.predict(*backend, test));
 }

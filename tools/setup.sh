@@ -13,6 +13,7 @@ PACKAGES=(
   oclgrind                                               # kernel memory/race checker
   libeigen3-dev libopencv-dev libpcl-dev libopenni2-dev  # geometry, images, clouds, sensors
   libmatio-dev libsvm-dev nlohmann-json3-dev             # UTD-MHAD .mat, SVM, JSON
+  zlib1g-dev                                             # deflated arrays in model files
   libgtest-dev libgmock-dev libbenchmark-dev             # tests, benchmarks
 )
 

@@ -1,6 +1,7 @@
 #include "adhuc/recognition/activity_model.hpp"
 
 #include <libsvm/svm.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -142,6 +143,41 @@ std::vector<unsigned char> unbase64(const std::string& s, const std::string& whe
   return out;
 }
 
+// Arrays are deflated before base64: the codebook's Q8 values and the sparse
+// histograms compress 3x and 18x (docs/recognition.md, model file).
+std::string deflated(const void* data, std::size_t bytes) {
+  uLongf size = compressBound(uLong(bytes));
+  std::vector<unsigned char> out(size);
+  if (compress2(out.data(), &size, static_cast<const Bytef*>(data), uLong(bytes),
+                Z_BEST_COMPRESSION) != Z_OK)
+    throw InvalidArgument("model file: zlib could not deflate " + std::to_string(bytes) + " bytes");
+  return base64(out.data(), size);
+}
+
+// The size is known from the other fields, so a damaged or hostile stream can
+// never inflate past it.
+std::vector<unsigned char> inflated(const std::string& text, std::size_t bytes,
+                                    const std::string& where) {
+  const std::vector<unsigned char> packed = unbase64(text, where);
+  // Deflate expands at most 1032:1 (zlib's technical details): anything more
+  // is refused before the buffer is allocated.
+  if (bytes / 1032 > packed.size())
+    throw DataError(where + ": " + std::to_string(packed.size()) +
+                    " deflated bytes cannot hold the " + std::to_string(bytes) +
+                    " bytes its sizes say");
+  std::vector<unsigned char> out(bytes);
+  uLongf size = uLongf(bytes);
+  const int rc = uncompress(out.data(), &size, packed.data(), uLong(packed.size()));
+  if (rc == Z_BUF_ERROR)
+    throw DataError(where + ": inflates to more than the " + std::to_string(bytes) +
+                    " bytes its sizes say");
+  if (rc != Z_OK) throw DataError(where + ": not a zlib stream (" + zError(rc) + ")");
+  if (size != bytes)
+    throw DataError(where + ": inflates to " + std::to_string(size) + " bytes, its sizes say " +
+                    std::to_string(bytes));
+  return out;
+}
+
 }  // namespace
 
 Image<double> ActivityModel::decisions(Backend& backend, const Image<float>& histograms) const {
@@ -256,15 +292,15 @@ void ActivityModel::save(const std::filesystem::path& file) const {
                    {"max_iterations", codebookParameters.maxIterations},
                    {"seed", codebookParameters.seed},
                    {"iterations", codebook.iterations},
-                   {"values_u16_base64",
-                    base64(codebook.words.values().data(), codebook.words.values().size() * 2)}}},
+                   {"values_u16_zlib_base64",
+                    deflated(codebook.words.values().data(), codebook.words.values().size() * 2)}}},
                  {"svm",
                   {{"gamma", gamma},
                    {"c", c},
                    {"cross_validation_accuracy", crossValidationAccuracy},
                    {"training_instances", trainingHistograms.height()},
-                   {"training_histograms_f32_base64",
-                    base64(trainingHistograms.data(), trainingHistograms.sizeBytes())},
+                   {"training_histograms_f32_zlib_base64",
+                    deflated(trainingHistograms.data(), trainingHistograms.sizeBytes())},
                    {"one_vs_all", svmJson}}}};
   writeFileAtomically(file, doc.dump() + "\n");
 }
@@ -289,8 +325,25 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
   };
   try {
     const std::string format = field(doc, "format", "").get<std::string>();
-    if (format != kFormat)
-      throw DataError(where + ": format '" + format + "', this engine reads '" + kFormat + "'");
+    const bool v1 = format == kFormatV1;
+    if (format != kFormat && !v1)
+      throw DataError(where + ": format '" + format + "', this engine reads '" + kFormat +
+                      "' and '" + kFormatV1 + "'");
+    // v1 stored raw little-endian arrays in base64, v2 deflates them first.
+    auto array = [&](const json& parent, const std::string& path, const std::string& stem,
+                     std::size_t bytes) {
+      const std::string key = stem + (v1 ? "_base64" : "_zlib_base64");
+      const std::string name = where + ": " + path + key;
+      const std::string text = field(parent, key.c_str(), path).get<std::string>();
+      if (v1) {
+        auto raw = unbase64(text, name);
+        if (raw.size() != bytes)
+          throw DataError(name + " holds " + std::to_string(raw.size()) + " bytes, its sizes say " +
+                          std::to_string(bytes));
+        return raw;
+      }
+      return inflated(text, bytes, name);
+    };
     ActivityModel m;
     m.name = field(doc, "name", "").get<std::string>();
     m.activities = field(doc, "activities", "").get<std::vector<std::string>>();
@@ -315,12 +368,12 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
     m.codebookParameters.maxIterations = field(cb, "max_iterations", "codebook.").get<int>();
     m.codebookParameters.seed = field(cb, "seed", "codebook.").get<std::uint64_t>();
     m.codebook.iterations = field(cb, "iterations", "codebook.").get<int>();
-    const auto raw = unbase64(field(cb, "values_u16_base64", "codebook.").get<std::string>(),
-                              where + ": codebook.values_u16_base64");
-    if (words < 1 || dims != description::kDescriptorLength ||
-        raw.size() != std::size_t(words) * std::size_t(dims) * 2)
-      throw DataError(where + ": codebook.values_u16_base64 holds " + std::to_string(raw.size()) +
-                      " bytes for " + std::to_string(words) + " words of " + std::to_string(dims));
+    if (words < 1 || words > 1'000'000 || dims != description::kDescriptorLength)
+      throw DataError(where + ": codebook: " + std::to_string(words) + " words of " +
+                      std::to_string(dims) + " values (this engine's descriptors have " +
+                      std::to_string(description::kDescriptorLength) + ")");
+    const auto raw =
+        array(cb, "codebook.", "values_u16", std::size_t(words) * std::size_t(dims) * 2);
     m.codebook.words = DescriptorMatrix(dims);
     std::vector<std::uint16_t> row(static_cast<std::size_t>(dims));
     for (int w = 0; w < words; ++w) {
@@ -333,13 +386,11 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
     m.c = field(s, "c", "svm.").get<double>();
     m.crossValidationAccuracy = field(s, "cross_validation_accuracy", "svm.").get<double>();
     const int n = field(s, "training_instances", "svm.").get<int>();
+    if (n < 1 || n > 10'000'000)
+      throw DataError(where + ": svm.training_instances " + std::to_string(n) +
+                      " is not a count of instances");
     const auto hist =
-        unbase64(field(s, "training_histograms_f32_base64", "svm.").get<std::string>(),
-                 where + ": svm.training_histograms_f32_base64");
-    if (n < 1 || hist.size() != std::size_t(n) * std::size_t(words) * 4)
-      throw DataError(where + ": svm.training_histograms_f32_base64 holds " +
-                      std::to_string(hist.size()) + " bytes for " + std::to_string(n) +
-                      " histograms of " + std::to_string(words) + " words");
+        array(s, "svm.", "training_histograms_f32", std::size_t(n) * std::size_t(words) * 4);
     m.trainingHistograms = Image<float>(words, n);
     std::memcpy(m.trainingHistograms.data(), hist.data(), hist.size());
     const json& ova = field(s, "one_vs_all", "svm.");

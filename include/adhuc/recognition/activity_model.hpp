@@ -40,7 +40,10 @@ struct BinarySvm {
 };
 
 struct ActivityModel {
-  static constexpr const char* kFormat = "adhuc-activity-model/1";
+  // Version 2 deflates (zlib) the codebook and the training histograms before
+  // base64; version 1 files (raw base64) are still read.
+  static constexpr const char* kFormat = "adhuc-activity-model/2";
+  static constexpr const char* kFormatV1 = "adhuc-activity-model/1";
   std::string name;                     // free text: what it was trained on
   std::vector<std::string> activities;  // class index = position
   features::HumanCenteredFeatures::Parameters features;
