@@ -67,6 +67,7 @@ add_library(adhuc SHARED
   host/description/support_depth.cpp
   host/description/hog3d.cpp
   host/features/feature_extractor.cpp
+  host/features/representation.cpp
   host/recognition/codebook.cpp
   host/recognition/chi_squared.cpp
   host/recognition/nearest_word_op.cpp

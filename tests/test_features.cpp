@@ -15,6 +15,7 @@
 #include "adhuc/description/hog3d.hpp"
 #include "adhuc/description/support_depth.hpp"
 #include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/features/representation.hpp"
 #include "adhuc/kernel_abi.h"
 #include "adhuc/localization/localizer.hpp"
 #include "adhuc/sources/simulator.hpp"
@@ -425,4 +426,99 @@ TEST(HumanCenteredFeatures, DepthOnlyInputUsesDepthAlone) {
   ASSERT_GT(run.ours, 0);
   for (const auto& f : run.features)
     for (int i = 0; i < kDescriptorLength / 2; ++i) ASSERT_EQ(f.descriptor[std::size_t(i)], 0.0f);
+}
+
+// ---- the whole-frame cuboid representation (the recognition baseline) -------
+
+namespace {
+
+// Depth-only frames, 3 m background; a square at 2 m oscillating sideways
+// inside the person box (left half) and a patch flickering between 2.4 and
+// 2.8 m outside it (right half) near the temporal filter's 0.2 cycles/frame.
+RgbdFrame cuboidTestFrame(std::int64_t t) {
+  RgbdFrame f;
+  f.index = t;
+  f.timestampS = double(t) / 30.0;
+  f.camera.width = 160;
+  f.camera.height = 120;
+  f.camera.cx = 79.5;
+  f.camera.cy = 59.5;
+  f.depthM = Image<float>(160, 120, 3.0f);
+  const int x0 = 25 + int(std::lround(8.0 * std::sin(double(t) * 0.7)));
+  for (int y = 40; y < 70; ++y)
+    for (int x = x0; x < x0 + 20; ++x) f.depthM.at(x, y) = 2.0f;
+  for (int y = 50; y < 62; ++y)
+    for (int x = 120; x < 132; ++x) f.depthM.at(x, y) = t % 4 < 2 ? 2.4f : 2.8f;
+  return f;
+}
+
+std::vector<features::Feature> runCuboids(features::Representation r) {
+  auto backend = makeCpuReferenceBackend();
+  features::PersonFeatures stage(r, {});
+  tracking::AffiliationRegion person;
+  person.id = 7;
+  person.box = {0, 0, 80, 120};
+  person.center = {0.0f, 0.0f, 2.0f};
+  person.size = {0.6f, 1.7f, 0.5f};
+  std::vector<features::Feature> out;
+  for (std::int64_t t = 0; t < 60; ++t) {
+    person.frame = t;
+    for (auto& f : stage.process(*backend, cuboidTestFrame(t), {&person, 1}))
+      out.push_back(std::move(f));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(WholeFrameCuboidFeatures, FixedCuboidsGivenToThePersonWhoseBoxHoldsThem) {
+  features::WholeFrameCuboidFeatures::Parameters p;
+  p.detection.alpha = 1.0;
+  features::WholeFrameCuboidFeatures stage(p);
+  EXPECT_EQ(stage.latencyFrames(), 9);
+  auto backend = makeCpuReferenceBackend();
+  tracking::AffiliationRegion person;
+  person.id = 7;
+  person.box = {0, 0, 80, 120};
+  person.center = {0.0f, 0.0f, 2.0f};
+  std::vector<features::Feature> found;
+  for (std::int64_t t = 0; t < 60; ++t) {
+    person.frame = t;
+    for (auto& f : stage.process(*backend, cuboidTestFrame(t), {&person, 1}))
+      found.push_back(std::move(f));
+  }
+  ASSERT_GT(found.size(), 5u);
+  EXPECT_GT(stage.unaffiliated(), 0) << "the flickering patch outside the box";
+  for (const auto& f : found) {
+    EXPECT_EQ(f.person, 7);
+    EXPECT_TRUE(person.box.contains(f.x, f.y)) << f.x << "," << f.y;
+    // Dollar's cuboid: 6 sigma = 30 pixels by 6 tau = 18 frames, at any depth.
+    EXPECT_EQ(f.region.side, 30);
+    EXPECT_EQ(f.region.frames, 18);
+    EXPECT_EQ(f.region.firstFrame, f.frame - 9);
+    EXPECT_EQ(f.descriptor.size(), std::size_t(kDescriptorLength));
+    // Depth-only: the intensity half of the descriptor is empty.
+    for (int i = 0; i < kDescriptorLength / 2; ++i) ASSERT_EQ(f.descriptor[std::size_t(i)], 0.0f);
+  }
+  // Deterministic: the same frames give the same features.
+  const auto again = runCuboids(features::Representation::DepthCuboid);
+  ASSERT_EQ(again.size(), found.size());
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    EXPECT_EQ(again[i].x, found[i].x);
+    EXPECT_EQ(again[i].frame, found[i].frame);
+    EXPECT_EQ(again[i].descriptor, found[i].descriptor);
+  }
+}
+
+TEST(Representation, NamesAndColorCuboidsRefuseDepthOnlyInput) {
+  for (const auto r : {features::Representation::AdHuC, features::Representation::DepthCuboid,
+                       features::Representation::ColorCuboid})
+    EXPECT_EQ(features::representationNamed(features::representationName(r)), r);
+  try {
+    features::representationNamed("harris");
+    ADD_FAILURE() << "accepted an unknown representation";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("depth-cuboid"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(runCuboids(features::Representation::ColorCuboid), InvalidArgument);
 }

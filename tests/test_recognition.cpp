@@ -190,6 +190,15 @@ TEST(ActivityModelFile, RoundTripAndClearErrors) {
   hugeCount.insert(n, "999");
   expectError(hugeCount, "svm.training_histograms_f32_zlib_base64");
   EXPECT_THROW(ActivityModel::load(dir.path / "absent.json"), DataError);
+  std::string badRepresentation = text;
+  badRepresentation.replace(badRepresentation.find("\"adhuc\""), 7, "\"hog3d\"");
+  expectError(badRepresentation, "features.representation: unknown representation 'hog3d'");
+  // The representation a model was trained with comes back with it.
+  ActivityModel cuboid = m;
+  cuboid.representation = features::Representation::DepthCuboid;
+  cuboid.save(dir.path / "cuboid.json");
+  EXPECT_EQ(ActivityModel::load(dir.path / "cuboid.json").representation,
+            features::Representation::DepthCuboid);
 }
 
 // Models written before the arrays were deflated still load, to the same model.

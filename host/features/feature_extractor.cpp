@@ -177,28 +177,106 @@ WholeFrameCuboidDetector::WholeFrameCuboidDetector(DetectionParameters p)
       temporal_(saliency::GaborTaps::make(p.tau, p.omegaTau)),
       history_(2 * temporal_.radius + 1) {}
 
+namespace {
+
+// The whole-frame cuboid detector's maxima at frame t (history holds t +- r).
+std::vector<Feature> wholeFrameMaxima(Backend& backend, const saliency::FrameHistory& history,
+                                      std::int64_t t, const DetectionParameters& p,
+                                      const saliency::GaussianTaps& spatial,
+                                      const saliency::GaborTaps& temporal) {
+  const int rt = temporal.radius;
+  const saliency::ChannelFrame& at = history.at(t);
+  const saliency::PassThroughWindow all{float(kMinValidDepthM), float(kMaxValidDepthM)};
+  const Rect whole{0, 0, at.depthM.width(), at.depthM.height()};
+  const saliency::ResponseInput input{history,
+                                      t,
+                                      whole,
+                                      std::vector(std::size_t(2 * rt + 1), all),
+                                      temporal,
+                                      spatial,
+                                      alphaQ8(p.alpha, history.hasColor())};
+  const Image<std::int64_t> response = backend.saliencyResponse(input);
+  const saliency::LocalMaximaInput maxima{
+      response, at.depthM, whole, all, responseThreshold(p.threshold), p.suppressionRadiusPx};
+  return collect(backend.localMaxima(maxima), response, at.depthM, whole, -1, t);
+}
+
+}  // namespace
+
 std::vector<Feature> WholeFrameCuboidDetector::process(Backend& backend, const RgbdFrame& frame) {
   history_.push(saliency::makeChannelFrame(frame));
   const int rt = temporal_.radius;
   const std::int64_t t = frame.index - rt;
   if (!history_.holds(t - rt, frame.index)) return {};
-  const saliency::PassThroughWindow all{float(kMinValidDepthM), float(kMaxValidDepthM)};
-  const Rect whole{0, 0, frame.depthM.width(), frame.depthM.height()};
-  const saliency::ResponseInput input{history_,
-                                      t,
-                                      whole,
-                                      std::vector(std::size_t(2 * rt + 1), all),
-                                      temporal_,
-                                      spatial_,
-                                      alphaQ8(parameters_.alpha, history_.hasColor())};
-  const Image<std::int64_t> response = backend.saliencyResponse(input);
-  const saliency::LocalMaximaInput maxima{response,
-                                          history_.at(t).depthM,
-                                          whole,
-                                          all,
-                                          responseThreshold(parameters_.threshold),
-                                          parameters_.suppressionRadiusPx};
-  return collect(backend.localMaxima(maxima), response, history_.at(t).depthM, whole, -1, t);
+  return wholeFrameMaxima(backend, history_, t, parameters_, spatial_, temporal_);
+}
+
+WholeFrameCuboidFeatures::WholeFrameCuboidFeatures(Parameters p)
+    : parameters_(p),
+      spatial_(saliency::GaussianTaps::make(p.detection.sigmaPx)),
+      temporal_(saliency::GaborTaps::make(p.detection.tau, p.detection.omegaTau)),
+      history_(1) {
+  const auto& d = p.detection;
+  if (!(p.sideSigmas > 0) || !(p.framesTaus > 0) || !std::isfinite(p.sideSigmas) ||
+      !std::isfinite(p.framesTaus))
+    throw InvalidArgument("cuboid features: the cuboid's size must be positive");
+  side_ = int(std::lround(p.sideSigmas * d.sigmaPx));
+  frames_ = int(std::lround(p.framesTaus * d.tau));
+  if (side_ < ADHUC_HOG3D_CELLS_X || side_ > ADHUC_HOG3D_MAX_SIDE ||
+      frames_ < ADHUC_HOG3D_CELLS_T || frames_ > 255)
+    throw InvalidArgument("cuboid features: a cuboid of " + std::to_string(side_) + " pixels by " +
+                          std::to_string(frames_) + " frames is outside what HOG3D describes");
+  alphaQ8(d.alpha, true);
+  responseThreshold(d.threshold);
+  const int r = temporal_.radius;
+  const int before = std::max(r, frames_ / 2 + 1);
+  const int after = std::max(r, frames_ - frames_ / 2);
+  latency_ = after;
+  history_ = saliency::FrameHistory(before + after + 1);
+}
+
+std::vector<Feature> WholeFrameCuboidFeatures::process(
+    Backend& backend, const RgbdFrame& frame,
+    std::span<const tracking::AffiliationRegion> regions) {
+  const std::int64_t previous = history_.empty() ? frame.index - 1 : history_.newest();
+  history_.push(saliency::makeChannelFrame(frame));
+  if (frame.index != previous + 1) regions_.clear();
+  regions_.emplace_back(frame.index, std::vector(regions.begin(), regions.end()));
+  while (regions_.front().first < frame.index - latency_) regions_.pop_front();
+  const std::int64_t t = frame.index - latency_;
+  const int half = frames_ / 2;
+  if (!history_.holds(std::min(t - temporal_.radius, t - half - 1), frame.index) ||
+      regions_.front().first != t)
+    return {};
+  const auto& people = regions_.front().second;
+  std::vector<Feature> features;
+  for (auto& f :
+       wholeFrameMaxima(backend, history_, t, parameters_.detection, spatial_, temporal_)) {
+    const tracking::AffiliationRegion* owner = nullptr;
+    for (const auto& a : people)
+      if (a.box.contains(f.x, f.y) &&
+          (!owner || std::abs(a.center[2] - f.zM) < std::abs(owner->center[2] - f.zM)))
+        owner = &a;
+    if (!owner) {
+      ++unaffiliated_;
+      continue;
+    }
+    f.person = owner->id;
+    f.supportDepthM = f.zM;  // not used: the cuboid's size does not depend on depth
+    f.support = {double(side_), 0.0, frames_};
+    f.region = {t - half,        frames_, f.x - side_ / 2,
+                f.y - side_ / 2, side_,   {float(kMinValidDepthM), float(kMaxValidDepthM)}};
+    features.push_back(std::move(f));
+  }
+  if (parameters_.describe && !features.empty()) {
+    std::vector<description::SupportRegion> supports;
+    for (const auto& f : features) supports.push_back(f.region);
+    const Image<std::int64_t> bins = backend.hog3dBinning({history_, supports});
+    for (std::size_t i = 0; i < features.size(); ++i)
+      features[i].descriptor = description::normalizeDescriptor(
+          {&bins.at(0, int(i)), std::size_t(ADHUC_HOG3D_ROW_VALUES)});
+  }
+  return features;
 }
 
 }  // namespace adhuc::features

@@ -275,7 +275,8 @@ void ActivityModel::save(const std::filesystem::path& file) const {
                  {"name", name},
                  {"activities", activities},
                  {"features",
-                  {{"sigma_px", d.sigmaPx},
+                  {{"representation", features::representationName(representation)},
+                   {"sigma_px", d.sigmaPx},
                    {"delta_m", d.deltaM},
                    {"tau", d.tau},
                    {"omega_tau", d.omegaTau},
@@ -348,6 +349,14 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
     m.name = field(doc, "name", "").get<std::string>();
     m.activities = field(doc, "activities", "").get<std::vector<std::string>>();
     const json& f = field(doc, "features", "");
+    // Absent in files written before representations were selectable: AdHuC.
+    if (f.contains("representation")) {
+      try {
+        m.representation = features::representationNamed(f.at("representation").get<std::string>());
+      } catch (const InvalidArgument& e) {
+        throw DataError(where + ": features.representation: " + e.what());
+      }
+    }
     auto& d = m.features.detection;
     d.sigmaPx = field(f, "sigma_px", "features.").get<double>();
     d.deltaM = field(f, "delta_m", "features.").get<double>();

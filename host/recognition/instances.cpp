@@ -38,11 +38,12 @@ bool matches(const tracking::AffiliationRegion& r, const PersonTruth& p) {
 std::vector<Instance> collectInstances(
     Backend& backend, FrameSource& source, const std::string& sequence,
     std::optional<armi::Split> split, const localization::Localizer::Parameters& lp,
-    const tracking::Tracker::Parameters& tp, const features::HumanCenteredFeatures::Parameters& fp,
-    std::int64_t maxFrames, CollectionStats& stats, const std::function<void()>& onFrame) {
+    const tracking::Tracker::Parameters& tp, features::Representation representation,
+    const features::HumanCenteredFeatures::Parameters& fp, std::int64_t maxFrames,
+    CollectionStats& stats, const std::function<void()>& onFrame) {
   localization::Localizer localizer(lp);
   tracking::Tracker tracker(tp);
-  features::HumanCenteredFeatures extractor(fp);
+  features::PersonFeatures extractor(representation, fp);
   struct TrackFeature {
     std::int64_t frame;
     std::vector<std::uint16_t> descriptor;
@@ -53,9 +54,13 @@ std::vector<Instance> collectInstances(
   std::map<int, std::vector<std::int64_t>> inView;
   std::vector<std::uint16_t> q(static_cast<std::size_t>(description::kDescriptorLength));
   std::int64_t lastFrame = -1;
+  bool ended = false;  // the source ran out (not stopped at maxFrames)
   for (std::int64_t n = 0; maxFrames < 0 || n < maxFrames; ++n) {
     auto f = source.next();
-    if (!f) break;
+    if (!f) {
+      ended = true;
+      break;
+    }
     lastFrame = f->index;
     const auto t0 = std::chrono::steady_clock::now();
     const auto regions = tracker.update(*f, localizer.localize(*f));
@@ -82,8 +87,13 @@ std::vector<Instance> collectInstances(
   if (!labels) return out;
   for (const auto& person : labels->people)
     for (const auto& seg : person.segments) {
-      // A segment the run did not reach the end of (maxFrames) is no instance of it.
-      if (seg.end > lastFrame - extractor.latencyFrames()) continue;
+      // A segment the run stopped before (maxFrames) is no instance of it: its
+      // features would come out later. At the end of the source no later frame
+      // exists and the last latencyFrames() frames never get features (a
+      // temporal filter needs the frames after), so a segment ending there is
+      // an instance with the features its earlier frames have (UTD-MHAD's
+      // segments are whole sequences).
+      if (seg.end > (ended ? lastFrame : lastFrame - extractor.latencyFrames())) continue;
       Instance in;
       in.sequence = sequence;
       in.split = split;

@@ -7,6 +7,7 @@
 #include "adhuc/device.hpp"
 #include "adhuc/error.hpp"
 #include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/features/representation.hpp"
 #include "adhuc/files.hpp"
 #include "adhuc/frame.hpp"
 #include "adhuc/evaluation/tracking_metrics.hpp"

@@ -23,6 +23,10 @@ struct Rect {
   std::int64_t area() const noexcept {
     return empty() ? 0 : std::int64_t(width) * std::int64_t(height);
   }
+  bool contains(int px, int py) const noexcept {
+    return px >= x && py >= y && std::int64_t(px) < std::int64_t(x) + width &&
+           std::int64_t(py) < std::int64_t(y) + height;
+  }
   bool operator==(const Rect&) const = default;
   std::string toString() const;
 };

@@ -47,8 +47,11 @@ commands:
                           --compare-whole-frame also runs a whole-frame cuboid detector
   train SOURCE -o MODEL [--split train|test|all] [--words N] [--samples N]
       [--iterations N] [--seed S] [--name NAME] [--workers N]
+      [--representation adhuc|depth-cuboid|color-cuboid]
                           learn the codebook and the one-vs-all chi-squared SVMs from
-                          the instances of a labelled source (default split: train)
+                          the instances of a labelled source (default split: train);
+                          --representation: AdHuC's features (default) or a whole-frame
+                          cuboid baseline; the model remembers it for eval and run
   eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S] [--workers N]
                           the paper's Table I for a labelled source (default split:
                           test): per-activity and overall accuracy, frames/s

@@ -63,8 +63,8 @@ struct Collected {
 // with its own backend (a Backend serves one thread); results keep the
 // sequences' order, so they do not depend on the number of workers.
 Collected collect(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
-                  const PipelineOptions& o, const features::HumanCenteredFeatures::Parameters& fp,
-                  unsigned maxWorkers) {
+                  const PipelineOptions& o, features::Representation representation,
+                  const features::HumanCenteredFeatures::Parameters& fp, unsigned maxWorkers) {
   std::int64_t total = 0;
   for (const auto& s : sequences)
     total += s.frames ? (o.maxFrames >= 0 ? std::min(*s.frames, o.maxFrames) : *s.frames) : 0;
@@ -83,7 +83,7 @@ Collected collect(const DeviceSelection& device, const std::vector<SequenceOpene
         auto src = sequences[s].open();
         parts[s] = recognition::collectInstances(
             *backend, *src, sequences[s].name, sequences[s].split, lp,
-            trackerParameters(o, sequences[s]), fp, o.maxFrames, stats[s], [&] {
+            trackerParameters(o, sequences[s]), representation, fp, o.maxFrames, stats[s], [&] {
               const auto n = ++frames;
               std::lock_guard lock(printing);
               bar.show(n, total, sequences[s].name);
@@ -129,6 +129,7 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
   recognition::CodebookParameters cp;
   recognition::SvmParameters sp;
   unsigned workers = 0;  // 0: one per core
+  auto representation = features::Representation::AdHuC;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (pipelineOption(args, i, o, "train")) continue;
     const std::string& a = args[i];
@@ -140,6 +141,8 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
       out = value();
     else if (a == "--name")
       name = value();
+    else if (a == "--representation")
+      representation = features::representationNamed(value());
     else if (a == "--workers")
       workers = unsigned(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 64));
     else if (a == "--words")
@@ -159,13 +162,15 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
   const auto sequences = limit(openSequences(source, o.split), o);
   if (sequences.empty()) usageError("train: '" + source + "' holds no sequence");
   auto backend = makeBackend(device);
-  std::cerr << "train: " << backend->description() << "\n";
+  std::cerr << "train: " << features::representationName(representation) << " features, "
+            << backend->description() << "\n";
   const auto started = std::chrono::steady_clock::now();
 
   recognition::ActivityModel model;
   model.name = name.empty() ? "trained on " + source : name;
   model.codebookParameters = cp;
-  Collected c = collect(device, sequences, o, model.features, workers);
+  model.representation = representation;
+  Collected c = collect(device, sequences, o, model.representation, model.features, workers);
   std::set<std::string> activities;
   recognition::DescriptorMatrix all(description::kDescriptorLength);
   std::size_t used = 0, unmatched = 0, empty = 0;
@@ -241,7 +246,7 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
   if (sequences.empty()) usageError("eval: '" + source + "' holds no sequence");
   auto backend = makeBackend(device);
   std::cerr << "eval: " << backend->description() << "\n";
-  Collected c = collect(device, sequences, o, model.features, workers);
+  Collected c = collect(device, sequences, o, model.representation, model.features, workers);
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<float>> histograms;
@@ -292,7 +297,11 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
   for (const auto& a : acts) md << " " << a << " |";
   md << " overall | frame rate |\n|---|";
   for (std::size_t k = 0; k < acts.size(); ++k) md << "---|";
-  md << "---|---|\n| AdHuC (this engine) |";
+  md << "---|---|\n| "
+     << (model.representation == features::Representation::AdHuC
+             ? std::string("AdHuC (this engine)")
+             : features::representationName(model.representation))
+     << " |";
   nlohmann::json per = nlohmann::json::object();
   for (const auto& a : acts) {
     const auto& pa = perActivity[a];
@@ -321,11 +330,18 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
   if (!jsonOut.empty()) {
     nlohmann::json conf = nlohmann::json::array();
     for (const auto& row : confusion) conf.push_back(row);
-    const nlohmann::json doc{{"source", source},     {"model", modelFile},
-                             {"overall", overall},   {"per_activity", per},
-                             {"instances", counted}, {"unmatched", unmatched},
-                             {"fps", fps},           {"frames", c.stats.frames},
-                             {"activities", acts},   {"confusion", conf}};
+    const nlohmann::json doc{{"source", source},
+                             {"model", modelFile},
+                             {"representation", features::representationName(model.representation)},
+                             {"workers", c.workers},
+                             {"overall", overall},
+                             {"per_activity", per},
+                             {"instances", counted},
+                             {"unmatched", unmatched},
+                             {"fps", fps},
+                             {"frames", c.stats.frames},
+                             {"activities", acts},
+                             {"confusion", conf}};
     writeFileAtomically(jsonOut, doc.dump(1) + "\n");
   }
   if (!confusionOut.empty()) {

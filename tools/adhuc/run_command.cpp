@@ -54,7 +54,7 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
   double ms = 0;
   const Localizer::Parameters lp = localizerParameters(o.pipeline);
   for (std::size_t s = 0; s < sequences.size(); ++s) {
-    features::HumanCenteredFeatures extractor(model.features);
+    features::PersonFeatures extractor(model.representation, model.features);
     std::map<int, PersonState> people;
     runSequence(
         sequences[s], o.pipeline, lp, [](const RgbdFrame&, const FrameSource&) {},

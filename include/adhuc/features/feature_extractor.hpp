@@ -122,4 +122,41 @@ class WholeFrameCuboidDetector {
   saliency::FrameHistory history_;
 };
 
+// Dollar et al.'s cuboids as a recognition representation: the baseline that
+// AdHuC's human-centred, adaptive features are measured against (Table I's
+// Depth-Cuboid and Color-Cuboid). The whole-frame detector above; each
+// feature described over a fixed cuboid, Dollar's size (side 6 sigma pixels,
+// 6 tau frames) whatever its depth, with no depth masking; then given to the
+// person whose affiliation-region box holds it (the nearest in depth where
+// boxes overlap) - the paper's baselines get a people localizer "so that they
+// can do ARMI at all". Features in no box belong to nobody and are dropped
+// (counted). HOG3D stands in for Dollar's PCA-reduced gradient descriptor so
+// that the comparison isolates detection and affiliation (docs/recognition.md).
+class WholeFrameCuboidFeatures {
+ public:
+  struct Parameters {
+    DetectionParameters detection;  // alpha 1: Depth-Cuboid, 0: Color-Cuboid
+    double sideSigmas = 6.0;        // Dollar et al. 2005: side ~ 6 sigma
+    double framesTaus = 6.0;        // and ~ 6 tau frames
+    bool describe = true;
+  };
+  explicit WholeFrameCuboidFeatures(Parameters parameters);
+  const Parameters& parameters() const noexcept { return parameters_; }
+  int latencyFrames() const noexcept { return latency_; }
+  // As HumanCenteredFeatures::process.
+  std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
+                               std::span<const tracking::AffiliationRegion> regions);
+  // Features found in no person's box so far.
+  std::int64_t unaffiliated() const noexcept { return unaffiliated_; }
+
+ private:
+  Parameters parameters_;
+  saliency::GaussianTaps spatial_;
+  saliency::GaborTaps temporal_;
+  int side_ = 0, frames_ = 0, latency_ = 0;
+  saliency::FrameHistory history_;
+  std::deque<std::pair<std::int64_t, std::vector<tracking::AffiliationRegion>>> regions_;
+  std::int64_t unaffiliated_ = 0;
+};
+
 }  // namespace adhuc::features

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/features/representation.hpp"
 #include "adhuc/image.hpp"
 #include "adhuc/recognition/codebook.hpp"
 
@@ -46,6 +47,7 @@ struct ActivityModel {
   static constexpr const char* kFormatV1 = "adhuc-activity-model/1";
   std::string name;                     // free text: what it was trained on
   std::vector<std::string> activities;  // class index = position
+  features::Representation representation = features::Representation::AdHuC;
   features::HumanCenteredFeatures::Parameters features;
   CodebookParameters codebookParameters;
   Codebook codebook;

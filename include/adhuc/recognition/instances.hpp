@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/features/representation.hpp"
 #include "adhuc/localization/localizer.hpp"
 #include "adhuc/recognition/codebook.hpp"
 #include "adhuc/sources/armi_dataset.hpp"
@@ -44,16 +45,16 @@ struct CollectionStats {
 };
 
 // Runs the front half of the pipeline over one source and returns its
-// instances: every segment whose features were all computed (segments that
-// end in the last frames, within the features' latency, or past `maxFrames`
-// are left out). `maxFrames` < 0: all. `onFrame` (if set) is called per frame.
-std::vector<Instance> collectInstances(Backend& backend, FrameSource& source,
-                                       const std::string& sequence,
-                                       std::optional<armi::Split> split,
-                                       const localization::Localizer::Parameters& localizer,
-                                       const tracking::Tracker::Parameters& tracker,
-                                       const features::HumanCenteredFeatures::Parameters& feats,
-                                       std::int64_t maxFrames, CollectionStats& stats,
-                                       const std::function<void()>& onFrame = {});
+// instances: every segment the run saw to its end. A run stopped at
+// `maxFrames` leaves out the segments whose features would still come out
+// (within the features' latency of the last frame read); at the end of the
+// source, a segment ending in its last frames keeps the features its earlier
+// frames have. `maxFrames` < 0: all. `onFrame` (if set) is called per frame.
+std::vector<Instance> collectInstances(
+    Backend& backend, FrameSource& source, const std::string& sequence,
+    std::optional<armi::Split> split, const localization::Localizer::Parameters& localizer,
+    const tracking::Tracker::Parameters& tracker, features::Representation representation,
+    const features::HumanCenteredFeatures::Parameters& feats, std::int64_t maxFrames,
+    CollectionStats& stats, const std::function<void()>& onFrame = {});
 
 }  // namespace adhuc::recognition
