@@ -8,7 +8,11 @@
  * words in blocks of ADHUC_WORD_BLOCK: words are dimension-major in blocks,
  * so one descriptor value meets 16 words in one vector multiply-add, and a
  * block (dims x 16 words, 61 KB) stays in cache while the work-group's
- * descriptors pass over it. The reference is
+ * descriptors pass over it. A frame's few descriptors would leave most of
+ * the device idle, so the words are also split into chunks (the second
+ * dimension): each work-item finds the nearest word of one descriptor in one
+ * chunk, and the host takes the nearest over chunks in chunk order (the
+ * lowest word index on ties, as the reference). The reference is
  * host/recognition/codebook.cpp:nearestWordReference.
  */
 #include "adhuc/kernel_abi.h"
@@ -32,22 +36,27 @@ __kernel void nearest_word(__global const ushort* restrict descriptors, /* rows 
                            __global const ushort* restrict first_word, /* dims */
                            __global const int* restrict word_norms, /* |c|^2, padded */
                            const int word_count, const int padded,
-                           __global long* restrict out) /* rows x 2 */
+                           const int chunk_words, /* a multiple of ADHUC_WORD_BLOCK */
+                           __global long* restrict out) /* rows x chunks x 2 */
 {
   const int i = (int)get_global_id(0);
+  const int chunk = (int)get_global_id(1);
+  const int chunks = (int)get_global_size(1);
   if (i >= rows) return;
   __global const ushort* x = descriptors + (long)i * dims;
   const int xx = dot_rows(x, x, dims);
   long best = LONG_MAX;
   int best_word = 0;
+  const int w_end = min(word_count, (chunk + 1) * chunk_words);
   if (word_count == 1) { /* k-means++ seeding asks one word at a time */
-    best = (long)xx + (long)word_norms[0] - 2 * (long)dot_rows(x, first_word, dims);
+    if (chunk == 0)
+      best = (long)xx + (long)word_norms[0] - 2 * (long)dot_rows(x, first_word, dims);
   } else {
-    for (int w0 = 0; w0 < word_count; w0 += ADHUC_WORD_BLOCK) {
+    for (int w0 = chunk * chunk_words; w0 < w_end; w0 += ADHUC_WORD_BLOCK) {
       int16 dot = (int16)(0);
       for (int d = 0; d < dims; ++d)
         dot += (int)x[d] * convert_int16(vload16(0, words + (long)d * padded + w0));
-      const int n = min(ADHUC_WORD_BLOCK, word_count - w0);
+      const int n = min(ADHUC_WORD_BLOCK, w_end - w0);
       int dots[ADHUC_WORD_BLOCK];
       vstore16(dot, 0, dots);
       for (int k = 0; k < n; ++k) {
@@ -59,6 +68,7 @@ __kernel void nearest_word(__global const ushort* restrict descriptors, /* rows 
       }
     }
   }
-  out[2 * i] = best_word;
-  out[2 * i + 1] = best;
+  const long at = 2 * ((long)i * chunks + chunk);
+  out[at] = best_word;
+  out[at + 1] = best;
 }

@@ -57,6 +57,25 @@ TEST(Codebook, KMeansFindsSeparatedClustersAndIsTheSameOnEveryBackend) {
   EXPECT_THROW(trainCodebook(*cpu, x, p), InvalidArgument);  // fewer descriptors than words
 }
 
+// A stream encodes each frame's few descriptors against one codebook: the
+// device keeps the codebook between calls (per generation) and must still
+// answer exactly what the reference does, also after the codebook changes.
+TEST(Codebook, FrameByFrameEncodingMatchesTheReferenceAcrossCalls) {
+  auto cpu = makeCpuReferenceBackend();
+  auto fast = makeBackend(DeviceSelection::parse("auto"));
+  const DescriptorMatrix x = clusters(30, {100, 300, 500, 700, 900}, 5);
+  CodebookParameters p;
+  p.words = 40;
+  p.seed = 3;
+  Codebook book = trainCodebook(*cpu, x, p);
+  for (int call = 0; call < 6; ++call) {
+    if (call == 3) book = trainCodebook(*cpu, x, {.words = 25, .seed = 9});  // a new codebook
+    const DescriptorMatrix frame = clusters(1 + call, {200 + 100 * call, 850}, 40 + call);
+    EXPECT_EQ(assignWords(*fast, frame, book), assignWords(*cpu, frame, book))
+        << "call " << call << ", " << fast->description();
+  }
+}
+
 TEST(Codebook, QuantizationAndHistograms) {
   EXPECT_EQ(quantizeDescriptorValue(0.0f), 0);
   EXPECT_EQ(quantizeDescriptorValue(-1.0f), 0);

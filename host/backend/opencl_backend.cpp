@@ -344,34 +344,57 @@ Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInp
     descriptorGeneration_ = in.descriptors.generation();
   }
   const int padded = int(roundUp(std::size_t(k), ADHUC_WORD_BLOCK));
-  std::vector<std::uint16_t> w(std::size_t(padded) * std::size_t(dims), 0);
-  std::vector<cl_int> norms(std::size_t(padded), 0);
-  for (int j = 0; j < k; ++j) {
-    const auto r = in.words.row(j);
-    cl_int n = 0;
-    for (int d = 0; d < dims; ++d) {
-      w[std::size_t(d) * std::size_t(padded) + std::size_t(j)] = r[std::size_t(d)];
-      n += cl_int(r[std::size_t(d)]) * cl_int(r[std::size_t(d)]);
-    }
-    norms[std::size_t(j)] = n;
-  }
-  cl_mem words = words_.get(ctx_, w.size() * sizeof(std::uint16_t));
+  cl_mem words = words_.get(ctx_, std::size_t(padded) * std::size_t(dims) * sizeof(std::uint16_t));
+  cl_mem wordNorms = wordNorms_.get(ctx_, std::size_t(padded) * sizeof(cl_int));
   cl_mem firstWord = firstWord_.get(ctx_, std::size_t(dims) * sizeof(std::uint16_t));
-  cl_mem wordNorms = wordNorms_.get(ctx_, norms.size() * sizeof(cl_int));
-  check(clEnqueueWriteBuffer(ctx_.queue(), firstWord, CL_FALSE, 0,
-                             std::size_t(dims) * sizeof(std::uint16_t), in.words.row(0).data(), 0,
-                             nullptr, nullptr),
-        "clEnqueueWriteBuffer");
-  cl_mem result = nearest_.get(ctx_, out.sizeBytes());
-  writeAll(ctx_, words, w);
-  writeAll(ctx_, wordNorms, norms);
-  const cl_int crows = rows, cdims = dims, ck = k, cpadded = padded;
+  // The codebook is transposed and uploaded once per generation (a frame's
+  // encoding asks the same 1000 words every time; k-means, new ones per
+  // iteration).
+  // (A larger codebook reallocates the buffers; it is also a new generation.)
+  if (wordsGeneration_ != in.words.generation()) {
+    std::vector<std::uint16_t> w(std::size_t(padded) * std::size_t(dims), 0);
+    std::vector<cl_int> norms(std::size_t(padded), 0);
+    for (int j = 0; j < k; ++j) {
+      const auto r = in.words.row(j);
+      cl_int n = 0;
+      for (int d = 0; d < dims; ++d) {
+        w[std::size_t(d) * std::size_t(padded) + std::size_t(j)] = r[std::size_t(d)];
+        n += cl_int(r[std::size_t(d)]) * cl_int(r[std::size_t(d)]);
+      }
+      norms[std::size_t(j)] = n;
+    }
+    writeAll(ctx_, words, w);  // blocking: `w` and `norms` end here
+    writeAll(ctx_, wordNorms, norms);
+    check(clEnqueueWriteBuffer(ctx_.queue(), firstWord, CL_TRUE, 0,
+                               std::size_t(dims) * sizeof(std::uint16_t), in.words.row(0).data(), 0,
+                               nullptr, nullptr),
+          "clEnqueueWriteBuffer");
+    wordsGeneration_ = in.words.generation();
+  }
+  // Few descriptors (one frame's): split the words into chunks so that about
+  // 16 work-groups of 64 run; many (k-means): one chunk, one pass.
+  const int blocks = padded / ADHUC_WORD_BLOCK;
+  const int groups = int(roundUp(std::size_t(rows), 64) / 64);
+  const int chunks = std::clamp(16 / groups, 1, blocks);
+  const int chunkWords = ((blocks + chunks - 1) / chunks) * ADHUC_WORD_BLOCK;
+  const int used = (blocks * ADHUC_WORD_BLOCK + chunkWords - 1) / chunkWords;
+  Image<std::int64_t> partial(2 * used, rows);
+  cl_mem result = nearest_.get(ctx_, partial.sizeBytes());
+  const cl_int crows = rows, cdims = dims, ck = k, cpadded = padded, cchunk = chunkWords;
   cl_kernel kn = ctx_.kernel("words", "nearest_word");
-  setArgs(kn, descriptors_.get(), crows, cdims, words, firstWord, wordNorms, ck, cpadded, result);
-  enqueue3d(ctx_, kn, std::size_t(rows), 1, 1, {64, 1, 1});
-  check(clEnqueueReadBuffer(ctx_.queue(), result, CL_TRUE, 0, out.sizeBytes(), out.data(), 0,
-                            nullptr, nullptr),
+  setArgs(kn, descriptors_.get(), crows, cdims, words, firstWord, wordNorms, ck, cpadded, cchunk,
+          result);
+  enqueue3d(ctx_, kn, std::size_t(rows), std::size_t(used), 1, {64, 1, 1});
+  check(clEnqueueReadBuffer(ctx_.queue(), result, CL_TRUE, 0, partial.sizeBytes(), partial.data(),
+                            0, nullptr, nullptr),
         "clEnqueueReadBuffer");
+  for (int i = 0; i < rows; ++i) {
+    int best = 0;  // chunk order, strictly smaller: the lowest word index on ties
+    for (int c = 1; c < used; ++c)
+      if (partial.at(2 * c + 1, i) < partial.at(2 * best + 1, i)) best = c;
+    out.at(0, i) = partial.at(2 * best, i);
+    out.at(1, i) = partial.at(2 * best + 1, i);
+  }
   return out;
 }
 

@@ -54,6 +54,9 @@ class OpenClBackend final : public Backend {
   // lasts (k-means asks for it once per seeding step and iteration).
   std::uint64_t descriptorGeneration_ = 0;
   opencl::BufferHandle descriptors_;
+  // The last codebook, transposed into blocks (and its norms), kept while
+  // its generation lasts.
+  std::uint64_t wordsGeneration_ = 0;
   opencl::ScratchBuffer words_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer wordNorms_{CL_MEM_READ_ONLY};
   opencl::ScratchBuffer firstWord_{CL_MEM_READ_ONLY};

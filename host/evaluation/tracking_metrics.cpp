@@ -14,15 +14,6 @@ namespace {
 
 constexpr double kForbidden = 1e6;
 
-double iou(const Rect& a, const Rect& b) {
-  const int x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
-  const int x1 = std::min(a.x + a.width, b.x + b.width),
-            y1 = std::min(a.y + a.height, b.y + b.height);
-  if (x1 <= x0 || y1 <= y0) return 0;
-  const double inter = double(x1 - x0) * double(y1 - y0);
-  return inter / (double(a.width) * a.height + double(b.width) * b.height - inter);
-}
-
 // Identity-level true positives: the assignment of true ids to report ids
 // that maximizes the frames they spend matched.
 std::int64_t identityTruePositives(const std::map<std::pair<int, int>, std::int64_t>& together) {
@@ -48,16 +39,34 @@ std::int64_t identityTruePositives(const std::map<std::pair<int, int>, std::int6
 
 }  // namespace
 
+double iou(const Rect& a, const Rect& b) noexcept {
+  if (a.empty() || b.empty()) return 0.0;
+  const std::int64_t x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
+  const std::int64_t x1 = std::min(std::int64_t(a.x) + a.width, std::int64_t(b.x) + b.width),
+                     y1 = std::min(std::int64_t(a.y) + a.height, std::int64_t(b.y) + b.height);
+  if (x1 <= x0 || y1 <= y0) return 0.0;
+  const double inter = double(x1 - x0) * double(y1 - y0);
+  return inter / (double(a.area()) + double(b.area()) - inter);
+}
+
+bool armiMatch(const PersonTruth& t, const AffiliationRegion& r, double maxDistanceM, double minIoU,
+               double* distanceM, double* overlap) {
+  const double dx = t.center[0] - r.centroid[0], dy = t.center[1] - r.centroid[1],
+               dz = t.center[2] - r.centroid[2];
+  const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+  const double o = iou(t.box, r.box);
+  if (distanceM) *distanceM = d;
+  if (overlap) *overlap = o;
+  return d <= maxDistanceM || o >= minIoU;
+}
+
 TrackingEvaluator::TrackingEvaluator() : TrackingEvaluator(Parameters{}) {}
 TrackingEvaluator::TrackingEvaluator(Parameters p) : p_(p) {}
 
 bool TrackingEvaluator::matches(const PersonTruth& t, const AffiliationRegion& r,
                                 double* cost) const {
-  const double dx = t.center[0] - r.centroid[0], dy = t.center[1] - r.centroid[1],
-               dz = t.center[2] - r.centroid[2];
-  const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
-  const double o = iou(t.box, r.box);
-  if (d > p_.maxDistanceM && o < p_.minIoU) return false;
+  double d = 0, o = 0;
+  if (!armiMatch(t, r, p_.maxDistanceM, p_.minIoU, &d, &o)) return false;
   if (cost) *cost = std::min(d / p_.maxDistanceM, 1.0 - o);
   return true;
 }

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "adhuc/backend.hpp"
+#include "adhuc/evaluation/tracking_metrics.hpp"
 #include "adhuc/sources/simulator.hpp"
 
 namespace adhuc::recognition {
@@ -14,26 +15,6 @@ const armi::SequenceLabels* segmentsOf(const FrameSource& source) {
   if (const auto* s = dynamic_cast<const sim::SceneSimulator*>(&source)) return &s->segments();
   return nullptr;
 }
-
-namespace {
-
-double iou(const Rect& a, const Rect& b) {
-  const int x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
-  const int x1 = std::min(a.x + a.width, b.x + b.width),
-            y1 = std::min(a.y + a.height, b.y + b.height);
-  if (x1 <= x0 || y1 <= y0) return 0.0;
-  const double inter = double(x1 - x0) * double(y1 - y0);
-  return inter / (double(a.area()) + double(b.area()) - inter);
-}
-
-// The ARMI matching rule for one frame.
-bool matches(const tracking::AffiliationRegion& r, const PersonTruth& p) {
-  const double dx = r.centroid[0] - p.center[0], dy = r.centroid[1] - p.center[1],
-               dz = r.centroid[2] - p.center[2];
-  return std::sqrt(dx * dx + dy * dy + dz * dz) <= 0.5 || iou(r.box, p.box) >= 0.5;
-}
-
-}  // namespace
 
 std::vector<Instance> collectInstances(
     Backend& backend, FrameSource& source, const std::string& sequence,
@@ -78,7 +59,7 @@ std::vector<Instance> collectInstances(
         inView[p.id].push_back(f->index);
         auto& m = matched[{p.id, f->index}];
         for (const auto& r : regions)
-          if (matches(r, p)) m.push_back(r.id);
+          if (evaluation::armiMatch(p, r)) m.push_back(r.id);
       }
     if (onFrame) onFrame();
   }

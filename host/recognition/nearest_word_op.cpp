@@ -53,6 +53,7 @@ std::vector<NearestWordProblem> NearestWordOp::conformanceProblems(
   add(33, 17, 16);       // exactly one block of words
   add(65, 1920, 17);     // a block and one
   add(300, 1920, 1000);  // the paper's codebook
+  add(12, 1920, 1000);   // one frame's features: the words split into 16 chunks
   add(2000, 1920, 1);    // one k-means++ seeding step
   add(1000, 1920, 64);
   std::mt19937_64 rng(options.seed ^ 0x30d5ull);

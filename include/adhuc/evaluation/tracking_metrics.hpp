@@ -16,6 +16,16 @@
 
 namespace adhuc::evaluation {
 
+// Intersection over union of two pixel boxes (0 when either is empty).
+double iou(const Rect& a, const Rect& b) noexcept;
+
+// The ARMI matching rule for one frame: centres (the true centre, the
+// report's point centroid) within `maxDistanceM`, or IoU >= `minIoU`. The
+// distance and the IoU come back through the pointers when given.
+bool armiMatch(const PersonTruth& truth, const tracking::AffiliationRegion& report,
+               double maxDistanceM = 0.5, double minIoU = 0.5, double* distanceM = nullptr,
+               double* overlap = nullptr);
+
 struct TrackingMetrics {
   std::int64_t frames = 0;
   std::int64_t truths = 0;   // evaluated true persons over all frames
