@@ -5,8 +5,13 @@ target_link_libraries(adhuc_cli PRIVATE adhuc::adhuc opencv_core opencv_imgproc 
                                         opencv_videoio
                                         nlohmann_json::nlohmann_json)
 target_include_directories(adhuc_cli PRIVATE ${PROJECT_SOURCE_DIR})
-# The shipped activity model (models/README.md): the demo's and run's default.
+# The shipped activity model (models/README.md): the demo's and run's default,
+# found beside an installed program (../share/adhuc/models) or in the source
+# tree it was built from.
 target_compile_definitions(adhuc_cli PRIVATE
-  ADHUC_DEFAULT_ACTIVITY_MODEL="${PROJECT_SOURCE_DIR}/models/activity_sim.json")
+  ADHUC_DEFAULT_ACTIVITY_MODEL="${PROJECT_SOURCE_DIR}/models/activity_sim.json"
+  ADHUC_INSTALLED_MODELS="${CMAKE_INSTALL_DATADIR}/adhuc/models")
 adhuc_project_options(adhuc_cli)
 install(TARGETS adhuc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/models/activity_sim.json
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/adhuc/models)

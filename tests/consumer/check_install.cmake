@@ -9,6 +9,10 @@ macro(run_step)
   endif()
 endmacro()
 run_step(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
+# The shipped activity model, where an installed `adhuc run`/`demo` looks.
+if(NOT EXISTS "${prefix}/share/adhuc/models/activity_sim.json")
+  message(FATAL_ERROR "the activity model was not installed to share/adhuc/models")
+endif()
 run_step(${CMAKE_COMMAND} -S "${CONSUMER_SOURCE}" -B "${WORK_DIR}/build"
          "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_BUILD_TYPE=Release)
 run_step(${CMAKE_COMMAND} --build "${WORK_DIR}/build")

@@ -10,6 +10,7 @@ namespace adhuc::cli {
 
 [[noreturn]] void usageError(const std::string& message);
 std::uint64_t parseNumber(const std::string& option, const std::string& value);
+double parseReal(const std::string& option, const std::string& value);  // finite
 
 int cmdSim(const std::vector<std::string>& args);
 int cmdTrack(const std::vector<std::string>& args);

@@ -109,15 +109,6 @@ int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& dev
   std::string source, out, draw, jsonOut, format = "text";
   bool describe = true, compare = false;
   features::DetectionParameters detection;
-  auto real = [&](const std::string& option, const std::string& v) {
-    try {
-      std::size_t used = 0;
-      const double d = std::stod(v, &used);
-      if (used == v.size() && std::isfinite(d)) return d;
-    } catch (const std::exception&) {
-    }
-    usageError("features: " + option + " needs a number, got '" + v + "'");
-  };
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (pipelineOption(args, i, o, "features")) continue;
     const std::string& a = args[i];
@@ -126,7 +117,8 @@ int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& dev
       const std::string& v = args[++i];
       (a == "--draw" ? draw : a == "--json" ? jsonOut : a == "--format" ? format : out) = v;
     } else if ((a == "--threshold" || a == "--alpha") && i + 1 < args.size()) {
-      (a == "--alpha" ? detection.alpha : detection.threshold) = real(a, args[i + 1]);
+      (a == "--alpha" ? detection.alpha : detection.threshold) =
+          parseReal("features: " + a, args[i + 1]);
       ++i;
     } else if (a == "--no-descriptors") {
       describe = false;

@@ -1,4 +1,5 @@
 // adhuc: the engine's command-line program, built on the public API only.
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -47,11 +48,12 @@ commands:
                           --compare-whole-frame also runs a whole-frame cuboid detector
   train SOURCE -o MODEL [--split train|test|all] [--words N] [--samples N]
       [--iterations N] [--seed S] [--name NAME] [--workers N]
-      [--representation adhuc|depth-cuboid|color-cuboid]
+      [--representation adhuc|depth-cuboid|color-cuboid] [--delta M]
                           learn the codebook and the one-vs-all chi-squared SVMs from
                           the instances of a labelled source (default split: train);
                           --representation: AdHuC's features (default) or a whole-frame
-                          cuboid baseline; the model remembers it for eval and run
+                          cuboid baseline; the model remembers it for eval and run;
+                          --delta: the pass-through half-width (paper: 0.25 m)
   eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S] [--workers N]
                           the paper's Table I for a labelled source (default split:
                           test): per-activity and overall accuracy, frames/s
@@ -60,7 +62,8 @@ commands:
   run SOURCE [--model MODEL] [--window FRAMES] [--json FILE] [--draw DIR] [--video FILE.avi]
                           streaming recognition: each person's activity over the last
                           FRAMES frames (default 90), as JSON lines; --draw/--video
-                          draw box, identity, activity and features
+                          draw box, identity, activity and features; the model
+                          defaults to $ADHUC_ACTIVITY_MODEL, else the shipped one
   demo [--frames N] [--video FILE.avi] [--model MODEL]
                           the main job: simulate a Simon Says scene, recognize every
                           player with the shipped model, write adhuc_demo.avi and
@@ -104,6 +107,16 @@ std::uint64_t parseNumber(const std::string& option, const std::string& value) {
   } catch (const std::exception&) {
   }
   usageError(option + " needs a non-negative integer, got '" + value + "'");
+}
+
+double parseReal(const std::string& option, const std::string& value) {
+  try {
+    std::size_t used = 0;
+    const double d = std::stod(value, &used);
+    if (used == value.size() && std::isfinite(d)) return d;
+  } catch (const std::exception&) {
+  }
+  usageError(option + " needs a number, got '" + value + "'");
 }
 }  // namespace adhuc::cli
 

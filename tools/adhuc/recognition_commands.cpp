@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -130,6 +131,7 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
   recognition::SvmParameters sp;
   unsigned workers = 0;  // 0: one per core
   auto representation = features::Representation::AdHuC;
+  std::optional<double> delta;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (pipelineOption(args, i, o, "train")) continue;
     const std::string& a = args[i];
@@ -143,6 +145,8 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
       name = value();
     else if (a == "--representation")
       representation = features::representationNamed(value());
+    else if (a == "--delta")  // the pass-through half-width, metres (paper: 0.25)
+      delta = parseReal("train: " + a, value());
     else if (a == "--workers")
       workers = unsigned(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 64));
     else if (a == "--words")
@@ -170,6 +174,10 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
   model.name = name.empty() ? "trained on " + source : name;
   model.codebookParameters = cp;
   model.representation = representation;
+  if (delta) {
+    if (!(*delta > 0.0) || *delta > 8.0) usageError("train: --delta must be in (0, 8] metres");
+    model.features.detection.deltaM = *delta;
+  }
   Collected c = collect(device, sequences, o, model.representation, model.features, workers);
   std::set<std::string> activities;
   recognition::DescriptorMatrix all(description::kDescriptorLength);

@@ -3,6 +3,7 @@
 // features over a sliding window of recent frames (docs/recognition.md).
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <filesystem>
 #include <iomanip>
@@ -21,12 +22,33 @@
 #ifndef ADHUC_DEFAULT_ACTIVITY_MODEL
 #define ADHUC_DEFAULT_ACTIVITY_MODEL ""
 #endif
+#ifndef ADHUC_INSTALLED_MODELS
+#define ADHUC_INSTALLED_MODELS "share/adhuc/models"
+#endif
 
 namespace adhuc::cli {
 
 namespace fs = std::filesystem;
 
 namespace {
+
+// The shipped model: $ADHUC_ACTIVITY_MODEL, else beside an installed program
+// (BIN/../share/adhuc/models), else in the source tree this was built from.
+std::string defaultActivityModel() {
+  if (const char* env = std::getenv("ADHUC_ACTIVITY_MODEL"); env && *env) return env;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  std::vector<fs::path> tried;
+  if (!ec)
+    tried.push_back(exe.parent_path().parent_path() / ADHUC_INSTALLED_MODELS / "activity_sim.json");
+  tried.emplace_back(ADHUC_DEFAULT_ACTIVITY_MODEL);
+  for (const auto& p : tried)
+    if (!p.empty() && fs::is_regular_file(p, ec)) return p.string();
+  std::string where;
+  for (const auto& p : tried) where += (where.empty() ? "" : ", ") + p.string();
+  usageError("no default activity model (looked in " + where +
+             "; set ADHUC_ACTIVITY_MODEL or pass --model MODEL)");
+}
 
 struct RunOptions {
   std::string source, model, draw, video, jsonOut;
@@ -190,15 +212,13 @@ int cmdRun(const std::vector<std::string>& args, const DeviceSelection& device) 
       usageError("run: unknown option '" + a + "'");
   }
   if (o.source.empty()) usageError("run: needs a source");
-  if (o.model.empty()) o.model = ADHUC_DEFAULT_ACTIVITY_MODEL;
-  if (o.model.empty()) usageError("run: needs --model MODEL");
+  if (o.model.empty()) o.model = defaultActivityModel();
   return runStream(o, device);
 }
 
 int cmdDemo(const std::vector<std::string>& args, const DeviceSelection& device) {
   RunOptions o;
   o.source = "sim:paper:2026";
-  o.model = ADHUC_DEFAULT_ACTIVITY_MODEL;
   o.video = "adhuc_demo.avi";
   o.jsonOut = "adhuc_demo.jsonl";
   o.pipeline.maxFrames = 600;  // 20 s
@@ -215,9 +235,10 @@ int cmdDemo(const std::vector<std::string>& args, const DeviceSelection& device)
     else
       usageError("demo: unknown option '" + a + "'");
   }
-  if (o.model.empty() || !fs::exists(o.model))
-    throw Error("demo: the shipped model '" + o.model +
-                "' is missing (models/README.md says how to train it)");
+  if (o.model.empty()) o.model = defaultActivityModel();
+  if (!fs::exists(o.model))
+    throw Error("demo: the model '" + o.model +
+                "' is missing (models/README.md says how to train the shipped one)");
   std::cerr << "demo: a simulated Simon Says scene (" << o.source << ", " << o.pipeline.maxFrames
             << " frames) with the shipped model " << o.model << "\n";
   const int rc = runStream(o, device);
