@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -230,6 +231,41 @@ TEST(Cli, FeaturesRefusesBadInputByName) {
   EXPECT_NE(r.output.find("alpha must be in [0, 1]"), std::string::npos) << r.output;
   r = run("features sim:easy:1 --threshold nope");
   EXPECT_EQ(r.status, 64);
+}
+
+// Table I in one run: two representations trained on the benchmark's first
+// training scene and tested on its first test scene (tiny: the numbers mean
+// nothing; the run, the table, the JSON and the chart are what is tested).
+TEST(CliLong, CompareTrainsAndTestsEveryRepresentationInOneRun) {
+  const auto dir = cliTemp("compare");
+  const Result r =
+      run("compare sim:benchmark --sequences 1 --frames 300 --words 16 --samples 5000 "
+          "--representations adhuc,depth-cuboid --json " +
+          (dir / "c.json").string() + " --chart " + (dir / "c.png").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("| AdHuC (this engine) |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("| depth-cuboid |"), std::string::npos) << r.output;
+  std::ifstream in(dir / "c.json");
+  const auto doc = nlohmann::json::parse(in);
+  ASSERT_EQ(doc.at("representations").size(), 2u);
+  EXPECT_EQ(doc["representations"][0].at("name"), "adhuc");
+  EXPECT_EQ(doc["representations"][1].at("name"), "depth-cuboid");
+  for (const auto& rep : doc["representations"]) {
+    EXPECT_TRUE(rep.at("per_activity").is_object());
+    EXPECT_GE(rep.at("overall").get<double>(), 0.0);
+    EXPECT_GT(rep.at("fps").get<double>(), 0.0);
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir / "c.png"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, CompareRefusesASourceWithoutASplit) {
+  const Result r = run("compare sim:easy:3 --frames 10");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("has no training/test split"), std::string::npos) << r.output;
+  const Result bad = run("compare sim:benchmark --representations adhuc,harris3d");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("unknown representation 'harris3d'"), std::string::npos) << bad.output;
 }
 
 TEST(CliLong, TrainThenEvalGivesTableOneAndAModelFile) {

@@ -10,11 +10,19 @@ constexpr std::pair<Representation, const char*> kNames[] = {
     {Representation::AdHuC, "adhuc"},
     {Representation::DepthCuboid, "depth-cuboid"},
     {Representation::ColorCuboid, "color-cuboid"},
+    {Representation::AdHuCNoPassThrough, "adhuc-no-pass-through"},
+    {Representation::AdHuCFixedSupport, "adhuc-fixed-support"},
+    {Representation::AdHuCIntensity, "adhuc-intensity"},
+    {Representation::AdHuCDepth, "adhuc-depth"},
 };
+
+bool isCuboid(Representation r) {
+  return r == Representation::DepthCuboid || r == Representation::ColorCuboid;
+}
 
 std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures> makeStage(
     Representation r, const HumanCenteredFeatures::Parameters& p) {
-  if (r == Representation::AdHuC) return HumanCenteredFeatures(p);
+  if (!isCuboid(r)) return HumanCenteredFeatures(representationParameters(r, p));
   WholeFrameCuboidFeatures::Parameters c;
   c.detection = p.detection;
   c.detection.alpha = r == Representation::DepthCuboid ? 1.0 : 0.0;
@@ -28,6 +36,33 @@ std::string representationName(Representation r) {
   for (const auto& [value, name] : kNames)
     if (value == r) return name;
   throw InvalidArgument("unknown representation " + std::to_string(int(r)));
+}
+
+std::vector<Representation> allRepresentations() {
+  std::vector<Representation> out;
+  for (const auto& [value, name] : kNames) out.push_back(value);
+  return out;
+}
+
+HumanCenteredFeatures::Parameters representationParameters(Representation r,
+                                                           HumanCenteredFeatures::Parameters p) {
+  switch (r) {
+    case Representation::AdHuCNoPassThrough:
+      p.detection.deltaM = 8.0;  // the sensor's whole range either side of z_h
+      break;
+    case Representation::AdHuCFixedSupport:
+      p.support.fixedSupportDepthM = 3.0;  // docs/features.md's fixed-size comparison
+      break;
+    case Representation::AdHuCIntensity:
+      p.detection.alpha = 0.0;
+      break;
+    case Representation::AdHuCDepth:
+      p.detection.alpha = 1.0;
+      break;
+    default:
+      break;
+  }
+  return p;
 }
 
 Representation representationNamed(const std::string& name) {
@@ -48,10 +83,12 @@ int PersonFeatures::latencyFrames() const noexcept {
 
 std::vector<Feature> PersonFeatures::process(Backend& backend, const RgbdFrame& frame,
                                              std::span<const tracking::AffiliationRegion> regions) {
-  // Depth-only input would silently turn intensity cuboids into depth ones.
-  if (representation_ == Representation::ColorCuboid && !frame.hasColor())
-    throw InvalidArgument("color-cuboid needs color frames; frame " + std::to_string(frame.index) +
-                          " has depth only");
+  // Depth-only input would silently turn intensity features into depth ones.
+  if ((representation_ == Representation::ColorCuboid ||
+       representation_ == Representation::AdHuCIntensity) &&
+      !frame.hasColor())
+    throw InvalidArgument(representationName(representation_) + " needs color frames; frame " +
+                          std::to_string(frame.index) + " has depth only");
   return std::visit([&](auto& s) { return s.process(backend, frame, regions); }, stage_);
 }
 

@@ -19,6 +19,7 @@ int cmdTrainRejector(const std::vector<std::string>& args);
 int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device);
+int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdRun(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdDemo(const std::vector<std::string>& args, const DeviceSelection& device);
 

@@ -48,17 +48,24 @@ commands:
                           --compare-whole-frame also runs a whole-frame cuboid detector
   train SOURCE -o MODEL [--split train|test|all] [--words N] [--samples N]
       [--iterations N] [--seed S] [--name NAME] [--workers N]
-      [--representation adhuc|depth-cuboid|color-cuboid] [--delta M]
+      [--representation NAME] [--delta M]
                           learn the codebook and the one-vs-all chi-squared SVMs from
                           the instances of a labelled source (default split: train);
-                          --representation: AdHuC's features (default) or a whole-frame
-                          cuboid baseline; the model remembers it for eval and run;
+                          --representation: adhuc (default), depth-cuboid, color-cuboid
+                          (whole-frame baselines), adhuc-no-pass-through,
+                          adhuc-fixed-support, adhuc-intensity, adhuc-depth (ablations);
+                          the model remembers it for eval and run;
                           --delta: the pass-through half-width (paper: 0.25 m)
   eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S] [--workers N]
                           the paper's Table I for a labelled source (default split:
                           test): per-activity and overall accuracy, frames/s
                           (sequences run on --workers threads, default one per core;
                           frames/s is per stream: --workers 1 for one stream alone)
+  compare SOURCE [--representations A,B,..] [--json FILE] [--chart PNG] [--words N]
+      [--frames N] [--sequences N] [--workers N]
+                          Table I: train every representation (default: all) on the
+                          source's training split and evaluate it on its test split,
+                          the same codebook size and SVM protocol, in one run
   run SOURCE [--model MODEL] [--window FRAMES] [--json FILE] [--draw DIR] [--video FILE.avi]
                           streaming recognition: each person's activity over the last
                           FRAMES frames (default 90), as JSON lines; --draw/--video
@@ -267,6 +274,7 @@ int main(int argc, char** argv) {
     if (a.command == "features") return adhuc::cli::cmdFeatures(a.rest, selection(a));
     if (a.command == "train") return adhuc::cli::cmdTrain(a.rest, selection(a));
     if (a.command == "eval") return adhuc::cli::cmdEval(a.rest, selection(a));
+    if (a.command == "compare") return adhuc::cli::cmdCompare(a.rest, selection(a));
     if (a.command == "run") return adhuc::cli::cmdRun(a.rest, selection(a));
     if (a.command == "demo") return adhuc::cli::cmdDemo(a.rest, selection(a));
     if (a.command == "version") {

@@ -36,7 +36,9 @@ class ProgressBar {
   explicit ProgressBar(std::string what) : what_(std::move(what)) {}
   void show(std::int64_t done, std::int64_t total, const std::string& note = {}) {
     const auto now = std::chrono::steady_clock::now();
-    if (done < total && now - last_ < std::chrono::milliseconds(100)) return;
+    // Without a total (sources that do not know their length) every call is
+    // "not done yet".
+    if ((total <= 0 || done < total) && now - last_ < std::chrono::milliseconds(100)) return;
     last_ = now;
     const int width = 30;
     const int filled = total > 0 ? int(width * std::min(done, total) / total) : 0;
@@ -121,64 +123,36 @@ std::vector<float> histogramOf(Backend& backend, const Instance& in,
                                     codebook.words.rows());
 }
 
-}  // namespace
-
-int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device) {
-  PipelineOptions o;
-  o.split = armi::Split::Train;
-  std::string source, out, name;
-  recognition::CodebookParameters cp;
-  recognition::SvmParameters sp;
-  unsigned workers = 0;  // 0: one per core
-  auto representation = features::Representation::AdHuC;
+struct TrainOptions {
+  features::Representation representation = features::Representation::AdHuC;
   std::optional<double> delta;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (pipelineOption(args, i, o, "train")) continue;
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) usageError("train: " + a + " needs a value");
-      return args[++i];
-    };
-    if (a == "-o" || a == "--out")
-      out = value();
-    else if (a == "--name")
-      name = value();
-    else if (a == "--representation")
-      representation = features::representationNamed(value());
-    else if (a == "--delta")  // the pass-through half-width, metres (paper: 0.25)
-      delta = parseReal("train: " + a, value());
-    else if (a == "--workers")
-      workers = unsigned(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 64));
-    else if (a == "--words")
-      cp.words = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 2, 100000));
-    else if (a == "--samples")
-      cp.samples = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 100000000));
-    else if (a == "--iterations")
-      cp.maxIterations = int(std::min<std::uint64_t>(parseNumber(a, value()), 1000));
-    else if (a == "--seed")
-      cp.seed = sp.seed = parseNumber(a, value());
-    else if (!a.starts_with("-") && source.empty())
-      source = a;
-    else
-      usageError("train: unknown option '" + a + "'");
-  }
-  if (source.empty() || out.empty()) usageError("train: needs a source and -o MODEL");
-  const auto sequences = limit(openSequences(source, o.split), o);
-  if (sequences.empty()) usageError("train: '" + source + "' holds no sequence");
+  recognition::CodebookParameters codebook;
+  recognition::SvmParameters svm;
+  unsigned workers = 0;  // 0: one per core
+  std::string name;
+};
+
+// Trains a model on `sequences` (their training instances): features,
+// codebook, histograms, SVMs. Progress and the chosen parameters on stderr.
+recognition::ActivityModel trainModel(const DeviceSelection& device,
+                                      const std::vector<SequenceOpener>& sequences,
+                                      const PipelineOptions& o, const TrainOptions& t,
+                                      const std::string& source, double& minutes) {
   auto backend = makeBackend(device);
-  std::cerr << "train: " << features::representationName(representation) << " features, "
+  std::cerr << "train: " << features::representationName(t.representation) << " features, "
             << backend->description() << "\n";
   const auto started = std::chrono::steady_clock::now();
 
   recognition::ActivityModel model;
-  model.name = name.empty() ? "trained on " + source : name;
-  model.codebookParameters = cp;
-  model.representation = representation;
-  if (delta) {
-    if (!(*delta > 0.0) || *delta > 8.0) usageError("train: --delta must be in (0, 8] metres");
-    model.features.detection.deltaM = *delta;
+  model.name = t.name.empty() ? "trained on " + source : t.name;
+  model.codebookParameters = t.codebook;
+  model.representation = t.representation;
+  model.features = features::representationParameters(t.representation, model.features);
+  if (t.delta) {
+    if (!(*t.delta > 0.0) || *t.delta > 8.0) usageError("train: --delta must be in (0, 8] metres");
+    model.features.detection.deltaM = *t.delta;
   }
-  Collected c = collect(device, sequences, o, model.representation, model.features, workers);
+  Collected c = collect(device, sequences, o, model.representation, model.features, t.workers);
   std::set<std::string> activities;
   recognition::DescriptorMatrix all(description::kDescriptorLength);
   std::size_t used = 0, unmatched = 0, empty = 0;
@@ -203,7 +177,7 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
 
   ProgressBar seeding("codebook: k-means++ seeding"), lloyd("codebook: k-means iterations");
   model.codebook = recognition::trainCodebook(
-      *backend, all, cp, [&](const std::string& stage, int done, int total) {
+      *backend, all, t.codebook, [&](const std::string& stage, int done, int total) {
         (stage == "seeding" ? seeding : lloyd).show(done, total);
       });
   std::cerr << "\ncodebook: " << model.codebook.words.rows() << " words after "
@@ -220,16 +194,187 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
   }
   recognition::trainSvms(*backend, model,
                          recognition::histogramRows(histograms, model.codebook.words.rows()),
-                         labels, sp, [](const std::string& line) { std::cerr << line << "\n"; });
-  model.save(out);
-  const double minutes =
+                         labels, t.svm, [](const std::string& line) { std::cerr << line << "\n"; });
+  minutes =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() / 60.0;
+  return model;
+}
+
+// A trainer's options; returns false if `a` is not one.
+bool trainOption(const std::vector<std::string>& args, std::size_t& i, TrainOptions& t,
+                 const std::string& cmd) {
+  const std::string& a = args[i];
+  auto value = [&]() -> const std::string& {
+    if (i + 1 >= args.size()) usageError(cmd + ": " + a + " needs a value");
+    return args[++i];
+  };
+  if (a == "--name")
+    t.name = value();
+  else if (a == "--workers")
+    t.workers = unsigned(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 64));
+  else if (a == "--words")
+    t.codebook.words = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 2, 100000));
+  else if (a == "--samples")
+    t.codebook.samples = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 100000000));
+  else if (a == "--iterations")
+    t.codebook.maxIterations = int(std::min<std::uint64_t>(parseNumber(a, value()), 1000));
+  else if (a == "--seed")
+    t.codebook.seed = t.svm.seed = parseNumber(a, value());
+  else if (a == "--delta")  // the pass-through half-width, metres (paper: 0.25)
+    t.delta = parseReal(cmd + ": " + a, value());
+  else
+    return false;
+  return true;
+}
+
+}  // namespace
+
+int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device) {
+  PipelineOptions o;
+  o.split = armi::Split::Train;
+  std::string source, out;
+  TrainOptions t;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (pipelineOption(args, i, o, "train") || trainOption(args, i, t, "train")) continue;
+    const std::string& a = args[i];
+    if ((a == "-o" || a == "--out") && i + 1 < args.size())
+      out = args[++i];
+    else if (a == "--representation" && i + 1 < args.size())
+      t.representation = features::representationNamed(args[++i]);
+    else if (!a.starts_with("-") && source.empty())
+      source = a;
+    else
+      usageError("train: unknown option '" + a + "'");
+  }
+  if (source.empty() || out.empty()) usageError("train: needs a source and -o MODEL");
+  const auto sequences = limit(openSequences(source, o.split), o);
+  if (sequences.empty()) usageError("train: '" + source + "' holds no sequence");
+  double minutes = 0;
+  const auto model = trainModel(device, sequences, o, t, source, minutes);
+  model.save(out);
   std::cerr << "train: wrote " << out << ": " << model.activities.size() << " activities, gamma "
             << model.gamma << ", C " << model.c << ", cross-validation accuracy "
             << model.crossValidationAccuracy << "; " << std::fixed << std::setprecision(1)
             << minutes << " min\n";
   return 0;
 }
+
+namespace {
+
+struct Evaluation {
+  std::vector<std::string> activities;                     // the model's
+  std::map<std::string, std::pair<int, int>> perActivity;  // correct, total
+  std::vector<std::vector<int>> confusion;  // truth x (predicted, then "never matched")
+  int correct = 0, counted = 0, unmatched = 0, unknown = 0, workers = 1;
+  double overall = 0, fps = 0, pipelineMsPerFrame = 0, classifyMs = 0;
+  std::int64_t frames = 0;
+};
+
+// Runs `model` over the test instances of `sequences`, as the engine runs:
+// its own localization and tracking; unmatched instances count wrong.
+Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
+                    const PipelineOptions& o, const recognition::ActivityModel& model,
+                    unsigned workers) {
+  auto backend = makeBackend(device);
+  std::cerr << "eval: " << features::representationName(model.representation) << " features, "
+            << backend->description() << "\n";
+  Collected c = collect(device, sequences, o, model.representation, model.features, workers);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::vector<float>> histograms;
+  std::vector<std::size_t> which;
+  for (std::size_t i = 0; i < c.instances.size(); ++i)
+    if (c.instances[i].track >= 0) {
+      histograms.push_back(histogramOf(*backend, c.instances[i], model.codebook));
+      which.push_back(i);
+    }
+  std::vector<int> predicted(c.instances.size(), -1);
+  if (!histograms.empty()) {
+    const auto p = model.predict(
+        *backend, recognition::histogramRows(histograms, model.codebook.words.rows()));
+    for (std::size_t k = 0; k < which.size(); ++k) predicted[which[k]] = p[k];
+  }
+  Evaluation e;
+  e.classifyMs =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  e.activities = model.activities;
+  const auto& acts = model.activities;
+  const int n = int(acts.size());
+  e.confusion.assign(std::size_t(n), std::vector<int>(std::size_t(n) + 1, 0));
+  for (std::size_t i = 0; i < c.instances.size(); ++i) {
+    const auto& in = c.instances[i];
+    const auto it = std::find(acts.begin(), acts.end(), in.activity);
+    if (it == acts.end()) ++e.unknown;  // an activity the model never learnt: always wrong
+    const int truth = int(it - acts.begin());
+    const bool ok = it != acts.end() && predicted[i] == truth;
+    auto& pa = e.perActivity[in.activity];
+    pa.first += ok;
+    pa.second += 1;
+    e.correct += ok;
+    ++e.counted;
+    e.unmatched += in.track < 0;
+    if (it != acts.end())
+      e.confusion[std::size_t(truth)]
+                 [predicted[i] < 0 ? std::size_t(n) : std::size_t(predicted[i])] += 1;
+  }
+  e.overall = e.counted ? double(e.correct) / double(e.counted) : 0.0;
+  const double totalMs = c.stats.pipelineMs + e.classifyMs;
+  e.fps = totalMs > 0 ? double(c.stats.frames) / (totalMs / 1000.0) : 0.0;
+  e.frames = c.stats.frames;
+  e.workers = c.workers;
+  e.pipelineMsPerFrame = c.stats.frames ? c.stats.pipelineMs / double(c.stats.frames) : 0.0;
+  return e;
+}
+
+// Accuracy per activity of `columns` (null where no test instance had it).
+nlohmann::json perActivityJson(const Evaluation& e, const std::vector<std::string>& columns) {
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& a : columns) {
+    const auto it = e.perActivity.find(a);
+    if (it == e.perActivity.end() || it->second.second == 0)
+      per[a] = nullptr;
+    else
+      per[a] = double(it->second.first) / double(it->second.second);
+  }
+  return per;
+}
+
+std::string tableHeader(const std::vector<std::string>& columns) {
+  std::ostringstream md;
+  md << "| approach |";
+  for (const auto& a : columns) md << " " << a << " |";
+  md << " overall | frame rate |\n|---|";
+  for (std::size_t k = 0; k < columns.size(); ++k) md << "---|";
+  md << "---|---|\n";
+  return md.str();
+}
+
+std::string tableRow(const std::string& name, const Evaluation& e,
+                     const std::vector<std::string>& columns) {
+  std::ostringstream md;
+  md << std::fixed << std::setprecision(1) << "| " << name << " |";
+  const nlohmann::json per = perActivityJson(e, columns);
+  for (const auto& a : columns)
+    if (per[a].is_null())
+      md << " - |";
+    else
+      md << " " << 100.0 * per[a].get<double>() << " |";
+  md << " " << 100.0 * e.overall << " | " << std::setprecision(2) << e.fps << " Hz |\n";
+  return md.str();
+}
+
+std::string approachName(features::Representation r) {
+  return r == features::Representation::AdHuC ? std::string("AdHuC (this engine)")
+                                              : features::representationName(r);
+}
+
+void writePng(const std::string& file, const cv::Mat& img) {
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", img, png)) throw Error(file + ": cannot encode the picture");
+  writeFileAtomically(file, std::string(png.begin(), png.end()));
+}
+
+}  // namespace
 
 int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device) {
   PipelineOptions o;
@@ -252,88 +397,18 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
   const auto model = recognition::ActivityModel::load(modelFile);
   const auto sequences = limit(openSequences(source, o.split), o);
   if (sequences.empty()) usageError("eval: '" + source + "' holds no sequence");
-  auto backend = makeBackend(device);
-  std::cerr << "eval: " << backend->description() << "\n";
-  Collected c = collect(device, sequences, o, model.representation, model.features, workers);
-
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::vector<float>> histograms;
-  std::vector<std::size_t> which;
-  for (std::size_t i = 0; i < c.instances.size(); ++i)
-    if (c.instances[i].track >= 0) {
-      histograms.push_back(histogramOf(*backend, c.instances[i], model.codebook));
-      which.push_back(i);
-    }
-  std::vector<int> predicted(c.instances.size(), -1);
-  if (!histograms.empty()) {
-    const auto p = model.predict(
-        *backend, recognition::histogramRows(histograms, model.codebook.words.rows()));
-    for (std::size_t k = 0; k < which.size(); ++k) predicted[which[k]] = p[k];
-  }
-  const double classifyMs =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-
+  const Evaluation e = evaluate(device, sequences, o, model, workers);
   const auto& acts = model.activities;
   const int n = int(acts.size());
-  std::vector<std::vector<int>> confusion(std::size_t(n), std::vector<int>(std::size_t(n) + 1, 0));
-  std::map<std::string, std::pair<int, int>> perActivity;  // correct, total
-  int correct = 0, counted = 0, unknown = 0;
-  for (std::size_t i = 0; i < c.instances.size(); ++i) {
-    const auto& in = c.instances[i];
-    const auto it = std::find(acts.begin(), acts.end(), in.activity);
-    if (it == acts.end()) {
-      ++unknown;  // an activity the model never learnt: still counted, always wrong
-    }
-    const int truth = int(it - acts.begin());
-    const bool ok = it != acts.end() && predicted[i] == truth;
-    auto& pa = perActivity[in.activity];
-    pa.first += ok;
-    pa.second += 1;
-    correct += ok;
-    ++counted;
-    if (it != acts.end())
-      confusion[std::size_t(truth)]
-               [predicted[i] < 0 ? std::size_t(n) : std::size_t(predicted[i])] += 1;
-  }
-  const double overall = counted ? double(correct) / double(counted) : 0.0;
-  const double totalMs = c.stats.pipelineMs + classifyMs;
-  const double fps = totalMs > 0 ? double(c.stats.frames) / (totalMs / 1000.0) : 0.0;
-
-  std::ostringstream md;
-  md << std::fixed << std::setprecision(1);
-  md << "| approach |";
-  for (const auto& a : acts) md << " " << a << " |";
-  md << " overall | frame rate |\n|---|";
-  for (std::size_t k = 0; k < acts.size(); ++k) md << "---|";
-  md << "---|---|\n| "
-     << (model.representation == features::Representation::AdHuC
-             ? std::string("AdHuC (this engine)")
-             : features::representationName(model.representation))
-     << " |";
-  nlohmann::json per = nlohmann::json::object();
-  for (const auto& a : acts) {
-    const auto& pa = perActivity[a];
-    if (pa.second == 0) {  // no test instance of it
-      per[a] = nullptr;
-      md << " - |";
-      continue;
-    }
-    const double v = double(pa.first) / double(pa.second);
-    per[a] = v;
-    md << " " << 100.0 * v << " |";
-  }
-  md << " " << 100.0 * overall << " | " << std::setprecision(2) << fps << " Hz |\n";
-  std::cout << md.str();
-  int unmatched = 0;
-  for (const auto& in : c.instances) unmatched += in.track < 0;
+  const auto& confusion = e.confusion;
+  std::cout << tableHeader(acts) << tableRow(approachName(model.representation), e, acts);
   std::cout << "\n"
-            << counted << " test instances (" << unmatched
+            << e.counted << " test instances (" << e.unmatched
             << " never matched to a track, counted wrong";
-  if (unknown) std::cout << "; " << unknown << " of activities the model does not know";
-  std::cout << "), " << c.stats.frames << " frames on " << c.workers << " worker(s), "
-            << std::setprecision(2)
-            << (c.stats.frames ? c.stats.pipelineMs / double(c.stats.frames) : 0.0)
-            << " ms per frame for localization + tracking + features, " << classifyMs
+  if (e.unknown) std::cout << "; " << e.unknown << " of activities the model does not know";
+  std::cout << "), " << e.frames << " frames on " << e.workers << " worker(s), "
+            << std::setprecision(2) << e.pipelineMsPerFrame
+            << " ms per frame for localization + tracking + features, " << e.classifyMs
             << " ms to encode and classify every instance\n";
   if (!jsonOut.empty()) {
     nlohmann::json conf = nlohmann::json::array();
@@ -341,13 +416,13 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
     const nlohmann::json doc{{"source", source},
                              {"model", modelFile},
                              {"representation", features::representationName(model.representation)},
-                             {"workers", c.workers},
-                             {"overall", overall},
-                             {"per_activity", per},
-                             {"instances", counted},
-                             {"unmatched", unmatched},
-                             {"fps", fps},
-                             {"frames", c.stats.frames},
+                             {"workers", e.workers},
+                             {"overall", e.overall},
+                             {"per_activity", perActivityJson(e, acts)},
+                             {"instances", e.counted},
+                             {"unmatched", e.unmatched},
+                             {"fps", e.fps},
+                             {"frames", e.frames},
                              {"activities", acts},
                              {"confusion", conf}};
     writeFileAtomically(jsonOut, doc.dump(1) + "\n");
@@ -380,9 +455,127 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
                   cv::Scalar(0, 0, 0), 1);
     cv::putText(img, "truth \\ predicted", cv::Point(6, 24), cv::FONT_HERSHEY_SIMPLEX, 0.5,
                 cv::Scalar(0, 0, 0), 1);
-    std::vector<unsigned char> png;
-    if (!cv::imencode(".png", img, png)) throw Error(confusionOut + ": cannot encode the picture");
-    writeFileAtomically(confusionOut, std::string(png.begin(), png.end()));
+    writePng(confusionOut, img);
+  }
+  return 0;
+}
+
+int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& device) {
+  PipelineOptions o;
+  std::string source, jsonOut, chartOut, list;
+  TrainOptions t;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (pipelineOption(args, i, o, "compare") || trainOption(args, i, t, "compare")) continue;
+    const std::string& a = args[i];
+    if ((a == "--json" || a == "--chart" || a == "--representations") && i + 1 < args.size())
+      (a == "--json" ? jsonOut : a == "--chart" ? chartOut : list) = args[++i];
+    else if (!a.starts_with("-") && source.empty())
+      source = a;
+    else
+      usageError("compare: unknown option '" + a + "'");
+  }
+  if (source.empty()) usageError("compare: needs a source");
+  if (o.split) usageError("compare: trains on the training split and tests on the test split");
+  if (t.delta) usageError("compare: --delta would change every AdHuC row; use train and eval");
+  std::vector<features::Representation> reps;
+  if (list.empty()) reps = features::allRepresentations();
+  for (std::size_t at = 0; !list.empty() && at <= list.size();) {
+    const std::size_t comma = std::min(list.find(',', at), list.size());
+    reps.push_back(features::representationNamed(list.substr(at, comma - at)));
+    at = comma + 1;
+  }
+  const auto train = limit(openSequences(source, armi::Split::Train), o);
+  const auto test = limit(openSequences(source, armi::Split::Test), o);
+  if (train.empty() || test.empty())
+    usageError("compare: '" + source + "' needs sequences in both its training and test splits");
+  for (const auto& a : train)
+    for (const auto& b : test)
+      if (a.name == b.name)
+        usageError("compare: '" + source + "' has no training/test split (" + a.name +
+                   " is in both)");
+  bool hasColor = false;
+  if (auto first = train.front().open())
+    if (auto f = first->next()) hasColor = f->hasColor();
+
+  struct Row {
+    features::Representation representation;
+    recognition::ActivityModel model;
+    Evaluation evaluation;
+    double trainMinutes = 0;
+  };
+  std::vector<Row> rows;
+  std::vector<std::pair<std::string, std::string>> skipped;
+  for (const auto r : reps) {
+    const bool needsColor =
+        r == features::Representation::ColorCuboid || r == features::Representation::AdHuCIntensity;
+    if (needsColor && !hasColor) {
+      skipped.emplace_back(features::representationName(r),
+                           "needs color; the source is depth-only");
+      continue;
+    }
+    std::cerr << "compare: " << features::representationName(r) << "\n";
+    Row row{r, {}, {}, 0.0};
+    t.representation = r;
+    row.model = trainModel(device, train, o, t, source, row.trainMinutes);
+    row.evaluation = evaluate(device, test, o, row.model, t.workers);
+    rows.push_back(std::move(row));
+  }
+  std::set<std::string> names;
+  for (const auto& row : rows)
+    names.insert(row.model.activities.begin(), row.model.activities.end());
+  const std::vector<std::string> columns(names.begin(), names.end());
+  std::cout << tableHeader(columns);
+  for (const auto& row : rows)
+    std::cout << tableRow(approachName(row.representation), row.evaluation, columns);
+  std::cout << "\n"
+            << train.size() << " training and " << test.size()
+            << " test sequences; every representation trained and tested in this run with "
+            << t.codebook.words << " words and the same SVM protocol\n";
+  for (const auto& [name, why] : skipped) std::cout << name << ": skipped (" << why << ")\n";
+  if (!jsonOut.empty()) {
+    nlohmann::json list = nlohmann::json::array(), skip = nlohmann::json::array();
+    for (const auto& row : rows)
+      list.push_back({{"name", features::representationName(row.representation)},
+                      {"overall", row.evaluation.overall},
+                      {"per_activity", perActivityJson(row.evaluation, columns)},
+                      {"fps", row.evaluation.fps},
+                      {"instances", row.evaluation.counted},
+                      {"unmatched", row.evaluation.unmatched},
+                      {"train_minutes", row.trainMinutes},
+                      {"cross_validation_accuracy", row.model.crossValidationAccuracy}});
+    for (const auto& [name, why] : skipped) skip.push_back({{"name", name}, {"why", why}});
+    const nlohmann::json doc{{"source", source},
+                             {"training_sequences", train.size()},
+                             {"test_sequences", test.size()},
+                             {"words", t.codebook.words},
+                             {"activities", columns},
+                             {"representations", list},
+                             {"skipped", skip}};
+    writeFileAtomically(jsonOut, doc.dump(1) + "\n");
+  }
+  if (!chartOut.empty()) {
+    // Overall accuracy per representation, one bar each, the frame rate beside it.
+    const int barH = 34, left = 260, width = 420, top = 40;
+    cv::Mat img(top + barH * int(std::max<std::size_t>(rows.size(), 1)) + 30, left + width + 170,
+                CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::putText(img, "overall accuracy (%) and frame rate, " + source, cv::Point(8, 24),
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const auto& e = rows[k].evaluation;
+      const int y = top + int(k) * barH;
+      const bool ours = rows[k].representation == features::Representation::AdHuC;
+      cv::rectangle(img, cv::Rect(left, y + 4, std::max(1, int(width * e.overall)), barH - 10),
+                    ours ? cv::Scalar(60, 120, 220) : cv::Scalar(170, 170, 170), cv::FILLED);
+      cv::putText(img, features::representationName(rows[k].representation),
+                  cv::Point(8, y + barH / 2 + 5), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                  cv::Scalar(0, 0, 0), 1);
+      std::ostringstream label;
+      label << std::fixed << std::setprecision(1) << 100.0 * e.overall << "%  "
+            << std::setprecision(1) << e.fps << " Hz";
+      cv::putText(img, label.str(), cv::Point(left + width + 8, y + barH / 2 + 5),
+                  cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+    }
+    writePng(chartOut, img);
   }
   return 0;
 }

@@ -16,12 +16,25 @@ enum class Representation {
   AdHuC,        // human-centred, adaptive (HumanCenteredFeatures): the paper's method
   DepthCuboid,  // Dollar's cuboids on depth over whole frames (WholeFrameCuboidFeatures)
   ColorCuboid,  // the same on intensity; needs color frames
+  // AdHuC's ablations (the paper's sec. V discussion), each one change:
+  AdHuCNoPassThrough,  // delta = 8 m: the pass-through keeps every depth
+  AdHuCFixedSupport,   // every support sized as at 3 m (no eq. 11 adaptation)
+  AdHuCIntensity,      // alpha = 0: intensity alone; needs color frames
+  AdHuCDepth,          // alpha = 1: depth alone
 };
 
-// "adhuc", "depth-cuboid", "color-cuboid".
+// "adhuc", "depth-cuboid", "color-cuboid", "adhuc-no-pass-through",
+// "adhuc-fixed-support", "adhuc-intensity", "adhuc-depth".
 std::string representationName(Representation r);
 // Throws InvalidArgument naming the known ones.
 Representation representationNamed(const std::string& name);
+// Every representation, in the order above.
+std::vector<Representation> allRepresentations();
+
+// AdHuC's parameters as the representation runs them (an ablation changes
+// one; the others take them as they are). Idempotent.
+HumanCenteredFeatures::Parameters representationParameters(
+    Representation r, HumanCenteredFeatures::Parameters parameters);
 
 // The feature stage of a representation, with AdHuC's parameters (the
 // cuboids take its detection scales and threshold; alpha is theirs).
