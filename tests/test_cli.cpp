@@ -239,7 +239,7 @@ TEST(Cli, FeaturesRefusesBadInputByName) {
 TEST(CliLong, CompareTrainsAndTestsEveryRepresentationInOneRun) {
   const auto dir = cliTemp("compare");
   const Result r =
-      run("compare sim:benchmark --sequences 1 --frames 300 --words 16 --samples 5000 "
+      run("compare sim:benchmark --sequences 1 --frames 400 --words 16 --samples 5000 "
           "--representations adhuc,depth-cuboid --json " +
           (dir / "c.json").string() + " --chart " + (dir / "c.png").string());
   ASSERT_EQ(r.status, 0) << r.output;
