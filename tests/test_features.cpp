@@ -452,9 +452,11 @@ RgbdFrame cuboidTestFrame(std::int64_t t) {
   return f;
 }
 
-std::vector<features::Feature> runCuboids(features::Representation r) {
+// Runs `stage` over 60 frames of cuboidTestFrame with one person (id 7) in
+// the left half.
+template <class Stage>
+std::vector<features::Feature> runCuboids(Stage& stage) {
   auto backend = makeCpuReferenceBackend();
-  features::PersonFeatures stage(r, {});
   tracking::AffiliationRegion person;
   person.id = 7;
   person.box = {0, 0, 80, 120};
@@ -476,22 +478,13 @@ TEST(WholeFrameCuboidFeatures, FixedCuboidsGivenToThePersonWhoseBoxHoldsThem) {
   p.detection.alpha = 1.0;
   features::WholeFrameCuboidFeatures stage(p);
   EXPECT_EQ(stage.latencyFrames(), 9);
-  auto backend = makeCpuReferenceBackend();
-  tracking::AffiliationRegion person;
-  person.id = 7;
-  person.box = {0, 0, 80, 120};
-  person.center = {0.0f, 0.0f, 2.0f};
-  std::vector<features::Feature> found;
-  for (std::int64_t t = 0; t < 60; ++t) {
-    person.frame = t;
-    for (auto& f : stage.process(*backend, cuboidTestFrame(t), {&person, 1}))
-      found.push_back(std::move(f));
-  }
+  const auto found = runCuboids(stage);
+  const Rect personBox{0, 0, 80, 120};
   ASSERT_GT(found.size(), 5u);
   EXPECT_GT(stage.unaffiliated(), 0) << "the flickering patch outside the box";
   for (const auto& f : found) {
     EXPECT_EQ(f.person, 7);
-    EXPECT_TRUE(person.box.contains(f.x, f.y)) << f.x << "," << f.y;
+    EXPECT_TRUE(personBox.contains(f.x, f.y)) << f.x << "," << f.y;
     // Dollar's cuboid: 6 sigma = 30 pixels by 6 tau = 18 frames, at any depth.
     EXPECT_EQ(f.region.side, 30);
     EXPECT_EQ(f.region.frames, 18);
@@ -501,7 +494,8 @@ TEST(WholeFrameCuboidFeatures, FixedCuboidsGivenToThePersonWhoseBoxHoldsThem) {
     for (int i = 0; i < kDescriptorLength / 2; ++i) ASSERT_EQ(f.descriptor[std::size_t(i)], 0.0f);
   }
   // Deterministic: the same frames give the same features.
-  const auto again = runCuboids(features::Representation::DepthCuboid);
+  features::PersonFeatures depthCuboid(features::Representation::DepthCuboid, {});
+  const auto again = runCuboids(depthCuboid);
   ASSERT_EQ(again.size(), found.size());
   for (std::size_t i = 0; i < found.size(); ++i) {
     EXPECT_EQ(again[i].x, found[i].x);
@@ -520,5 +514,6 @@ TEST(Representation, NamesAndColorCuboidsRefuseDepthOnlyInput) {
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("depth-cuboid"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(runCuboids(features::Representation::ColorCuboid), InvalidArgument);
+  features::PersonFeatures colorCuboid(features::Representation::ColorCuboid, {});
+  EXPECT_THROW(runCuboids(colorCuboid), InvalidArgument);
 }

@@ -40,6 +40,29 @@ std::vector<Feature> collect(const Image<std::uint8_t>& flags, const Image<std::
   return out;
 }
 
+// HOG3D over every feature's support region at once, then eq. (12).
+void describe(Backend& backend, const saliency::FrameHistory& history,
+              std::vector<Feature>& features) {
+  if (features.empty()) return;
+  std::vector<description::SupportRegion> supports;
+  for (const auto& f : features) supports.push_back(f.region);
+  const Image<std::int64_t> bins = backend.hog3dBinning({history, supports});
+  for (std::size_t i = 0; i < features.size(); ++i)
+    features[i].descriptor = description::normalizeDescriptor(
+        {&bins.at(0, int(i)), std::size_t(ADHUC_HOG3D_ROW_VALUES)});
+}
+
+// The frames a stage must keep: the temporal filter's radius either side of
+// the feature's frame t, and the support's frames (centred on t, one more each
+// side for the gradients). Sets the latency (frames after t) and returns the
+// history's capacity.
+int historyFrames(int filterRadius, int supportFrames, int& latency) {
+  const int before = std::max(filterRadius, supportFrames / 2 + 1);
+  const int after = std::max(filterRadius, supportFrames - supportFrames / 2);
+  latency = after;
+  return before + after + 1;
+}
+
 }  // namespace
 
 std::int64_t responseThreshold(double normalized) {
@@ -71,11 +94,7 @@ HumanCenteredFeatures::HumanCenteredFeatures(Parameters p)
   if (supportFrames_ < ADHUC_HOG3D_CELLS_T || supportFrames_ > 255)
     throw InvalidArgument("features: tau_0 tau = " + std::to_string(supportFrames_) +
                           " frames; the descriptor needs 3 to 255");
-  const int r = temporal_.radius;
-  const int before = std::max(r, supportFrames_ / 2 + 1);              // frames needed before t
-  const int after = std::max(r, supportFrames_ - supportFrames_ / 2);  // and after
-  latency_ = after;
-  history_ = saliency::FrameHistory(before + after + 1);
+  history_ = saliency::FrameHistory(historyFrames(temporal_.radius, supportFrames_, latency_));
 }
 
 const HumanCenteredFeatures::RegionRecord& HumanCenteredFeatures::nearest(
@@ -160,14 +179,7 @@ std::vector<Feature> HumanCenteredFeatures::process(
       features.push_back(std::move(f));
     }
   }
-  if (parameters_.describe && !features.empty()) {
-    std::vector<description::SupportRegion> supports;
-    for (const auto& f : features) supports.push_back(f.region);
-    const Image<std::int64_t> bins = backend.hog3dBinning({history_, supports});
-    for (std::size_t i = 0; i < features.size(); ++i)
-      features[i].descriptor = description::normalizeDescriptor(
-          {&bins.at(0, int(i)), std::size_t(ADHUC_HOG3D_ROW_VALUES)});
-  }
+  if (parameters_.describe) describe(backend, history_, features);
   return features;
 }
 
@@ -228,11 +240,7 @@ WholeFrameCuboidFeatures::WholeFrameCuboidFeatures(Parameters p)
                           std::to_string(frames_) + " frames is outside what HOG3D describes");
   alphaQ8(d.alpha, true);
   responseThreshold(d.threshold);
-  const int r = temporal_.radius;
-  const int before = std::max(r, frames_ / 2 + 1);
-  const int after = std::max(r, frames_ - frames_ / 2);
-  latency_ = after;
-  history_ = saliency::FrameHistory(before + after + 1);
+  history_ = saliency::FrameHistory(historyFrames(temporal_.radius, frames_, latency_));
 }
 
 std::vector<Feature> WholeFrameCuboidFeatures::process(
@@ -268,14 +276,7 @@ std::vector<Feature> WholeFrameCuboidFeatures::process(
                 f.y - side_ / 2, side_,   {float(kMinValidDepthM), float(kMaxValidDepthM)}};
     features.push_back(std::move(f));
   }
-  if (parameters_.describe && !features.empty()) {
-    std::vector<description::SupportRegion> supports;
-    for (const auto& f : features) supports.push_back(f.region);
-    const Image<std::int64_t> bins = backend.hog3dBinning({history_, supports});
-    for (std::size_t i = 0; i < features.size(); ++i)
-      features[i].descriptor = description::normalizeDescriptor(
-          {&bins.at(0, int(i)), std::size_t(ADHUC_HOG3D_ROW_VALUES)});
-  }
+  if (parameters_.describe) describe(backend, history_, features);
   return features;
 }
 

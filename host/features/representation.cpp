@@ -38,6 +38,10 @@ std::string representationName(Representation r) {
   throw InvalidArgument("unknown representation " + std::to_string(int(r)));
 }
 
+bool representationNeedsColor(Representation r) noexcept {
+  return r == Representation::ColorCuboid || r == Representation::AdHuCIntensity;
+}
+
 std::vector<Representation> allRepresentations() {
   std::vector<Representation> out;
   for (const auto& [value, name] : kNames) out.push_back(value);
@@ -84,9 +88,7 @@ int PersonFeatures::latencyFrames() const noexcept {
 std::vector<Feature> PersonFeatures::process(Backend& backend, const RgbdFrame& frame,
                                              std::span<const tracking::AffiliationRegion> regions) {
   // Depth-only input would silently turn intensity features into depth ones.
-  if ((representation_ == Representation::ColorCuboid ||
-       representation_ == Representation::AdHuCIntensity) &&
-      !frame.hasColor())
+  if (representationNeedsColor(representation_) && !frame.hasColor())
     throw InvalidArgument(representationName(representation_) + " needs color frames; frame " +
                           std::to_string(frame.index) + " has depth only");
   return std::visit([&](auto& s) { return s.process(backend, frame, regions); }, stage_);

@@ -506,9 +506,7 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
   std::vector<Row> rows;
   std::vector<std::pair<std::string, std::string>> skipped;
   for (const auto r : reps) {
-    const bool needsColor =
-        r == features::Representation::ColorCuboid || r == features::Representation::AdHuCIntensity;
-    if (needsColor && !hasColor) {
+    if (features::representationNeedsColor(r) && !hasColor) {
       skipped.emplace_back(features::representationName(r),
                            "needs color; the source is depth-only");
       continue;

@@ -28,6 +28,8 @@ enum class Representation {
 std::string representationName(Representation r);
 // Throws InvalidArgument naming the known ones.
 Representation representationNamed(const std::string& name);
+// Whether it reads intensity only (and so refuses depth-only input).
+bool representationNeedsColor(Representation r) noexcept;
 // Every representation, in the order above.
 std::vector<Representation> allRepresentations();
 
