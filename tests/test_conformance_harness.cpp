@@ -89,3 +89,21 @@ TEST(ConformanceRun, TheReferenceAgreesWithItself) {
   options.randomCases = 2;
   for (const auto& op : conformance::run(*cpu, options)) EXPECT_TRUE(op.passed()) << op.operation;
 }
+
+TEST(ConformanceRun, CasesOverTheOperationLimitAreSkippedAndCounted) {
+  auto cpu = makeCpuReferenceBackend();
+  for (const char* operation : {"recognition.chi_squared", "saliency.local_maxima"}) {
+    conformance::Options all, limited;
+    all.randomCases = limited.randomCases = 0;
+    all.operation = limited.operation = operation;
+    limited.maxOperations = 3e6;  // what tools/oclgrind.sh runs
+    const auto full = conformance::run(*cpu, all);
+    const auto small = conformance::run(*cpu, limited);
+    ASSERT_EQ(full.size(), 1u);
+    ASSERT_EQ(small.size(), 1u);
+    EXPECT_EQ(full[0].skipped, 0u);
+    EXPECT_GT(small[0].skipped, 0u) << operation;  // the largest cases
+    EXPECT_FALSE(small[0].cases.empty()) << operation;
+    EXPECT_EQ(small[0].cases.size() + small[0].skipped, full[0].cases.size()) << operation;
+  }
+}

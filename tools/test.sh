@@ -30,6 +30,9 @@ for method in loopvec workitemrepl; do
   fi
 done
 
+echo "== every OpenCL kernel under oclgrind (out-of-bounds, races, uninitialized values)"
+tools/oclgrind.sh build
+
 echo "== tests under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)"
 ADHUC_BUILD_DIR=build-asan tools/setup.sh -DADHUC_SANITIZE=ON -DADHUC_BUILD_BENCH=OFF \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo

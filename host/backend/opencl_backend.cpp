@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "adhuc/kernel_abi.h"
+#include "opencl/build_options.hpp"
 
 namespace adhuc {
 
@@ -140,7 +141,11 @@ OpenClBackend::OpenClBackend(const opencl::DeviceEntry& device) : ctx_(device) {
 std::string OpenClBackend::description() const {
   const auto& i = ctx_.info();
   return "OpenCL " + std::to_string(i.index) + ": " + i.label() + " (" + i.version + ", driver " +
-         i.driverVersion + ")";
+         i.driverVersion + ")" +
+         (ctx_.roundingAssumed()
+              ? std::string(", correct fp32 divide/sqrt assumed by ") +
+                    opencl::kAssumeCorrectRoundingVariable + "=1"
+              : std::string());
 }
 
 Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::SpatialFilterInput& in) {

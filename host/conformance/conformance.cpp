@@ -46,6 +46,10 @@ OperationReport runOperation(
   report.operation = Op::kName;
   if (!options.operation.empty() && options.operation != Op::kName) return report;
   for (const auto& problem : Op::conformanceProblems(options)) {
+    if (options.maxOperations > 0 && Op::operations(problem) > options.maxOperations) {
+      ++report.skipped;
+      continue;
+    }
     report.cases.push_back(runCase<Op>(device, problem));
     if (onCase) onCase(report.operation, report.cases.back());
   }

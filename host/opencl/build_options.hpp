@@ -22,4 +22,14 @@ namespace adhuc::opencl {
 inline constexpr const char* kProgramBuildOptions =
     "-cl-std=CL1.2 -cl-fp32-correctly-rounded-divide-sqrt";
 
+// Vendor switch: ADHUC_OPENCL_ASSUME_CORRECT_ROUNDING=1 accepts a device that
+// does not report CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT. Meant for oclgrind's
+// simulator (the memory and race checker of tools/oclgrind.sh), which runs the
+// kernels' IR with the host's IEEE divide and sqrt but reports no fp32
+// config bit. Cost: on a device whose divide or sqrt is really inexact,
+// results drift by up to 3 ulp; the conformance suite compares every byte, so
+// that shows as failed cases, never as silently different numbers there. The
+// switch is printed in the backend's description whenever it is used.
+inline constexpr const char* kAssumeCorrectRoundingVariable = "ADHUC_OPENCL_ASSUME_CORRECT_ROUNDING";
+
 }  // namespace adhuc::opencl

@@ -1,6 +1,8 @@
 #include "opencl/runtime.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include <string_view>
 
 #include "opencl/build_options.hpp"
 #include "opencl/embedded_kernels.hpp"
@@ -105,7 +107,10 @@ std::vector<DeviceEntry> enumerateDevices(std::string& problem) {
 
 Context::Context(const DeviceEntry& entry) : info_(entry.info), device_(entry.device) {
   const auto fp = deviceValue<cl_device_fp_config>(device_, CL_DEVICE_SINGLE_FP_CONFIG);
-  if (!(fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT))
+  const char* assume = std::getenv(kAssumeCorrectRoundingVariable);
+  roundingAssumed_ = !(fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT) && assume &&
+                     std::string_view(assume) == "1";
+  if (!(fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT) && !roundingAssumed_)
     throw Error("OpenCL device " + std::to_string(info_.index) + " (" + info_.label() +
                 ") cannot round fp32 divide and sqrt correctly "
                 "(CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT), which bit-exact results need; "

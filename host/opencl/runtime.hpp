@@ -79,6 +79,9 @@ class Context {
   cl_command_queue queue() const noexcept { return queue_.get(); }
   cl_device_id device() const noexcept { return device_; }
   std::size_t maxWorkGroupSize() const noexcept { return maxWorkGroupSize_; }
+  // True when the device does not report correctly rounded divide/sqrt and
+  // kAssumeCorrectRoundingVariable told us to accept it (build_options.hpp).
+  bool roundingAssumed() const noexcept { return roundingAssumed_; }
 
   // The kernel `kernel` of the embedded program `program` (a kernels/*.cl stem).
   cl_kernel kernel(std::string_view program, std::string_view kernel);
@@ -94,6 +97,7 @@ class Context {
   ContextHandle context_;
   QueueHandle queue_;
   std::size_t maxWorkGroupSize_ = 1;
+  bool roundingAssumed_ = false;
   std::map<std::string, ProgramHandle, std::less<>> programs_;
   std::map<std::string, KernelHandle, std::less<>> kernels_;  // key "program/kernel"
 };

@@ -25,6 +25,7 @@ struct CaseResult {
 struct OperationReport {
   std::string operation;  // e.g. "saliency.spatial_filter"
   std::vector<CaseResult> cases;
+  std::size_t skipped = 0;  // cases over Options::maxOperations, not run
   bool passed() const;
 };
 
@@ -32,6 +33,10 @@ struct Options {
   std::uint64_t seed = 20260613;
   int randomCases = 24;   // seeded random sizes and regions, beyond the fixed ones
   std::string operation;  // run only this one (operationNames()); empty: all
+  // Cases of more operations than this (the Op's operations()) are skipped and
+  // counted, never silently dropped; 0: no limit. For slow devices such as
+  // oclgrind's simulator (tools/oclgrind.sh), where a 640x480 case takes minutes.
+  double maxOperations = 0;
 };
 
 // Names of the operations the suite covers.

@@ -16,7 +16,7 @@ constexpr const char* kUsage =
 
 commands:
   devices                 list the OpenCL platforms and devices, and the default choice
-  conformance [--seed S] [--random-cases N] [--operation NAME]
+  conformance [--seed S] [--random-cases N] [--operation NAME] [--max-operations N]
                           run every operation on the CPU reference and on the OpenCL
                           device, compare whole outputs byte for byte; exit 1 on any
                           difference, 2 when no OpenCL device can be used
@@ -191,6 +191,8 @@ int cmdConformance(const Args& a) {
         options.randomCases = int(std::min<std::uint64_t>(v, 100000));
     } else if (s == "--operation" && i + 1 < a.rest.size()) {
       options.operation = a.rest[++i];
+    } else if (s == "--max-operations" && i + 1 < a.rest.size()) {
+      options.maxOperations = double(parseNumber(s, a.rest[++i]));
     } else {
       usageError("conformance: unknown option '" + s + "'");
     }
@@ -217,8 +219,14 @@ int cmdConformance(const Args& a) {
       if (!c.passed) std::cout << "  FAIL " << c.label << ": " << c.mismatch << "\n";
     }
     std::cout << (op.passed() ? "PASS " : "FAIL ") << op.operation << "  (" << passed << "/"
-              << op.cases.size() << " cases, " << bytes << " bytes compared)\n";
+              << op.cases.size() << " cases, " << bytes << " bytes compared";
+    if (op.skipped) std::cout << "; " << op.skipped << " over --max-operations skipped";
+    std::cout << ")\n";
     ok = ok && op.passed();
+    if (op.cases.empty() && op.skipped) {
+      std::cout << "  FAIL " << op.operation << ": no case ran (raise --max-operations)\n";
+      ok = false;
+    }
   }
   return ok ? 0 : 1;
 }
