@@ -9,6 +9,7 @@ option(ADHUC_BUILD_TESTS  "Build the GoogleTest suite" ON)
 option(ADHUC_BUILD_BENCH  "Build the Google Benchmark programs" ON)
 option(ADHUC_WERROR       "Treat warnings in the project's own code as errors" ON)
 option(ADHUC_SANITIZE     "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(ADHUC_FUZZ         "Build the libFuzzer programs of fuzz/ (clang; tools/fuzz.sh)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -127,6 +128,9 @@ if(ADHUC_BUILD_TESTS)
 endif()
 if(ADHUC_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(ADHUC_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- install + CMake package -----------------------------------------------------

@@ -17,3 +17,11 @@ if(ADHUC_SANITIZE)
                       -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+# The fuzz build (tools/fuzz.sh): everything instrumented for libFuzzer's
+# coverage, with ASan + UBSan; the fuzz programs add -fsanitize=fuzzer.
+if(ADHUC_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()

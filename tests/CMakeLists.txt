@@ -18,12 +18,15 @@ add_executable(adhuc_tests
   test_hog_rejector.cpp
   test_features.cpp
   test_recognition.cpp
+  test_fuzz_regressions.cpp
+  ${PROJECT_SOURCE_DIR}/fuzz/targets.cpp
   $<$<BOOL:${ADHUC_WITH_OPENCL}>:test_opencl_runtime.cpp>)
 target_link_libraries(adhuc_tests PRIVATE adhuc::adhuc GTest::gtest GTest::gtest_main)
 target_include_directories(adhuc_tests PRIVATE ${PROJECT_SOURCE_DIR}/host)
 target_compile_definitions(adhuc_tests PRIVATE
   ADHUC_CLI_PATH="$<TARGET_FILE:adhuc_cli>"
   ADHUC_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  ADHUC_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz"
   $<$<BOOL:${ADHUC_WITH_OPENCL}>:ADHUC_HAVE_OPENCL=1 CL_TARGET_OPENCL_VERSION=120>)
 if(ADHUC_WITH_OPENCL)
   target_link_libraries(adhuc_tests PRIVATE OpenCL::OpenCL)

@@ -11,6 +11,7 @@ PACKAGES=(
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers # OpenCL headers + ICD loader
   pocl-opencl-icd clinfo                                 # an OpenCL CPU device (PoCL)
   oclgrind                                               # kernel memory/race checker
+  clang libclang-rt-14-dev                               # libFuzzer (tools/fuzz.sh)
   libeigen3-dev libopencv-dev libpcl-dev libopenni2-dev  # geometry, images, clouds, sensors
   libmatio-dev libsvm-dev nlohmann-json3-dev             # UTD-MHAD .mat, SVM, JSON
   zlib1g-dev                                             # deflated arrays in model files

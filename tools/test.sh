@@ -33,6 +33,9 @@ done
 echo "== every OpenCL kernel under oclgrind (out-of-bounds, races, uninitialized values)"
 tools/oclgrind.sh build
 
+echo "== every reader fuzzed for 30 s (libFuzzer, ASan + UBSan; docs/reliability.md)"
+tools/fuzz.sh 30
+
 echo "== tests under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)"
 ADHUC_BUILD_DIR=build-asan tools/setup.sh -DADHUC_SANITIZE=ON -DADHUC_BUILD_BENCH=OFF \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo

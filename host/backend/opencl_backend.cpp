@@ -142,10 +142,9 @@ std::string OpenClBackend::description() const {
   const auto& i = ctx_.info();
   return "OpenCL " + std::to_string(i.index) + ": " + i.label() + " (" + i.version + ", driver " +
          i.driverVersion + ")" +
-         (ctx_.roundingAssumed()
-              ? std::string(", correct fp32 divide/sqrt assumed by ") +
-                    opencl::kAssumeCorrectRoundingVariable + "=1"
-              : std::string());
+         (ctx_.roundingAssumed() ? std::string(", correct fp32 divide/sqrt assumed by ") +
+                                       opencl::kAssumeCorrectRoundingVariable + "=1"
+                                 : std::string());
 }
 
 Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::SpatialFilterInput& in) {

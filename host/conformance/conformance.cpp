@@ -59,8 +59,8 @@ OperationReport runOperation(
 }  // namespace
 
 std::vector<std::string> operationNames() {
-  return {saliency::SpatialFilterOp::kName, saliency::ResponseOp::kName,
-          saliency::LocalMaximaOp::kName, description::Hog3dOp::kName,
+  return {saliency::SpatialFilterOp::kName,  saliency::ResponseOp::kName,
+          saliency::LocalMaximaOp::kName,    description::Hog3dOp::kName,
           recognition::NearestWordOp::kName, recognition::ChiSquaredOp::kName};
 }
 

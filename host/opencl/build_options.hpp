@@ -30,6 +30,7 @@ inline constexpr const char* kProgramBuildOptions =
 // results drift by up to 3 ulp; the conformance suite compares every byte, so
 // that shows as failed cases, never as silently different numbers there. The
 // switch is printed in the backend's description whenever it is used.
-inline constexpr const char* kAssumeCorrectRoundingVariable = "ADHUC_OPENCL_ASSUME_CORRECT_ROUNDING";
+inline constexpr const char* kAssumeCorrectRoundingVariable =
+    "ADHUC_OPENCL_ASSUME_CORRECT_ROUNDING";
 
 }  // namespace adhuc::opencl

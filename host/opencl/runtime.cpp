@@ -108,8 +108,8 @@ std::vector<DeviceEntry> enumerateDevices(std::string& problem) {
 Context::Context(const DeviceEntry& entry) : info_(entry.info), device_(entry.device) {
   const auto fp = deviceValue<cl_device_fp_config>(device_, CL_DEVICE_SINGLE_FP_CONFIG);
   const char* assume = std::getenv(kAssumeCorrectRoundingVariable);
-  roundingAssumed_ = !(fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT) && assume &&
-                     std::string_view(assume) == "1";
+  roundingAssumed_ =
+      !(fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT) && assume && std::string_view(assume) == "1";
   if (!(fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT) && !roundingAssumed_)
     throw Error("OpenCL device " + std::to_string(info_.index) + " (" + info_.label() +
                 ") cannot round fp32 divide and sqrt correctly "

@@ -17,6 +17,7 @@
 #include "adhuc/kernel_abi.h"
 #include "adhuc/recognition/chi_squared.hpp"
 #include "adhuc/sources/frame_source.hpp"
+#include "sources/files.hpp"
 
 namespace adhuc::recognition {
 
@@ -309,14 +310,13 @@ void ActivityModel::save(const std::filesystem::path& file) const {
 ActivityModel ActivityModel::load(const std::filesystem::path& file) {
   using nlohmann::json;
   const std::string where = file.string();
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw DataError(where + ": cannot open the model");
-  std::stringstream text;
-  text << in.rdbuf();
+  // Bounded in size (a 1000-word model with 100,000 training histograms
+  // deflates to well under 1 GiB) and in nesting (the file's own depth is 5),
+  // so that a hostile file cannot exhaust memory or the stack.
   json doc;
   try {
-    doc = json::parse(text.str());
-  } catch (const std::exception& e) {
+    doc = files::parseJsonText(files::readText(file, std::size_t(1) << 30), where, 16);
+  } catch (const DataError& e) {
     throw DataError(where + ": not a model file (" + e.what() + ")");
   }
   auto field = [&](const json& j, const char* key, const std::string& path) -> const json& {

@@ -92,6 +92,21 @@ cv::Mat readPng(const fs::path& path, int expectedType, const CameraIntrinsics& 
   static const char kSignature[] = "\x89PNG\r\n\x1a\n";
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kSignature, 8) != 0)
     throw DataError(path.string() + ": not a PNG file");
+  // The size in the IHDR chunk (which must come first) before decoding: a
+  // few hundred bytes can declare 2^31 x 2^31 pixels, and the decoder would
+  // try to allocate them.
+  auto be32 = [&](std::size_t at) {
+    return std::uint32_t(std::uint8_t(bytes[at])) << 24 |
+           std::uint32_t(std::uint8_t(bytes[at + 1])) << 16 |
+           std::uint32_t(std::uint8_t(bytes[at + 2])) << 8 |
+           std::uint32_t(std::uint8_t(bytes[at + 3]));
+  };
+  if (bytes.size() < 24 || bytes.compare(12, 4, "IHDR") != 0)
+    throw DataError(path.string() + ": not a PNG file (no IHDR chunk first)");
+  if (be32(16) != std::uint32_t(cam.width) || be32(20) != std::uint32_t(cam.height))
+    throw DataError(path.string() + ": is " + std::to_string(be32(16)) + "x" +
+                    std::to_string(be32(20)) + ", camera.json says " + std::to_string(cam.width) +
+                    "x" + std::to_string(cam.height));
   cv::Mat img;
   try {
     img = cv::imdecode(cv::Mat(1, int(bytes.size()), CV_8U, const_cast<char*>(bytes.data())),

@@ -1,5 +1,4 @@
 #include "sources/files.hpp"
-#include "adhuc/files.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -9,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "adhuc/files.hpp"
 #include "adhuc/sources/frame_source.hpp"
 
 namespace adhuc::files {
@@ -70,6 +70,9 @@ nlohmann::json parseJsonText(const std::string& text, const std::string& name, i
     return nlohmann::json::parse(text, limit);
   } catch (const nlohmann::json::parse_error& e) {
     throw DataError(name + ": not valid JSON (byte " + std::to_string(e.byte) + "): " + e.what());
+  } catch (const nlohmann::json::exception& e) {
+    // e.g. out_of_range 406, a number too large for a double (found by fuzzing)
+    throw DataError(name + ": not valid JSON: " + e.what());
   }
 }
 

@@ -72,6 +72,11 @@ void checkPcdLayout(const std::string& bytes, const std::string& where) {
     std::string line = bytes.substr(pos, eol - pos);
     pos = eol + 1;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    // The header is ASCII text; PCL's own parser crashes on some other bytes
+    // in it (found by fuzzing, docs/reliability.md).
+    if (!std::all_of(line.begin(), line.end(),
+                     [](unsigned char c) { return c == '\t' || (c >= 0x20 && c < 0x7f); }))
+      fail("a header line holds bytes that are not ASCII text");
     if (line.empty() || line[0] == '#') continue;
     std::vector<std::string> tok;
     for (std::size_t i = 0; i < line.size();) {
@@ -98,6 +103,8 @@ void checkPcdLayout(const std::string& bytes, const std::string& where) {
       points = number(key, tok[1]);
     else if (key == "DATA" && tok.size() == 2)
       data = tok[1];
+    else if (key != "VERSION" && key != "TYPE" && key != "VIEWPOINT")
+      fail("unknown header line \"" + line.substr(0, 20) + "\"");
   }
   if (nfields == 0 || sizes.size() != nfields) fail("FIELDS and SIZE disagree");
   if (counts.empty()) counts.assign(nfields, 1);
@@ -128,7 +135,41 @@ void checkPcdLayout(const std::string& bytes, const std::string& where) {
            std::to_string(payload));
     if (bytes.size() - pos - 8 < packed)
       fail("compressed data shorter than its header says (truncated)");
-  } else if (data != "ascii") {
+  } else if (data == "ascii") {
+    // One line per point, one number per value (PCL reads past the end of a
+    // short file; seen by fuzzing, docs/reliability.md).
+    std::size_t values = 0;
+    for (std::size_t c : counts) values += c;
+    std::uint64_t lines = 0;
+    while (pos < bytes.size() && lines < points) {
+      std::size_t eol = bytes.find('\n', pos);
+      if (eol == std::string::npos) eol = bytes.size();
+      std::size_t tokens = 0;
+      for (std::size_t i = pos; i < eol;) {
+        const std::size_t j = bytes.find_first_of(" \t\r", i);
+        const std::size_t e = j == std::string::npos || j > eol ? eol : j;
+        if (e > i) {
+          const std::string token = bytes.substr(i, e - i);
+          char* end = nullptr;
+          std::strtod(token.c_str(), &end);
+          if (end != token.c_str() + token.size())
+            fail("point " + std::to_string(lines) + ": \"" + token.substr(0, 20) +
+                 "\" is not a number");
+          ++tokens;
+        }
+        i = e + 1;
+      }
+      pos = eol + 1;
+      if (tokens == 0) continue;  // blank line
+      if (tokens != values)
+        fail("point " + std::to_string(lines) + " has " + std::to_string(tokens) +
+             " values, FIELDS and COUNT say " + std::to_string(values));
+      ++lines;
+    }
+    if (lines < points)
+      fail("ascii data has " + std::to_string(lines) + " points, POINTS says " +
+           std::to_string(points) + " (truncated)");
+  } else {
     fail("DATA " + data + " is not ascii, binary or binary_compressed");
   }
 }

@@ -1,11 +1,15 @@
 #include "adhuc/sources/utd_mhad.hpp"
 
 #include <matio.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <mutex>
+#include <string_view>
+
+#include "sources/files.hpp"
 
 namespace fs = std::filesystem;
 
@@ -25,6 +29,152 @@ struct MatFile {
     if (var) Mat_VarFree(var);
     if (mat) Mat_Close(mat);
   }
+};
+
+// matio trusts the sizes in a file's tags and allocates what they say (found
+// by fuzzing: a 300-byte file made it ask for 2.7 GB, docs/reliability.md).
+// This walks the MAT 5 layout first (MATLAB's "MAT-File Format", level 5:
+// 8-byte tags, small data elements, miCOMPRESSED holding a zlib stream) and
+// lets matio see only files whose every size fits what is there: numeric
+// arrays whose real (and imaginary) part holds exactly dims-product values.
+class Mat5Layout {
+ public:
+  Mat5Layout(const std::string& bytes, std::string where) : where_(std::move(where)) {
+    if (bytes.size() < 128) fail("shorter than its 128-byte header");
+    if (bytes.compare(126, 2, "IM") == 0)
+      swap_ = false;
+    else if (bytes.compare(126, 2, "MI") == 0)
+      swap_ = true;
+    else
+      fail("no MAT 5 endian indicator (a MAT 7.3/HDF5 or older file?)");
+    std::string_view rest(bytes);
+    rest.remove_prefix(128);
+    while (!rest.empty()) topLevel(rest);
+  }
+
+ private:
+  struct Element {
+    std::uint32_t type = 0;
+    std::string_view data;
+  };
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw DataError(where_ + ": not a readable MAT 5 file (" + what + ")");
+  }
+  std::uint32_t u32(std::string_view b, std::size_t at) const {
+    std::uint32_t v;
+    std::memcpy(&v, b.data() + at, 4);
+    return swap_ ? __builtin_bswap32(v) : v;
+  }
+  // The next element of `b` (consumed, with its padding unless `compressed`).
+  Element next(std::string_view& b, bool padded = true) const {
+    if (b.size() < 8) fail("a data element's tag is cut off: truncated?");
+    const std::uint32_t first = u32(b, 0);
+    if (first >> 16) {  // small data element: size and type in 4 bytes, data in the next 4
+      const std::uint32_t n = first >> 16;
+      if (n > 4) fail("a small data element claims " + std::to_string(n) + " bytes");
+      Element e{first & 0xffff, b.substr(4, n)};
+      b.remove_prefix(8);
+      return e;
+    }
+    const std::uint64_t n = u32(b, 4);
+    if (n > b.size() - 8)
+      fail("a data element claims " + std::to_string(n) + " bytes, " +
+           std::to_string(b.size() - 8) + " remain: truncated?");
+    Element e{first, b.substr(8, std::size_t(n))};
+    const std::uint64_t step = padded ? (8 + n + 7) / 8 * 8 : 8 + n;
+    b.remove_prefix(std::size_t(std::min<std::uint64_t>(step, b.size())));
+    return e;
+  }
+  void topLevel(std::string_view& b) const {
+    const Element e = next(b, false);
+    if (e.type == 15) {  // miCOMPRESSED
+      const std::string inner = inflate(e.data);
+      std::string_view v(inner);
+      const Element m = next(v);
+      if (m.type != 14) fail("a compressed element holds type " + std::to_string(m.type));
+      matrix(m.data);
+    } else if (e.type == 14) {  // miMATRIX
+      if (e.data.size() % 8) fail("a matrix is not padded to 8 bytes");
+      matrix(e.data);
+    } else {
+      fail("top-level element of type " + std::to_string(e.type));
+    }
+  }
+  static std::size_t storageBytes(std::uint32_t type) {
+    switch (type) {
+      case 1:
+      case 2:
+        return 1;  // miINT8, miUINT8
+      case 3:
+      case 4:
+        return 2;  // miINT16, miUINT16
+      case 5:
+      case 6:
+      case 7:
+        return 4;  // miINT32, miUINT32, miSINGLE
+      case 9:
+      case 12:
+      case 13:
+        return 8;  // miDOUBLE, miINT64, miUINT64
+      default:
+        return 0;
+    }
+  }
+  void matrix(std::string_view b) const {
+    const Element flags = next(b);
+    if (flags.type != 6 || flags.data.size() != 8) fail("array flags missing");
+    const std::uint32_t word = u32(flags.data, 0), cls = word & 0xff;
+    const bool complex = word & 0x800;
+    if (cls < 6 || cls > 15) fail("array class " + std::to_string(cls) + " is not numeric");
+    const Element dims = next(b);
+    if (dims.type != 5 || dims.data.size() < 8 || dims.data.size() % 4)
+      fail("array dimensions missing");
+    std::uint64_t count = 1;
+    for (std::size_t i = 0; i < dims.data.size(); i += 4) {
+      const std::int32_t d = std::int32_t(u32(dims.data, i));
+      if (d < 0) fail("a negative dimension");
+      count *= std::uint64_t(d);
+      if (count > (std::uint64_t(1) << 40)) fail("dimensions too large");
+    }
+    const Element name = next(b);
+    if (name.type != 1 && name.type != 2) fail("array name missing");
+    for (int part = 0; part < (complex ? 2 : 1); ++part) {
+      const Element values = next(b);
+      const std::size_t size = storageBytes(values.type);
+      if (size == 0) fail("array data of type " + std::to_string(values.type));
+      if (values.data.size() != count * size)
+        fail("array holds " + std::to_string(values.data.size()) + " bytes, its dimensions need " +
+             std::to_string(count * size));
+    }
+  }
+  // The zlib stream of a compressed element, at most 1032:1 (deflate's
+  // largest ratio) and 1 GiB.
+  std::string inflate(std::string_view in) const {
+    const std::size_t cap =
+        std::size_t(std::min<std::uint64_t>(std::uint64_t(in.size()) * 1032 + 64, 1ull << 30));
+    std::string out;
+    z_stream z{};
+    if (inflateInit(&z) != Z_OK) fail("zlib cannot start");
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
+    z.avail_in = uInt(in.size());
+    int rc = Z_OK;
+    while (rc == Z_OK) {
+      if (out.size() >= cap) break;
+      const std::size_t have = out.size();
+      out.resize(std::min(cap, std::max<std::size_t>(have * 2, 1 << 16)));
+      z.next_out = reinterpret_cast<Bytef*>(out.data() + have);
+      z.avail_out = uInt(out.size() - have);
+      rc = ::inflate(&z, Z_NO_FLUSH);
+      out.resize(out.size() - z.avail_out);
+    }
+    inflateEnd(&z);
+    if (rc != Z_STREAM_END) fail("a compressed element is damaged or truncated");
+    return out;
+  }
+
+  std::string where_;
+  bool swap_ = false;
 };
 
 }  // namespace
@@ -111,6 +261,7 @@ std::vector<Image<std::uint16_t>> readDepthMat(const fs::path& file) {
   if (!fs::is_regular_file(file, ec)) throw DataError(where + ": missing");
   if (fs::file_size(file, ec) < 128)  // the MAT 5 header alone is 128 bytes
     throw DataError(where + ": not a MATLAB MAT file (shorter than its 128-byte header)");
+  Mat5Layout(files::readText(file, std::size_t(1) << 30), where);
   lastMatioMessage.clear();
   MatFile f;
   f.mat = Mat_Open(file.c_str(), MAT_ACC_RDONLY);

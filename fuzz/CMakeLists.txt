@@ -1,0 +1,26 @@
+# libFuzzer programs, one per reader (targets.hpp), and the seed writer.
+# Built only with -DADHUC_FUZZ=ON and clang (tools/fuzz.sh); the library is
+# then compiled with coverage instrumentation and ASan + UBSan
+# (cmake/AdhucCompileOptions.cmake).
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "ADHUC_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++, "
+                      "or run tools/fuzz.sh")
+endif()
+
+set(ADHUC_FUZZ_TARGETS armi_dataset armi_camera armi_labels armi_frame_png pcd utd_mat
+    activity_model hog_model)
+foreach(t IN LISTS ADHUC_FUZZ_TARGETS)
+  add_executable(adhuc_fuzz_${t} fuzz_main.cpp targets.cpp)
+  target_compile_definitions(adhuc_fuzz_${t} PRIVATE ADHUC_FUZZ_TARGET="${t}")
+  target_link_libraries(adhuc_fuzz_${t} PRIVATE adhuc::adhuc)
+  target_link_options(adhuc_fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  adhuc_project_options(adhuc_fuzz_${t})
+  set_target_properties(adhuc_fuzz_${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endforeach()
+
+add_executable(adhuc_fuzz_seeds seeds.cpp)
+target_link_libraries(adhuc_fuzz_seeds PRIVATE adhuc::adhuc PkgConfig::MATIO ${PCL_LIBRARIES})
+target_include_directories(adhuc_fuzz_seeds SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(adhuc_fuzz_seeds PRIVATE ${PCL_DEFINITIONS})
+adhuc_project_options(adhuc_fuzz_seeds)
+set_target_properties(adhuc_fuzz_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

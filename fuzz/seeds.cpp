@@ -1,0 +1,201 @@
+// adhuc_fuzz_seeds OUT: writes the seed corpus of every fuzz target,
+// OUT/<target>/<name>, from the engine's own writers (DatasetWriter,
+// ActivityModel::save, HogModel::save) and the libraries' writers (PCL's PCD
+// writer, matio), so that every seed is a file the engine meets in use. The
+// seeds are committed in fuzz/seeds/; rerun this (tools/fuzz.sh --seeds)
+// when a format changes. Every seed must be accepted by its target
+// (tests/test_fuzz_regressions.cpp checks).
+#include <matio.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+
+#include "adhuc/backend.hpp"
+#include "adhuc/description/hog3d.hpp"
+#include "adhuc/localization/hog_rejector.hpp"
+#include "adhuc/recognition/activity_model.hpp"
+#include "adhuc/recognition/chi_squared.hpp"
+#include "adhuc/recognition/codebook.hpp"
+#include "adhuc/sources/armi_dataset.hpp"
+
+namespace fs = std::filesystem;
+using namespace adhuc;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+void put(const fs::path& out, const std::string& target, const std::string& name,
+         const std::string& bytes) {
+  fs::create_directories(out / target);
+  std::ofstream(out / target / name, std::ios::binary) << bytes;
+}
+
+void armiSeeds(const fs::path& out, const fs::path& work) {
+  const std::vector<std::string> activities = {"bend", "clap", "wave"};
+  const fs::path root = work / "armi";
+  armi::DatasetWriter writer(root, activities);
+  CameraIntrinsics cam;
+  cam.width = 8;
+  cam.height = 6;
+  cam.fx = cam.fy = 7;
+  cam.cx = 3.5;
+  cam.cy = 2.5;
+  for (const char* id : {"color", "depth"}) {
+    const bool color = std::string(id) == "color";
+    writer.beginSequence(id, color ? std::optional(armi::Split::Train) : std::nullopt, cam);
+    armi::SequenceLabels labels;
+    for (int i = 0; i < 3; ++i) {
+      RgbdFrame f;
+      f.index = i;
+      f.camera = cam;
+      f.depthM = Image<float>(8, 6, 0.0f);
+      for (int y = 1; y < 5; ++y)
+        for (int x = 2; x < 6; ++x) f.depthM.at(x, y) = 1.5f + 0.01f * float(x + i);
+      if (color) f.color = Image<Rgb8>(8, 6, Rgb8{std::uint8_t(40 * i), 90, 200});
+      writer.writeFrame(f);
+      PersonTruth p;
+      p.id = 1;
+      p.box = {2, 1, 4, 4};
+      p.center = {0.1, 0.0, 1.5};
+      if (i == 1) p.visible = 0.75;
+      labels.frames[i] = {p};
+    }
+    labels.people.push_back({1, {{"clap", 0, 1}, {"wave", 2, 2}}});
+    writer.endSequence(labels);
+  }
+  writer.commit();
+  put(out, "armi_dataset", "dataset.json", slurp(root / "dataset.json"));
+  // Both sequences have the same camera and labels: one seed each.
+  put(out, "armi_camera", "camera.json", slurp(root / "color/camera.json"));
+  put(out, "armi_labels", "labels.json", slurp(root / "color/labels.json"));
+  put(out, "armi_frame_png", "depth16",
+      std::string(1, '\0') + slurp(root / "color/depth/000000.png"));
+  put(out, "armi_frame_png", "color8", std::string(1, '\1') + slurp(root / "color/rgb/000000.png"));
+}
+
+// 16x12 organized clouds (readOrganizedPcd needs 100 finite points to recover
+// the intrinsics) in each of PCD's encodings, with and without color.
+void pcdSeeds(const fs::path& out, const fs::path& work) {
+  pcl::PointCloud<pcl::PointXYZRGBA> rgb;
+  rgb.width = 16;
+  rgb.height = 12;
+  rgb.resize(16 * 12);
+  for (int y = 0; y < 12; ++y)
+    for (int x = 0; x < 16; ++x) {
+      auto& p = rgb.at(x, y);
+      p.z = 2.0f + 0.01f * float(x);
+      p.x = (float(x) - 7.5f) * p.z / 14.0f;
+      p.y = (float(y) - 5.5f) * p.z / 14.0f;
+      p.r = std::uint8_t(10 * x), p.g = std::uint8_t(20 * y), p.b = 7, p.a = 255;
+    }
+  rgb.at(3, 4).z = std::numeric_limits<float>::quiet_NaN();
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  pcl::copyPointCloud(rgb, xyz);
+  pcl::PCDWriter w;
+  const fs::path f = work / "seed.pcd";
+  w.writeASCII(f.string(), xyz);
+  put(out, "pcd", "xyz_ascii.pcd", slurp(f));
+  w.writeBinary(f.string(), rgb);
+  put(out, "pcd", "xyzrgba_binary.pcd", slurp(f));
+  w.writeBinaryCompressed(f.string(), rgb);
+  put(out, "pcd", "xyzrgba_compressed.pcd", slurp(f));
+  w.writeBinaryCompressed(f.string(), xyz);
+  put(out, "pcd", "xyz_compressed.pcd", slurp(f));
+}
+
+// UTD-MHAD's layout: d_depth, 240 x 320 x N, uint16 millimetres (the real
+// files) or double, MAT 5, zlib-compressed or not.
+void matSeeds(const fs::path& out, const fs::path& work) {
+  const fs::path f = work / "seed.mat";
+  auto write = [&](const std::string& name, matio_classes cls, matio_compression compression,
+                   std::size_t frames) {
+    fs::remove(f);
+    mat_t* mat = Mat_CreateVer(f.c_str(), nullptr, MAT_FT_MAT5);
+    if (!mat) throw std::runtime_error("matio cannot create " + f.string());
+    std::size_t dims[3] = {240, 320, frames};
+    const std::size_t n = 240 * 320 * frames;
+    std::vector<std::uint16_t> u16(n, 0);
+    std::vector<double> f64(n, 0);
+    for (std::size_t t = 0; t < frames; ++t)
+      for (std::size_t x = 140; x < 180; ++x)
+        for (std::size_t y = 60; y < 200; ++y) {
+          const std::size_t i = y + 240 * (x + 320 * t);
+          u16[i] = std::uint16_t(2000 + x + t);
+          f64[i] = double(u16[i]);
+        }
+    matvar_t* var = Mat_VarCreate(
+        "d_depth", cls, cls == MAT_C_UINT16 ? MAT_T_UINT16 : MAT_T_DOUBLE, 3, dims,
+        cls == MAT_C_UINT16 ? static_cast<void*>(u16.data()) : f64.data(), MAT_F_DONT_COPY_DATA);
+    Mat_VarWrite(mat, var, compression);
+    Mat_VarFree(var);
+    Mat_Close(mat);
+    put(out, "utd_mat", name, slurp(f));
+  };
+  write("uint16_zlib.mat", MAT_C_UINT16, MAT_COMPRESSION_ZLIB, 2);
+  write("double_zlib.mat", MAT_C_DOUBLE, MAT_COMPRESSION_ZLIB, 1);
+  write("uint16_plain.mat", MAT_C_UINT16, MAT_COMPRESSION_NONE, 1);
+}
+
+// A 12-word, 3-activity model trained on random histograms (the file's
+// layout is what matters, not its accuracy), and the shipped rejector.
+void modelSeeds(const fs::path& out, const fs::path& work) {
+  auto backend = makeCpuReferenceBackend();
+  recognition::ActivityModel m;
+  m.name = "seed";
+  m.activities = {"bend", "clap", "wave"};
+  m.codebook.words = recognition::DescriptorMatrix(description::kDescriptorLength);
+  std::vector<std::uint16_t> row(std::size_t(description::kDescriptorLength), 0);
+  for (int w = 0; w < 12; ++w) {
+    row[std::size_t(w)] = 100;
+    m.codebook.words.addQuantized(row);
+  }
+  std::mt19937_64 rng(7);
+  std::vector<std::vector<float>> rows;
+  std::vector<int> labels;
+  for (int i = 0; i < 30; ++i) {
+    std::vector<int> words;
+    for (int k = 0; k < 20; ++k) words.push_back((4 * (i % 3) + int(rng() % 4)) % 12);
+    rows.push_back(recognition::wordHistogram(words, 12));
+    labels.push_back(i % 3);
+  }
+  recognition::SvmParameters sp;
+  sp.cGrid = {1.0};
+  sp.gammaScales = {1.0};
+  recognition::trainSvms(*backend, m, recognition::histogramRows(rows, 12), labels, sp);
+  m.save(work / "model.json");
+  put(out, "activity_model", "model.json", slurp(work / "model.json"));
+  localization::HogModel::simDefault()->save(work / "rejector.json");
+  put(out, "hog_model", "rejector_sim.json", slurp(work / "rejector.json"));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: adhuc_fuzz_seeds OUT_DIR\n";
+    return 2;
+  }
+  try {
+    const fs::path out = argv[1];
+    const fs::path work = fs::temp_directory_path() / "adhuc-fuzz-seeds-work";
+    fs::remove_all(work);
+    fs::create_directories(work);
+    armiSeeds(out, work);
+    pcdSeeds(out, work);
+    matSeeds(out, work);
+    modelSeeds(out, work);
+    fs::remove_all(work);
+  } catch (const std::exception& e) {
+    std::cerr << "adhuc_fuzz_seeds: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

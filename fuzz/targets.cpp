@@ -1,0 +1,167 @@
+#include "targets.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "adhuc/localization/hog_rejector.hpp"
+#include "adhuc/recognition/activity_model.hpp"
+#include "adhuc/sources/armi_dataset.hpp"
+#include "adhuc/sources/pcd_sequence.hpp"
+#include "adhuc/sources/utd_mhad.hpp"
+
+namespace adhuc::fuzz {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// One scratch folder per process (libFuzzer's -jobs/-workers run several),
+// removed at exit.
+const fs::path& scratch() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("adhuc-fuzz-" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    static const fs::path keep = d;
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove_all(keep, ec);
+    });
+    return d;
+  }();
+  return dir;
+}
+
+void writeFile(const fs::path& path, const std::uint8_t* data, std::size_t size) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
+}
+
+// Runs `read` on the bytes written to scratch()/name; true if it accepted them.
+template <class Read>
+bool throughFile(const char* name, const std::uint8_t* data, std::size_t size, Read read) {
+  const fs::path file = scratch() / name;
+  writeFile(file, data, size);
+  try {
+    read(file);
+    return true;
+  } catch (const DataError&) {
+    return false;  // the answer to bad bytes
+  }
+}
+
+const std::vector<std::string> kActivities = {"bend", "clap", "wave"};
+
+bool armiDataset(const std::uint8_t* d, std::size_t n) {
+  const fs::path root = scratch() / "dataset";
+  fs::create_directories(root);
+  writeFile(root / "dataset.json", d, n);
+  try {
+    armi::readIndex(root);
+    return true;
+  } catch (const DataError&) {
+    return false;
+  }
+}
+
+bool armiCamera(const std::uint8_t* d, std::size_t n) {
+  return throughFile("camera.json", d, n, [](const fs::path& f) { armi::readCamera(f); });
+}
+
+bool armiLabels(const std::uint8_t* d, std::size_t n) {
+  return throughFile("labels.json", d, n,
+                     [](const fs::path& f) { armi::readLabels(f, kActivities, 100); });
+}
+
+// A one-frame, 8x6 color sequence whose depth (first byte even) or color
+// (odd) frame is the input; the rest of the sequence is valid.
+bool armiFramePng(const std::uint8_t* d, std::size_t n) {
+  static const fs::path seq = [] {
+    const fs::path root = scratch() / "png-dataset";
+    armi::DatasetWriter writer(root, kActivities);
+    CameraIntrinsics cam;
+    cam.width = 8;
+    cam.height = 6;
+    cam.fx = cam.fy = 7;
+    cam.cx = 3.5;
+    cam.cy = 2.5;
+    writer.beginSequence("s", std::nullopt, cam);
+    RgbdFrame f;
+    f.camera = cam;
+    f.depthM = Image<float>(8, 6, 2.0f);
+    f.color = Image<Rgb8>(8, 6, Rgb8{10, 20, 30});
+    writer.writeFrame(f);
+    writer.endSequence({});
+    writer.commit();
+    return root / "s";
+  }();
+  if (n == 0) return false;
+  const bool color = d[0] % 2 == 1;
+  static std::string validDepth = [] {
+    std::ifstream in(seq / "depth" / "000000.png", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  static std::string validColor = [] {
+    std::ifstream in(seq / "rgb" / "000000.png", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  auto restore = [&](const char* dir, const std::string& bytes) {
+    writeFile(seq / dir / "000000.png", reinterpret_cast<const std::uint8_t*>(bytes.data()),
+              bytes.size());
+  };
+  restore("depth", validDepth);
+  restore("rgb", validColor);
+  writeFile(seq / (color ? "rgb" : "depth") / "000000.png", d + 1, n - 1);
+  try {
+    armi::SequenceSource(seq, kActivities).frame(0);
+    return true;
+  } catch (const DataError&) {
+    return false;
+  }
+}
+
+bool pcd(const std::uint8_t* d, std::size_t n) {
+  return throughFile("frame.pcd", d, n, [](const fs::path& f) { pcd::readOrganizedPcd(f); });
+}
+
+bool utdMat(const std::uint8_t* d, std::size_t n) {
+  return throughFile("a1_s1_t1_depth.mat", d, n, [](const fs::path& f) { utd::readDepthMat(f); });
+}
+
+bool activityModel(const std::uint8_t* d, std::size_t n) {
+  return throughFile("model.json", d, n,
+                     [](const fs::path& f) { recognition::ActivityModel::load(f); });
+}
+
+bool hogModel(const std::uint8_t* d, std::size_t n) {
+  return throughFile("rejector.json", d, n,
+                     [](const fs::path& f) { localization::HogModel::load(f); });
+}
+
+}  // namespace
+
+const std::vector<Target>& targets() {
+  static const std::vector<Target> all = {
+      {"armi_dataset", "ARMI dataset.json (armi::readIndex)", armiDataset},
+      {"armi_camera", "ARMI camera.json (armi::readCamera)", armiCamera},
+      {"armi_labels", "ARMI labels.json (armi::readLabels)", armiLabels},
+      {"armi_frame_png", "ARMI depth and color PNG frames (armi::SequenceSource::frame)",
+       armiFramePng},
+      {"pcd", "organized PCD frames (readOrganizedPcd)", pcd},
+      {"utd_mat", "UTD-MHAD depth .mat (utd::readDepthMat)", utdMat},
+      {"activity_model", "activity model file (ActivityModel::load)", activityModel},
+      {"hog_model", "HOG rejector model file (HogModel::load)", hogModel},
+  };
+  return all;
+}
+
+const Target* findTarget(std::string_view name) {
+  for (const auto& t : targets())
+    if (name == t.name) return &t;
+  return nullptr;
+}
+
+}  // namespace adhuc::fuzz

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer programs (build-fuzz/, clang, ASan + UBSan) and runs
+# every target for SECONDS each (default 30) from its seeds (fuzz/seeds/) and
+# a working corpus kept between runs (build-fuzz/corpus/). Prints executions
+# and new corpus entries per target; a crash, leak, timeout (10 s per input)
+# or allocation over 2 GiB fails the run, with the input saved in
+# build-fuzz/crashes/<target>/ (turn it into a regression: copy it to
+# fuzz/regressions/<target>/, then fix the reader; docs/reliability.md).
+#
+#   tools/fuzz.sh                 CI's short run (30 s per target)
+#   tools/fuzz.sh 3600            an hour per target
+#   tools/fuzz.sh 600 pcd utd_mat only those targets
+#   tools/fuzz.sh --seeds         regenerate fuzz/seeds/ with adhuc_fuzz_seeds
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=build-fuzz
+targets_all=(armi_dataset armi_camera armi_labels armi_frame_png pcd utd_mat activity_model hog_model)
+
+ADHUC_BUILD_DIR=$build CC=clang CXX=clang++ tools/setup.sh -DADHUC_FUZZ=ON \
+  -DADHUC_BUILD_TESTS=OFF -DADHUC_BUILD_BENCH=OFF -DADHUC_BUILD_TOOLS=OFF \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo
+
+if [ "${1:-}" = "--seeds" ]; then
+  rm -rf fuzz/seeds
+  "$build/bin/adhuc_fuzz_seeds" fuzz/seeds
+  find fuzz/seeds -type f | sort
+  exit 0
+fi
+seconds="${1:-30}"
+shift || true
+targets=("$@")
+((${#targets[@]})) || targets=("${targets_all[@]}")
+
+status=0
+printf '%-16s %12s %10s %s\n' target executions corpus result
+for t in "${targets[@]}"; do
+  corpus="$build/corpus/$t"
+  crashes="$build/crashes/$t"
+  mkdir -p "$corpus" "$crashes"
+  log="$build/fuzz-$t.log"
+  result=ok
+  # -close_fd_mask=1: what the readers print on stdout stays out of the log.
+  "$build/bin/adhuc_fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    -print_final_stats=1 -close_fd_mask=1 -artifact_prefix="$crashes/" \
+    "$corpus" "fuzz/seeds/$t" >"$log" 2>&1 || { result="FAILED (log: $log)"; status=1; }
+  execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+  entries=$(find "$corpus" -type f | wc -l)
+  printf '%-16s %12s %10s %s\n' "$t" "$execs" "$entries" "$result"
+  if [ "$result" != ok ]; then
+    grep -E "ERROR|SUMMARY|what\(\)|^    #[0-9]+ " "$log" | head -n 20 >&2 || true
+    ls "$crashes" >&2
+  fi
+done
+exit "$status"
