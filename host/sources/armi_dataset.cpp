@@ -131,6 +131,13 @@ cv::Mat readPng(const fs::path& path, int expectedType, const CameraIntrinsics& 
   return img;
 }
 
+std::vector<uchar> encodePng(const cv::Mat& image, const std::vector<int>& params,
+                             const std::string& where) {
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", image, png, params)) throw Error(where + ": PNG encoding failed");
+  return png;
+}
+
 std::vector<PersonTruth> readFramePeople(const json& arr, const jsonf::Where& w) {
   std::vector<PersonTruth> people;
   std::set<int> ids;
@@ -426,7 +433,7 @@ void DatasetWriter::writeFrame(const RgbdFrame& f) {
   }
   const std::vector<int> params{cv::IMWRITE_PNG_COMPRESSION, pngCompression_};
   // Color is encoded on a second thread while depth is encoded on this one.
-  std::future<bool> colorWritten;
+  std::future<std::vector<uchar>> colorWritten;
   if (*color_) {
     if (f.color.width() != camera_.width || f.color.height() != camera_.height)
       throw InvalidArgument(where + ": color and depth sizes differ");
@@ -440,13 +447,24 @@ void DatasetWriter::writeFrame(const RgbdFrame& f) {
           row[x] = {p.b, p.g, p.r};
         }
       }
-      return cv::imwrite((dir / "rgb" / frameName(nextFrame_)).string(), c, params);
+      return encodePng(c, params, where + ": color");
     });
   }
-  const bool depthOk = cv::imwrite((dir / "depth" / frameName(nextFrame_)).string(), d, params);
-  const bool colorOk = !colorWritten.valid() || colorWritten.get();
-  if (!depthOk) throw Error(where + ": cannot write depth PNG (disk full?)");
-  if (!colorOk) throw Error(where + ": cannot write color PNG (disk full?)");
+  // Encoded in memory and written with every write() checked: cv::imwrite
+  // reports success on a full disk and leaves a truncated PNG (found by
+  // tests/test_faults.cpp).
+  const std::vector<uchar> depthPng = encodePng(d, params, where + ": depth");
+  const std::vector<uchar> colorPng = colorWritten.valid() ? colorWritten.get() : std::vector<uchar>{};
+  auto write = [&](const char* sub, const std::vector<uchar>& png) {
+    const fs::path file = dir / sub / frameName(nextFrame_);
+    try {
+      files::writeChecked(file, {reinterpret_cast<const char*>(png.data()), png.size()});
+    } catch (const Error& e) {
+      throw Error(where + ": " + e.what() + "; " + root_.string() + " is untouched");
+    }
+  };
+  write("depth", depthPng);
+  if (*color_) write("rgb", colorPng);
   ++nextFrame_;
 }
 
@@ -491,6 +509,13 @@ void DatasetWriter::commit() {
       staging_ / "dataset.json",
       json({{"format", kFormat}, {"activities", index_.activities}, {"sequences", seqs}}).dump(1) +
           "\n");
+  // Every file of the staging folder on disk before it replaces anything.
+  if (const int fd = ::open(staging_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); fd >= 0) {
+    const bool synced = ::syncfs(fd) == 0;
+    const std::string why = std::strerror(errno);
+    ::close(fd);
+    if (!synced) throw Error(root_.string() + ": cannot flush the new dataset: " + why);
+  }
   std::error_code ec;
   if (fs::exists(root_, ec)) {
     // Swap in one step, so there is never a moment without a dataset at root_.

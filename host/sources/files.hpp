@@ -14,6 +14,10 @@ std::string readText(const std::filesystem::path& path, std::size_t maxBytes);
 // Writes to a temporary file beside `path`, flushes it, then renames it over
 // `path`: a crash or a full disk leaves the old file (or none) intact.
 void writeAtomically(const std::filesystem::path& path, std::string_view bytes);
+// Writes `bytes` to `path` (created or truncated), checking every write and
+// the close, without fsync: for files inside a staging folder that is made
+// durable and renamed into place as a whole. Error naming the path on failure.
+void writeChecked(const std::filesystem::path& path, std::string_view bytes);
 
 // Parses JSON with a nesting limit; DataError naming the file and the byte.
 nlohmann::json parseJsonText(const std::string& text, const std::string& name, int maxDepth = 32);
