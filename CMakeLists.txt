@@ -59,6 +59,7 @@ add_library(adhuc SHARED
   host/device.cpp
   host/backend/backend.cpp
   host/backend/cpu_backend.cpp
+  host/backend/fallback_backend.cpp
   host/saliency/spatial_filter.cpp
   host/conformance/conformance.cpp
   host/saliency/spatial_filter_op.cpp

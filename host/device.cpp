@@ -36,14 +36,29 @@ DeviceSelection DeviceSelection::parse(std::string_view text) {
                         "' is not one of: cpu, opencl, opencl:N (N >= 0), auto");
 }
 
+DeviceErrorPolicy DeviceSelection::parsePolicy(std::string_view text) {
+  if (text == "fail") return DeviceErrorPolicy::Fail;
+  if (text == "cpu") return DeviceErrorPolicy::UseCpu;
+  throw InvalidArgument("on device error: '" + std::string(text) +
+                        "' is not one of: fail (stop with the device's error), cpu (go on with "
+                        "the CPU reference)");
+}
+
 DeviceSelection DeviceSelection::fromEnvironment() {
+  DeviceSelection s;
   const char* v = std::getenv(kEnvironmentVariable);
-  if (!v || !*v) return {};
   try {
-    return parse(v);
+    if (v && *v) s = parse(v);
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(std::string(kEnvironmentVariable) + ": " + e.what());
   }
+  const char* p = std::getenv(kOnDeviceErrorVariable);
+  try {
+    if (p && *p) s.onDeviceError = parsePolicy(p);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string(kOnDeviceErrorVariable) + ": " + e.what());
+  }
+  return s;
 }
 
 std::string DeviceSelection::toString() const {

@@ -316,3 +316,32 @@ TEST(Cli, DemoWritesAnAnnotatedVideoWithTheShippedModel) {
   EXPECT_NE(r.output.find("shipped model"), std::string::npos) << r.output;
   std::filesystem::remove_all(dir);
 }
+
+// A device that fails mid-run (ADHUC_OPENCL_FAULT makes the 200th enqueue
+// fail): by default the command stops with the device's error; with
+// --on-device-error cpu it says so and writes exactly the features the CPU
+// reference writes.
+TEST(Cli, ADeviceFailingMidRunStopsOrHandsOverToTheCpuWithTheSameOutput) {
+  if (!haveOpenCl()) GTEST_SKIP() << "no OpenCL device";
+  const auto dir = cliTemp("device_fault");
+  const std::string common = "features sim:easy:3 --frames 40 --out ";
+  const Result cpu = run("--device cpu " + common + (dir / "cpu.txt").string());
+  ASSERT_EQ(cpu.status, 0) << cpu.output;
+  const Result stop = run("--device opencl " + common + (dir / "stop.txt").string(),
+                          "ADHUC_OPENCL_FAULT=enqueue:200");
+  EXPECT_NE(stop.status, 0) << stop.output;
+  EXPECT_NE(stop.output.find("CL_OUT_OF_RESOURCES"), std::string::npos) << stop.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "stop.txt"));  // nothing half-written
+  const Result cont =
+      run("--device opencl --on-device-error cpu " + common + (dir / "cont.txt").string(),
+          "ADHUC_OPENCL_FAULT=enqueue:200");
+  ASSERT_EQ(cont.status, 0) << cont.output;
+  EXPECT_NE(cont.output.find("CPU reference"), std::string::npos) << cont.output;
+  auto text = [](const std::filesystem::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_TRUE(text(dir / "cont.txt") == text(dir / "cpu.txt"));
+  EXPECT_GT(text(dir / "cpu.txt").size(), 1000u);
+  std::filesystem::remove_all(dir);
+}

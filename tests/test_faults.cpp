@@ -165,3 +165,126 @@ TEST(KilledWriter, TheFileIsTheOldOrTheNewNeverHalf) {
   }
   EXPECT_GT(sawOld + sawNew, 0);
 }
+
+#ifdef ADHUC_HAVE_OPENCL
+// A device failing mid-run. The fault is injected in the OpenCL layer
+// (opencl::setFault, the same switch as ADHUC_OPENCL_FAULT) and the
+// conformance suite is the judge: with --on-device-error cpu every output
+// must still equal the CPU reference byte for byte; without it, the failure
+// must surface as an error naming the call and the OpenCL error.
+#include "adhuc/conformance.hpp"
+#include "opencl/runtime.hpp"
+
+namespace {
+
+class DeviceFault : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string problem;
+    if (opencl::enumerateDevices(problem).empty()) {
+      if (const char* r = std::getenv("ADHUC_REQUIRE_OPENCL"); r && std::string(r) == "1")
+        FAIL() << "no OpenCL device: " << problem;
+      GTEST_SKIP() << problem;
+    }
+  }
+  void TearDown() override { opencl::setFault({}); }
+
+  // A fresh backend (its programs not built yet) with `policy`; fallback
+  // messages collected in notes_.
+  std::unique_ptr<Backend> device(DeviceErrorPolicy policy) {
+    DeviceSelection s;
+    s.kind = DeviceSelection::Kind::OpenCl;
+    s.onDeviceError = policy;
+    return makeBackend(s, [this](const std::string& m) { notes_.push_back(m); });
+  }
+  // The spatial filter's and local maxima's small conformance cases.
+  static std::vector<conformance::OperationReport> run(Backend& b) {
+    std::vector<conformance::OperationReport> all;
+    for (const char* op : {"saliency.spatial_filter", "saliency.local_maxima"}) {
+      conformance::Options o;
+      o.randomCases = 0;
+      o.maxOperations = 1e6;
+      o.operation = op;
+      for (auto& r : conformance::run(b, o)) all.push_back(std::move(r));
+    }
+    return all;
+  }
+  static std::vector<std::string> failures(const std::vector<conformance::OperationReport>& rs) {
+    std::vector<std::string> out;
+    for (const auto& r : rs)
+      for (const auto& c : r.cases)
+        if (!c.passed) out.push_back(c.mismatch);
+    return out;
+  }
+  std::vector<std::string> notes_;
+};
+
+}  // namespace
+
+TEST_F(DeviceFault, AnEnqueueErrorStopsWithItsNameByDefault) {
+  auto b = device(DeviceErrorPolicy::Fail);
+  opencl::setFault(opencl::Fault::parse("enqueue:7"));
+  const auto f = failures(run(*b));
+  ASSERT_EQ(f.size(), 1u);  // one enqueue failed once; the cases after it ran again fine
+  EXPECT_NE(f[0].find("CL_OUT_OF_RESOURCES"), std::string::npos) << f[0];
+  EXPECT_NE(f[0].find("clEnqueue"), std::string::npos) << f[0];
+  EXPECT_TRUE(notes_.empty());
+}
+
+TEST_F(DeviceFault, WithCpuFallbackAnEnqueueErrorChangesNoResult) {
+  auto b = device(DeviceErrorPolicy::UseCpu);
+  opencl::setFault(opencl::Fault::parse("enqueue:7"));
+  EXPECT_TRUE(failures(run(*b)).empty());
+  ASSERT_EQ(notes_.size(), 1u);  // said once, not per operation
+  EXPECT_NE(notes_[0].find("CL_OUT_OF_RESOURCES"), std::string::npos) << notes_[0];
+  EXPECT_NE(notes_[0].find("CPU reference"), std::string::npos) << notes_[0];
+  EXPECT_EQ(b->kind(), BackendKind::CpuReference);
+  EXPECT_NE(b->description().find("failed in"), std::string::npos) << b->description();
+}
+
+TEST_F(DeviceFault, ALostDeviceFailsEveryLaterCallUnlessTheCpuTakesOver) {
+  {
+    auto b = device(DeviceErrorPolicy::Fail);
+    opencl::setFault(opencl::Fault::parse("lost:3"));
+    const auto reports = run(*b);
+    std::size_t cases = 0;
+    for (const auto& r : reports) cases += r.cases.size();
+    const auto f = failures(reports);
+    EXPECT_GT(f.size(), cases / 2);  // everything from the third enqueue on
+    for (const auto& m : f) EXPECT_NE(m.find("CL_DEVICE_NOT_AVAILABLE"), std::string::npos) << m;
+  }
+  auto b = device(DeviceErrorPolicy::UseCpu);
+  opencl::setFault(opencl::Fault::parse("lost:3"));
+  EXPECT_TRUE(failures(run(*b)).empty());
+  EXPECT_EQ(notes_.size(), 1u);
+}
+
+TEST_F(DeviceFault, AProgramThatDoesNotBuild) {
+  {
+    auto b = device(DeviceErrorPolicy::Fail);
+    opencl::setFault(opencl::Fault::parse("build"));
+    const auto f = failures(run(*b));
+    ASSERT_FALSE(f.empty());
+    EXPECT_NE(f[0].find("CL_BUILD_PROGRAM_FAILURE"), std::string::npos) << f[0];
+  }
+  auto b = device(DeviceErrorPolicy::UseCpu);
+  opencl::setFault(opencl::Fault::parse("build"));
+  EXPECT_TRUE(failures(run(*b)).empty());
+  EXPECT_EQ(notes_.size(), 1u);
+}
+
+TEST(DeviceFaultSpec, BadSpellingsAreRefusedNamingTheForms) {
+  EXPECT_EQ(opencl::Fault::parse("").kind, opencl::Fault::Kind::None);
+  EXPECT_EQ(opencl::Fault::parse("lost:12").at, 12);
+  for (const char* bad : {"enqueue", "enqueue:0", "lost:-1", "lost:x", "builds"}) {
+    try {
+      opencl::Fault::parse(bad);
+      ADD_FAILURE() << bad;
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find("enqueue:N"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(DeviceSelection::parsePolicy("cpu"), DeviceErrorPolicy::UseCpu);
+  EXPECT_THROW(DeviceSelection::parsePolicy("gpu"), InvalidArgument);
+}
+#endif

@@ -1,6 +1,9 @@
 #include "adhuc/backend.hpp"
 
+#include <iostream>
+
 #include "backend/cpu_backend.hpp"
+#include "backend/fallback_backend.hpp"
 
 #ifdef ADHUC_HAVE_OPENCL
 #include "backend/opencl_backend.hpp"
@@ -24,7 +27,23 @@ std::string deviceList(const DeviceListing& listing) {
 
 }  // namespace
 
-std::unique_ptr<Backend> makeBackend(const DeviceSelection& selection) {
+namespace {
+std::unique_ptr<Backend> makeUnwrapped(const DeviceSelection& selection);
+}  // namespace
+
+std::unique_ptr<Backend> makeBackend(const DeviceSelection& selection,
+                                     const std::function<void(const std::string&)>& onFallback) {
+  auto backend = makeUnwrapped(selection);
+  if (selection.onDeviceError != DeviceErrorPolicy::UseCpu ||
+      backend->kind() != BackendKind::OpenCl)
+    return backend;
+  auto notify = onFallback ? onFallback
+                           : [](const std::string& m) { std::cerr << "adhuc: " << m << std::endl; };
+  return std::make_unique<DeviceFallbackBackend>(std::move(backend), notify);
+}
+
+namespace {
+std::unique_ptr<Backend> makeUnwrapped(const DeviceSelection& selection) {
   using Kind = DeviceSelection::Kind;
   if (selection.kind == Kind::Cpu) return makeCpuReferenceBackend();
 #ifdef ADHUC_HAVE_OPENCL
@@ -67,5 +86,6 @@ std::unique_ptr<Backend> makeBackend(const DeviceSelection& selection) {
                        ": this build of adhuc has no OpenCL support (ADHUC_WITH_OPENCL=OFF)");
 #endif
 }
+}  // namespace
 
 }  // namespace adhuc

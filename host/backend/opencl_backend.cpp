@@ -4,6 +4,7 @@
 #include <array>
 #include <bit>
 #include <cstring>
+#include <exception>
 #include <limits>
 
 #include "adhuc/kernel_abi.h"
@@ -14,6 +15,24 @@ namespace adhuc {
 namespace {
 
 using opencl::check;
+
+// Leaving an operation by an exception (an enqueue or build that failed half
+// way) first waits for what was already queued: earlier non-blocking writes
+// read host memory that is freed as the exception unwinds. Found with an
+// injected enqueue failure (tests/test_faults.cpp) as a crash in PoCL's thread.
+class QueueDrain {
+ public:
+  explicit QueueDrain(cl_command_queue q) : q_(q), exceptions_(std::uncaught_exceptions()) {}
+  ~QueueDrain() {
+    if (std::uncaught_exceptions() > exceptions_) clFinish(q_);  // its own error: already failing
+  }
+  QueueDrain(const QueueDrain&) = delete;
+  QueueDrain& operator=(const QueueDrain&) = delete;
+
+ private:
+  cl_command_queue q_;
+  int exceptions_;
+};
 
 // Work-group shape for the 2D kernels; the global size is rounded up and the
 // kernels return early outside the image. 16x16 measured best or tied on
@@ -148,6 +167,7 @@ std::string OpenClBackend::description() const {
 }
 
 Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::SpatialFilterInput& in) {
+  const QueueDrain drain(ctx_.queue());
   in.validate();
   const int w = in.region.width, h = in.region.height;
   Image<std::int32_t> out(std::max(w, 0), std::max(h, 0));
@@ -196,6 +216,7 @@ Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::Spatial
 }
 
 Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInput& in) {
+  const QueueDrain drain(ctx_.queue());
   in.validate();
   const int w = std::max(in.region.width, 0), h = std::max(in.region.height, 0);
   Image<std::int64_t> out(w, h);
@@ -264,6 +285,7 @@ Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInpu
 }
 
 Image<std::uint8_t> OpenClBackend::localMaxima(const saliency::LocalMaximaInput& in) {
+  const QueueDrain drain(ctx_.queue());
   in.validate();
   const int w = in.response.width(), h = in.response.height();
   Image<std::uint8_t> out(w, h);
@@ -288,6 +310,7 @@ Image<std::uint8_t> OpenClBackend::localMaxima(const saliency::LocalMaximaInput&
 }
 
 Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& in) {
+  const QueueDrain drain(ctx_.queue());
   in.validate();
   Image<std::int64_t> out(ADHUC_HOG3D_ROW_VALUES, int(in.supports.size()));
   if (in.supports.empty()) return out;
@@ -335,6 +358,7 @@ Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& i
 }
 
 Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInput& in) {
+  const QueueDrain drain(ctx_.queue());
   in.validate();
   const int rows = in.descriptors.rows(), dims = in.descriptors.dims(), k = in.words.rows();
   Image<std::int64_t> out(2, rows);
@@ -403,6 +427,7 @@ Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInp
 }
 
 Image<float> OpenClBackend::chiSquaredDistances(const recognition::ChiSquaredInput& in) {
+  const QueueDrain drain(ctx_.queue());
   in.validate();
   Image<float> out(in.b.height(), in.a.height());
   if (out.empty()) return out;

@@ -1,6 +1,7 @@
 #include "opencl/runtime.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <string_view>
 
@@ -105,7 +106,55 @@ std::vector<DeviceEntry> enumerateDevices(std::string& problem) {
   return out;
 }
 
+namespace {
+std::atomic<int> faultKind{0};
+std::atomic<long> faultAt{0}, enqueues{0};
+}  // namespace
+
+Fault Fault::parse(std::string_view text) {
+  Fault f;
+  auto count = [&](std::string_view digits) {
+    long n = 0;
+    if (digits.empty() || digits.size() > 9) n = -1;
+    for (char c : digits) n = c >= '0' && c <= '9' && n >= 0 ? n * 10 + (c - '0') : -1;
+    if (n < 1)
+      throw InvalidArgument(std::string(kFaultVariable) + "='" + std::string(text) +
+                            "': expected build, enqueue:N or lost:N with N >= 1");
+    return n;
+  };
+  if (text == "build")
+    f.kind = Kind::Build;
+  else if (text.starts_with("enqueue:"))
+    f.kind = Kind::Enqueue, f.at = count(text.substr(8));
+  else if (text.starts_with("lost:"))
+    f.kind = Kind::Lost, f.at = count(text.substr(5));
+  else if (!text.empty() && text != "none")
+    count("");  // throws with the accepted forms
+  return f;
+}
+
+void setFault(const Fault& fault) {
+  enqueues = 0;
+  faultAt = fault.at;
+  faultKind = int(fault.kind);
+}
+
+cl_int injectedEnqueueError() noexcept {
+  const auto kind = Fault::Kind(faultKind.load(std::memory_order_relaxed));
+  if (kind != Fault::Kind::Enqueue && kind != Fault::Kind::Lost) return CL_SUCCESS;
+  const long n = ++enqueues;
+  if (kind == Fault::Kind::Enqueue) return n == faultAt ? CL_OUT_OF_RESOURCES : CL_SUCCESS;
+  return n >= faultAt ? CL_DEVICE_NOT_AVAILABLE : CL_SUCCESS;
+}
+
+bool buildFaultInjected() noexcept { return Fault::Kind(faultKind.load()) == Fault::Kind::Build; }
+
 Context::Context(const DeviceEntry& entry) : info_(entry.info), device_(entry.device) {
+  static const bool fromEnvironment = [] {
+    if (const char* v = std::getenv(kFaultVariable)) setFault(Fault::parse(v));
+    return true;
+  }();
+  (void)fromEnvironment;
   const auto fp = deviceValue<cl_device_fp_config>(device_, CL_DEVICE_SINGLE_FP_CONFIG);
   const char* assume = std::getenv(kAssumeCorrectRoundingVariable);
   roundingAssumed_ =
@@ -136,6 +185,9 @@ cl_program Context::program(std::string_view name, std::string_view source) {
   cl_int err = CL_SUCCESS;
   ProgramHandle prog(clCreateProgramWithSource(context_.get(), 1, &text, &length, &err));
   check(err, "clCreateProgramWithSource");
+  if (buildFaultInjected())
+    throw ProgramBuildError(std::string(name), info_.label(), CL_BUILD_PROGRAM_FAILURE,
+                            std::string("(injected by ") + kFaultVariable + "=build)");
   err = clBuildProgram(prog.get(), 1, &device_, kProgramBuildOptions, nullptr, nullptr);
   if (err != CL_SUCCESS)
     throw ProgramBuildError(std::string(name), info_.label(), err,

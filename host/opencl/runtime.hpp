@@ -16,8 +16,32 @@
 
 namespace adhuc::opencl {
 
-// Throws OpenClError(call, err) unless err == CL_SUCCESS.
+// Fault injection, so that tests can make a device fail mid-run the ways real
+// ones do (tests/test_faults.cpp). Set by setFault() or, for whole programs,
+// by ADHUC_OPENCL_FAULT (read when the first Context is made):
+//   "build"      every program build fails (CL_BUILD_PROGRAM_FAILURE)
+//   "enqueue:N"  the N-th enqueue from now fails once (CL_OUT_OF_RESOURCES)
+//   "lost:N"     the N-th and every later enqueue fail (CL_DEVICE_NOT_AVAILABLE),
+//                as after a GPU reset
+// Off by default; when off it costs one relaxed atomic load per enqueue.
+struct Fault {
+  enum class Kind { None, Build, Enqueue, Lost };
+  Kind kind = Kind::None;
+  long at = 0;  // 1-based enqueue count
+  // Parses the forms above; InvalidArgument naming the text otherwise.
+  static Fault parse(std::string_view text);
+};
+inline constexpr const char* kFaultVariable = "ADHUC_OPENCL_FAULT";
+void setFault(const Fault& fault);  // also restarts the enqueue count
+// The error an enqueue that succeeded should report instead, or CL_SUCCESS.
+cl_int injectedEnqueueError() noexcept;
+bool buildFaultInjected() noexcept;
+
+// Throws OpenClError(call, err) unless err == CL_SUCCESS. Calls named
+// clEnqueue* pass through the fault injection above.
 inline void check(cl_int err, const char* call) {
+  if (err == CL_SUCCESS && std::string_view(call).starts_with("clEnqueue"))
+    err = injectedEnqueueError();
   if (err != CL_SUCCESS) throw OpenClError(call, err);
 }
 

@@ -454,7 +454,8 @@ void DatasetWriter::writeFrame(const RgbdFrame& f) {
   // reports success on a full disk and leaves a truncated PNG (found by
   // tests/test_faults.cpp).
   const std::vector<uchar> depthPng = encodePng(d, params, where + ": depth");
-  const std::vector<uchar> colorPng = colorWritten.valid() ? colorWritten.get() : std::vector<uchar>{};
+  const std::vector<uchar> colorPng =
+      colorWritten.valid() ? colorWritten.get() : std::vector<uchar>{};
   auto write = [&](const char* sub, const std::vector<uchar>& png) {
     const fs::path file = dir / sub / frameName(nextFrame_);
     try {

@@ -44,7 +44,8 @@ void writeChecked(const std::filesystem::path& path, std::string_view bytes) {
     }
     done += std::size_t(n);
   }
-  if (::close(fd) != 0) throw Error(path.string() + ": write failed (" + std::strerror(errno) + ")");
+  if (::close(fd) != 0)
+    throw Error(path.string() + ": write failed (" + std::strerror(errno) + ")");
 }
 
 void writeAtomically(const std::filesystem::path& path, std::string_view bytes) {

@@ -213,7 +213,8 @@ struct OniWriter::Impl {
     out.flush();
     if (!out) throw Error(path.string() + ": write failed (disk full?); no file was replaced");
     out.close();
-    if (!out) throw Error(path.string() + ": write failed on close (disk full?); no file was replaced");
+    if (!out)
+      throw Error(path.string() + ": write failed on close (disk full?); no file was replaced");
     if (std::rename(tmp.c_str(), path.c_str()) != 0)
       throw Error(path.string() + ": cannot replace");
     closed = true;

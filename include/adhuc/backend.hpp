@@ -3,14 +3,15 @@
 // byte. The CPU reference is plain scalar C++ and defines the right answer;
 // the OpenCL backend runs kernels/*.cl. A Backend is not thread-safe: use one
 // per thread.
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "adhuc/description/hog3d.hpp"
-#include "adhuc/recognition/chi_squared.hpp"
-#include "adhuc/recognition/codebook.hpp"
 #include "adhuc/device.hpp"
 #include "adhuc/image.hpp"
+#include "adhuc/recognition/chi_squared.hpp"
+#include "adhuc/recognition/codebook.hpp"
 #include "adhuc/saliency/local_maxima.hpp"
 #include "adhuc/saliency/saliency_response.hpp"
 #include "adhuc/saliency/spatial_filter.hpp"
@@ -51,7 +52,12 @@ class Backend {
 
 // The backend the selection names. Cpu and Auto never fail; OpenCl throws
 // DeviceNotFound (naming the devices that exist) or OpenClError.
-std::unique_ptr<Backend> makeBackend(const DeviceSelection& selection);
+// With selection.onDeviceError == UseCpu an OpenCL backend is wrapped so that
+// a device failure mid-run moves it to the CPU reference; `onFallback` hears
+// about it (default: one line on stderr).
+std::unique_ptr<Backend> makeBackend(
+    const DeviceSelection& selection,
+    const std::function<void(const std::string&)>& onFallback = {});
 std::unique_ptr<Backend> makeCpuReferenceBackend();
 
 }  // namespace adhuc

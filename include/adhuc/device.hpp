@@ -12,10 +12,23 @@ namespace adhuc {
 // "opencl"     the first OpenCL GPU, else OpenCL device 0
 // "opencl:N"   OpenCL device N of the flat list that `adhuc devices` prints
 // "auto"       OpenCL where a device exists, else the CPU reference (reported)
+//
+// What happens when the OpenCL device fails mid-run (a program that does not
+// build, an enqueue error, a lost device): Fail (the default) throws the
+// OpenClError naming the call and the error; UseCpu says so once (stderr, or
+// makeBackend's callback) and goes on with the CPU reference, which gives the
+// same results (--on-device-error cpu, ADHUC_ON_DEVICE_ERROR=cpu).
+enum class DeviceErrorPolicy { Fail, UseCpu };
+
 struct DeviceSelection {
   enum class Kind { Auto, Cpu, OpenCl };
   Kind kind = Kind::Auto;
   std::optional<int> index;  // only with Kind::OpenCl
+  DeviceErrorPolicy onDeviceError = DeviceErrorPolicy::Fail;
+
+  static constexpr const char* kOnDeviceErrorVariable = "ADHUC_ON_DEVICE_ERROR";
+  // "fail" or "cpu"; InvalidArgument naming the text otherwise.
+  static DeviceErrorPolicy parsePolicy(std::string_view text);
 
   static constexpr const char* kEnvironmentVariable = "ADHUC_DEVICE";
 

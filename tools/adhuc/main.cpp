@@ -12,7 +12,11 @@
 namespace {
 
 constexpr const char* kUsage =
-    R"(usage: adhuc [--device cpu|opencl|opencl:N|auto] <command> [options]
+    R"(usage: adhuc [--device cpu|opencl|opencl:N|auto] [--on-device-error fail|cpu] <command> [options]
+
+  --on-device-error cpu   if the OpenCL device fails mid-run, say so and go on with the
+                          CPU reference (same results, slower); default fail: stop with
+                          the device's error (also ADHUC_ON_DEVICE_ERROR)
 
 commands:
   devices                 list the OpenCL platforms and devices, and the default choice
@@ -93,7 +97,8 @@ CPU reference, and the program says which ran).
 )";
 
 struct Args {
-  std::string device;  // empty: from the environment
+  std::string device;         // empty: from the environment
+  std::string onDeviceError;  // empty: from the environment, else fail
   std::string command;
   std::vector<std::string> rest;
 };
@@ -140,6 +145,9 @@ Args parseArgs(int argc, char** argv) {
       a.device = argv[++i];
     } else if (s.starts_with("--device=")) {
       a.device = s.substr(9);
+    } else if (s == "--on-device-error") {
+      if (i + 1 >= argc) usageError("--on-device-error needs fail or cpu");
+      a.onDeviceError = argv[++i];
     } else if (s == "-h" || s == "--help" || s == "help") {
       std::cout << kUsage;
       std::exit(0);
@@ -154,8 +162,15 @@ Args parseArgs(int argc, char** argv) {
 }
 
 adhuc::DeviceSelection selection(const Args& a) {
-  return a.device.empty() ? adhuc::DeviceSelection::fromEnvironment()
-                          : adhuc::DeviceSelection::parse(a.device);
+  auto s = adhuc::DeviceSelection::fromEnvironment();  // ADHUC_DEVICE, ADHUC_ON_DEVICE_ERROR
+  if (!a.device.empty()) {
+    const auto policy = s.onDeviceError;
+    s = adhuc::DeviceSelection::parse(a.device);
+    s.onDeviceError = policy;
+  }
+  if (!a.onDeviceError.empty())
+    s.onDeviceError = adhuc::DeviceSelection::parsePolicy(a.onDeviceError);
+  return s;
 }
 
 int cmdDevices(const Args& a) {
@@ -206,6 +221,7 @@ int cmdConformance(const Args& a) {
   // Conformance is about a device: never fall back to comparing the CPU with itself.
   if (sel.kind == adhuc::DeviceSelection::Kind::Auto)
     sel.kind = adhuc::DeviceSelection::Kind::OpenCl;
+  sel.onDeviceError = adhuc::DeviceErrorPolicy::Fail;
   const auto device = adhuc::makeBackend(sel);
   std::cout << "reference: CPU reference (scalar C++)\n"
             << "device:    " << device->description() << "\n"
