@@ -79,6 +79,7 @@ add_library(adhuc SHARED
   host/saliency/local_maxima_op.cpp
   host/description/hog3d_op.cpp
   host/sources/files.cpp
+  host/sources/frame_source.cpp
   host/sources/armi_dataset.cpp
   host/sources/utd_mhad.cpp
   host/sources/pcd_sequence.cpp

@@ -166,6 +166,77 @@ TEST(KilledWriter, TheFileIsTheOldOrTheNewNeverHalf) {
   EXPECT_GT(sawOld + sawNew, 0);
 }
 
+// A source that misbehaves: whatever it is, FrameSource::next() refuses
+// frames out of order, repeated, with a bad timestamp or of the wrong size,
+// naming the source and the frame.
+namespace {
+struct ScriptedSource final : FrameSource {
+  CameraIntrinsics cam;
+  std::vector<RgbdFrame> frames;
+  std::size_t at = 0;
+  std::string name() const override { return "scripted"; }
+  const CameraIntrinsics& camera() const override { return cam; }
+
+ protected:
+  std::optional<RgbdFrame> read() override {
+    if (at >= frames.size()) return std::nullopt;
+    return frames[at++];
+  }
+};
+
+ScriptedSource scripted(const std::vector<std::int64_t>& indices) {
+  ScriptedSource s;
+  s.cam.width = 8;
+  s.cam.height = 6;
+  for (auto i : indices) {
+    RgbdFrame f;
+    f.index = i;
+    f.timestampS = double(i) / 30.0;
+    f.camera = s.cam;
+    f.depthM = Image<float>(8, 6, 1.0f);
+    s.frames.push_back(f);
+  }
+  return s;
+}
+
+std::string errorAfterDraining(FrameSource& s) {
+  try {
+    while (s.next()) {
+    }
+  } catch (const DataError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(MisbehavingSource, FramesOutOfOrderOrRepeatedAreRefusedWithTheirNumbers) {
+  auto inOrder = scripted({0, 1, 2, 5, 6});  // gaps are allowed: a live sensor drops frames
+  EXPECT_EQ(errorAfterDraining(inOrder), "");
+  auto swapped = scripted({0, 1, 3, 2});
+  EXPECT_EQ(errorAfterDraining(swapped),
+            "scripted: frame 2 arrived after frame 3 (frames out of order or repeated)");
+  auto repeated = scripted({0, 1, 1});
+  EXPECT_EQ(errorAfterDraining(repeated),
+            "scripted: frame 1 arrived after frame 1 (frames out of order or repeated)");
+}
+
+TEST(MisbehavingSource, BadTimestampsAndSizesAreRefused) {
+  auto back = scripted({0, 1, 2});
+  back.frames[2].timestampS = 0.01;
+  EXPECT_NE(errorAfterDraining(back).find("frame 2: timestamp 0.010000 s is before"),
+            std::string::npos);
+  auto nan = scripted({0, 1});
+  nan.frames[1].timestampS = std::nan("");
+  EXPECT_EQ(errorAfterDraining(nan), "scripted: frame 1: timestamp is not a finite number");
+  auto small = scripted({0, 1});
+  small.frames[1].depthM = Image<float>(8, 5, 1.0f);
+  EXPECT_EQ(errorAfterDraining(small), "scripted: frame 1: depth is 8x5, the camera is 8x6");
+  auto color = scripted({0});
+  color.frames[0].color = Image<Rgb8>(4, 6);
+  EXPECT_EQ(errorAfterDraining(color), "scripted: frame 0: color is 4x6, the camera is 8x6");
+}
+
 #ifdef ADHUC_HAVE_OPENCL
 // A device failing mid-run. The fault is injected in the OpenCL layer
 // (opencl::setFault, the same switch as ADHUC_OPENCL_FAULT) and the

@@ -273,7 +273,9 @@ TEST(RejectorTraining, CollectsLabelledWindowsAndTrains) {
     bool done = false;
     std::string name() const override { return "no-truth"; }
     const CameraIntrinsics& camera() const override { return f.camera; }
-    std::optional<RgbdFrame> next() override {
+
+   protected:
+    std::optional<RgbdFrame> read() override {
       if (done) return std::nullopt;
       done = true;
       return f;

@@ -335,7 +335,7 @@ RgbdFrame SequenceSource::frame(std::int64_t index) const {
   return f;
 }
 
-std::optional<RgbdFrame> SequenceSource::next() {
+std::optional<RgbdFrame> SequenceSource::read() {
   if (cursor_ >= frameCount_) return std::nullopt;
   return frame(cursor_++);
 }

@@ -22,7 +22,9 @@ class SingleCloudSource final : public FrameSource {
       : file_(std::move(file)), frame_(pcd::readOrganizedPcd(file_).frame) {}
   std::string name() const override { return file_.string(); }
   const CameraIntrinsics& camera() const override { return frame_.camera; }
-  std::optional<RgbdFrame> next() override {
+
+ protected:
+  std::optional<RgbdFrame> read() override {
     if (done_) return std::nullopt;
     done_ = true;
     return frame_;

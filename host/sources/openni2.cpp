@@ -419,7 +419,7 @@ OpenNi2Source::OpenNi2Source(const std::string& source) : impl_(std::make_unique
 OpenNi2Source::~OpenNi2Source() = default;
 std::string OpenNi2Source::name() const { return impl_->what; }
 const CameraIntrinsics& OpenNi2Source::camera() const { return impl_->camera; }
-std::optional<RgbdFrame> OpenNi2Source::next() { return impl_->next(); }
+std::optional<RgbdFrame> OpenNi2Source::read() { return impl_->next(); }
 std::int64_t OpenNi2Source::frameCount() const { return impl_->frames; }
 
 }  // namespace adhuc::openni2

@@ -247,7 +247,7 @@ PcdSequenceSource::PcdSequenceSource(const fs::path& folder) : folder_(folder) {
   camera_ = readOrganizedPcd(files_.front()).frame.camera;
 }
 
-std::optional<RgbdFrame> PcdSequenceSource::next() {
+std::optional<RgbdFrame> PcdSequenceSource::read() {
   if (cursor_ >= files_.size()) return std::nullopt;
   CloudFrame c = readOrganizedPcd(files_[cursor_]);
   if (c.frame.depthM.width() != camera_.width || c.frame.depthM.height() != camera_.height)
@@ -295,7 +295,7 @@ GrabberSequenceSource::GrabberSequenceSource(const fs::path& folder) : folder_(f
   camera_.height = first.depthM.height();
 }
 
-std::optional<RgbdFrame> GrabberSequenceSource::next() {
+std::optional<RgbdFrame> GrabberSequenceSource::read() {
   if (cursor_ >= stems_.size()) return std::nullopt;
   const std::string stem = stems_[cursor_];
   RgbdFrame f;

@@ -316,7 +316,7 @@ const char* objectLabelName(int label) {
   }
 }
 
-std::optional<RgbdFrame> SceneSimulator::next() {
+std::optional<RgbdFrame> SceneSimulator::read() {
   Impl& s = *impl_;
   if (s.cursor >= s.frames) return std::nullopt;
   const std::int64_t f = s.cursor++;

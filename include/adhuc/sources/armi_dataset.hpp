@@ -67,8 +67,11 @@ class SequenceSource final : public FrameSource {
                  const std::vector<std::string>& activities);
   std::string name() const override { return dir_.string(); }
   const CameraIntrinsics& camera() const override { return camera_; }
-  std::optional<RgbdFrame> next() override;
 
+ protected:
+  std::optional<RgbdFrame> read() override;
+
+ public:
   std::int64_t frameCount() const noexcept { return frameCount_; }
   bool hasColor() const noexcept { return hasColor_; }
   const SequenceLabels& labels() const noexcept { return labels_; }

@@ -2,6 +2,8 @@
 // Where frames come from: ARMI dataset directories, PCD sequences, UTD-MHAD
 // (imported to ARMI), OpenNI2 and the simulator all yield RgbdFrames through
 // this one interface.
+#include <cmath>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -23,7 +25,20 @@ class FrameSource {
   virtual std::string name() const = 0;
   virtual const CameraIntrinsics& camera() const = 0;
   // The next frame, or nullopt at the end. Throws DataError on a defect.
-  virtual std::optional<RgbdFrame> next() = 0;
+  // Every frame is checked before it is handed out, whatever the source:
+  // its index above the previous frame's (out of order or repeated frames
+  // are refused), its timestamp finite and not before the previous one, its
+  // depth (and color, if any) the camera's size. The DataError names the
+  // source and the frame.
+  std::optional<RgbdFrame> next();
+
+ protected:
+  // What a source implements: its next frame, or nullopt at the end.
+  virtual std::optional<RgbdFrame> read() = 0;
+
+ private:
+  std::optional<std::int64_t> lastIndex_;
+  double lastTimestampS_ = 0;
 };
 
 }  // namespace adhuc

@@ -45,7 +45,11 @@ class OpenNi2Source final : public FrameSource {
   ~OpenNi2Source() override;
   std::string name() const override;
   const CameraIntrinsics& camera() const override;
-  std::optional<RgbdFrame> next() override;
+
+ protected:
+  std::optional<RgbdFrame> read() override;
+
+ public:
   // Frames in a recording (-1 for a live device).
   std::int64_t frameCount() const;
 

@@ -30,7 +30,11 @@ class PcdSequenceSource final : public FrameSource {
   explicit PcdSequenceSource(const std::filesystem::path& folder);
   std::string name() const override { return folder_.string(); }
   const CameraIntrinsics& camera() const override { return camera_; }
-  std::optional<RgbdFrame> next() override;
+
+ protected:
+  std::optional<RgbdFrame> read() override;
+
+ public:
   std::size_t frameCount() const noexcept { return files_.size(); }
 
  private:
@@ -49,7 +53,11 @@ class GrabberSequenceSource final : public FrameSource {
   explicit GrabberSequenceSource(const std::filesystem::path& folder);
   std::string name() const override { return folder_.string(); }
   const CameraIntrinsics& camera() const override { return camera_; }
-  std::optional<RgbdFrame> next() override;
+
+ protected:
+  std::optional<RgbdFrame> read() override;
+
+ public:
   std::size_t frameCount() const noexcept { return stems_.size(); }
 
  private:

@@ -61,8 +61,11 @@ class SceneSimulator final : public FrameSource {
   ~SceneSimulator() override;
   std::string name() const override;
   const CameraIntrinsics& camera() const override;
-  std::optional<RgbdFrame> next() override;
 
+ protected:
+  std::optional<RgbdFrame> read() override;
+
+ public:
   std::int64_t frameCount() const;
   // The activity segments of the whole scene (ARMI labels without frames).
   const armi::SequenceLabels& segments() const;
