@@ -237,6 +237,82 @@ TEST(MisbehavingSource, BadTimestampsAndSizesAreRefused) {
   EXPECT_EQ(errorAfterDraining(color), "scripted: frame 0: color is 4x6, the camera is 8x6");
 }
 
+// Hostile files the fuzzers would take long to reach: an enormous JSON file
+// (sparse, so the test writes nothing), impossible intrinsics, a PNG that
+// declares a huge size.
+TEST(HostileInput, EnormousJsonIsRefusedBeforeReading) {
+  TempDir tmp;
+  const fs::path file = tmp.path / "camera.json";
+  { std::ofstream(file) << "{"; }
+  fs::resize_file(file, std::uintmax_t(300) << 20);  // 300 MB of NULs, sparse
+  try {
+    armi::readCamera(file);
+    ADD_FAILURE() << "accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the"), std::string::npos) << e.what();
+  }
+}
+
+TEST(HostileInput, ImpossibleIntrinsicsNameTheField) {
+  TempDir tmp;
+  const fs::path file = tmp.path / "camera.json";
+  const std::string good =
+      R"({"width": 640, "height": 480, "fps": 30, "fx": 525, "fy": 525, "cx": 319.5, )"
+      R"("cy": 239.5, "depth_scale": 0.001})";
+  struct Case {
+    std::string from, to, expect;
+  };
+  for (const Case& c : {Case{"\"fx\": 525", "\"fx\": -525", "fx: expected a positive number"},
+                        Case{"\"width\": 640", "\"width\": 0", "width: expected an integer in [1"},
+                        Case{"\"width\": 640", "\"width\": 1e9", "width: expected an integer in [1"},
+                        Case{"\"depth_scale\": 0.001", "\"depth_scale\": 0", "depth_scale"},
+                        Case{"\"fps\": 30", "\"fps\": \"30\"", "fps: expected a number"},
+                        Case{"\"cx\": 319.5", "\"cx\": 1e999", "not valid JSON"}}) {
+    SCOPED_TRACE(c.to);
+    std::string text = good;
+    text.replace(text.find(c.from), c.from.size(), c.to);
+    std::ofstream(file, std::ios::trunc) << text;
+    try {
+      armi::readCamera(file);
+      ADD_FAILURE() << "accepted";
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(HostileInput, APngDeclaringAHugeSizeIsRefusedBeforeDecoding) {
+  TempDir tmp;
+  const fs::path root = tmp.path / "ds";
+  CameraIntrinsics cam;
+  cam.width = 8;
+  cam.height = 6;
+  {
+    armi::DatasetWriter w(root, {"wave"});
+    w.beginSequence("s", std::nullopt, cam);
+    RgbdFrame f;
+    f.camera = cam;
+    f.depthM = Image<float>(8, 6, 1.0f);
+    w.writeFrame(f);
+    w.endSequence({});
+    w.commit();
+  }
+  // Signature, then an IHDR chunk of 100000 x 100000 16-bit gray; no data.
+  std::string png = "\x89PNG\r\n\x1a\n";
+  png += std::string("\0\0\0\x0d", 4) + "IHDR" + std::string("\0\x01\x86\xa0\0\x01\x86\xa0", 8) +
+         std::string("\x10\0\0\0\0\0\0\0\0", 9);
+  std::ofstream(root / "s/depth/000000.png", std::ios::binary | std::ios::trunc) << png;
+  try {
+    armi::SequenceSource(root / "s", {"wave"}).frame(0);
+    ADD_FAILURE() << "accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("is 100000x100000, camera.json says 8x6"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 #ifdef ADHUC_HAVE_OPENCL
 // A device failing mid-run. The fault is injected in the OpenCL layer
 // (opencl::setFault, the same switch as ADHUC_OPENCL_FAULT) and the

@@ -11,6 +11,8 @@
 #   tools/fuzz.sh 3600            an hour per target
 #   tools/fuzz.sh 600 pcd utd_mat only those targets
 #   tools/fuzz.sh --seeds         regenerate fuzz/seeds/ with adhuc_fuzz_seeds
+# ADHUC_FUZZ_SEED (default 1) is libFuzzer's -seed, so that CI's short run
+# mutates the same way every time; 0 draws a new one (for long runs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=build-fuzz
@@ -42,6 +44,7 @@ for t in "${targets[@]}"; do
   # -close_fd_mask=1: what the readers print on stdout stays out of the log.
   "$build/bin/adhuc_fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -close_fd_mask=1 -artifact_prefix="$crashes/" \
+    -seed="${ADHUC_FUZZ_SEED:-1}" \
     "$corpus" "fuzz/seeds/$t" >"$log" 2>&1 || { result="FAILED (log: $log)"; status=1; }
   execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
   entries=$(find "$corpus" -type f | wc -l)
