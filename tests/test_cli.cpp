@@ -345,3 +345,14 @@ TEST(Cli, ADeviceFailingMidRunStopsOrHandsOverToTheCpuWithTheSameOutput) {
   EXPECT_GT(text(dir / "cpu.txt").size(), 1000u);
   std::filesystem::remove_all(dir);
 }
+
+// A representation that cannot be trained (here: 5 frames give no feature)
+// is reported and skipped, and the next one is still tried.
+TEST(Cli, CompareSkipsWhatCannotBeTrainedAndTriesTheRest) {
+  const Result r =
+      run("compare sim:benchmark --sequences 1 --frames 5 --representations adhuc,depth-cuboid");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("compare: adhuc: skipped: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("compare: depth-cuboid: skipped: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no representation could be trained"), std::string::npos) << r.output;
+}

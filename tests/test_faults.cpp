@@ -262,12 +262,13 @@ TEST(HostileInput, ImpossibleIntrinsicsNameTheField) {
   struct Case {
     std::string from, to, expect;
   };
-  for (const Case& c : {Case{"\"fx\": 525", "\"fx\": -525", "fx: expected a positive number"},
-                        Case{"\"width\": 640", "\"width\": 0", "width: expected an integer in [1"},
-                        Case{"\"width\": 640", "\"width\": 1e9", "width: expected an integer in [1"},
-                        Case{"\"depth_scale\": 0.001", "\"depth_scale\": 0", "depth_scale"},
-                        Case{"\"fps\": 30", "\"fps\": \"30\"", "fps: expected a number"},
-                        Case{"\"cx\": 319.5", "\"cx\": 1e999", "not valid JSON"}}) {
+  for (const Case& c :
+       {Case{"\"fx\": 525", "\"fx\": -525", "fx: expected a positive number"},
+        Case{"\"width\": 640", "\"width\": 0", "width: expected an integer in [1"},
+        Case{"\"width\": 640", "\"width\": 1e9", "width: expected an integer in [1"},
+        Case{"\"depth_scale\": 0.001", "\"depth_scale\": 0", "depth_scale"},
+        Case{"\"fps\": 30", "\"fps\": \"30\"", "fps: expected a number"},
+        Case{"\"cx\": 319.5", "\"cx\": 1e999", "not valid JSON"}}) {
     SCOPED_TRACE(c.to);
     std::string text = good;
     text.replace(text.find(c.from), c.from.size(), c.to);

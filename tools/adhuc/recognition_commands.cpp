@@ -514,9 +514,23 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
     std::cerr << "compare: " << features::representationName(r) << "\n";
     Row row{r, {}, {}, 0.0};
     t.representation = r;
-    row.model = trainModel(device, train, o, t, source, row.trainMinutes);
-    row.evaluation = evaluate(device, test, o, row.model, t.workers);
+    // One representation that cannot be trained here (e.g. no feature at
+    // all, so no codebook) is reported and skipped; the others still run.
+    try {
+      row.model = trainModel(device, train, o, t, source, row.trainMinutes);
+      row.evaluation = evaluate(device, test, o, row.model, t.workers);
+    } catch (const Error& e) {
+      std::cerr << "compare: " << features::representationName(r) << ": skipped: " << e.what()
+                << "\n";
+      skipped.emplace_back(features::representationName(r), e.what());
+      continue;
+    }
     rows.push_back(std::move(row));
+  }
+  if (rows.empty()) {
+    for (const auto& [name, why] : skipped) std::cerr << name << ": " << why << "\n";
+    std::cerr << "compare: no representation could be trained and tested\n";
+    return 1;
   }
   std::set<std::string> names;
   for (const auto& row : rows)
