@@ -30,7 +30,7 @@ for method in loopvec workitemrepl; do
   fi
 done
 
-echo "== every OpenCL kernel under oclgrind (out-of-bounds, races, uninitialized values)"
+echo "== every OpenCL kernel under oclgrind (out-of-bounds accesses, data races, API errors)"
 tools/oclgrind.sh build
 
 echo "== every reader fuzzed for 30 s (libFuzzer, ASan + UBSan; docs/reliability.md)"
