@@ -40,17 +40,24 @@ void writeFile(const fs::path& path, const std::uint8_t* data, std::size_t size)
   out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
 }
 
-// Runs `read` on the bytes written to scratch()/name; true if it accepted them.
+// True if `read` returns, false if it throws a DataError (the answer to bad
+// bytes); anything else escapes to the fuzzer.
+template <class Read>
+bool accepted(Read read) {
+  try {
+    read();
+    return true;
+  } catch (const DataError&) {
+    return false;
+  }
+}
+
+// Runs `read` on the bytes written to scratch()/name.
 template <class Read>
 bool throughFile(const char* name, const std::uint8_t* data, std::size_t size, Read read) {
   const fs::path file = scratch() / name;
   writeFile(file, data, size);
-  try {
-    read(file);
-    return true;
-  } catch (const DataError&) {
-    return false;  // the answer to bad bytes
-  }
+  return accepted([&] { read(file); });
 }
 
 const std::vector<std::string> kActivities = {"bend", "clap", "wave"};
@@ -59,12 +66,7 @@ bool armiDataset(const std::uint8_t* d, std::size_t n) {
   const fs::path root = scratch() / "dataset";
   fs::create_directories(root);
   writeFile(root / "dataset.json", d, n);
-  try {
-    armi::readIndex(root);
-    return true;
-  } catch (const DataError&) {
-    return false;
-  }
+  return accepted([&] { armi::readIndex(root); });
 }
 
 bool armiCamera(const std::uint8_t* d, std::size_t n) {
@@ -115,12 +117,7 @@ bool armiFramePng(const std::uint8_t* d, std::size_t n) {
   restore("depth", validDepth);
   restore("rgb", validColor);
   writeFile(seq / (color ? "rgb" : "depth") / "000000.png", d + 1, n - 1);
-  try {
-    armi::SequenceSource(seq, kActivities).frame(0);
-    return true;
-  } catch (const DataError&) {
-    return false;
-  }
+  return accepted([&] { armi::SequenceSource(seq, kActivities).frame(0); });
 }
 
 bool pcd(const std::uint8_t* d, std::size_t n) {

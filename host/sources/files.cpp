@@ -30,19 +30,26 @@ std::string readText(const std::filesystem::path& path, std::size_t maxBytes) {
   return text;
 }
 
-void writeChecked(const std::filesystem::path& path, std::string_view bytes) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error(path.string() + ": cannot create: " + std::strerror(errno));
+namespace {
+// Writes all of `bytes` to `fd`; the reason on failure, "" on success.
+std::string writeAll(int fd, std::string_view bytes) {
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string why = n < 0 ? std::strerror(errno) : "no progress";
-      ::close(fd);
-      throw Error(path.string() + ": write failed (" + why + ")");
-    }
+    if (n <= 0) return n < 0 ? std::strerror(errno) : "no progress";
     done += std::size_t(n);
+  }
+  return {};
+}
+}  // namespace
+
+void writeChecked(const std::filesystem::path& path, std::string_view bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(path.string() + ": cannot create: " + std::strerror(errno));
+  if (const std::string why = writeAll(fd, bytes); !why.empty()) {
+    ::close(fd);
+    throw Error(path.string() + ": write failed (" + why + ")");
   }
   if (::close(fd) != 0)
     throw Error(path.string() + ": write failed (" + std::strerror(errno) + ")");
@@ -52,17 +59,10 @@ void writeAtomically(const std::filesystem::path& path, std::string_view bytes) 
   const std::filesystem::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw Error(tmp.string() + ": cannot create: " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string why = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw Error(path.string() + ": write failed (" + why + "); the previous file is untouched");
-    }
-    done += std::size_t(n);
+  if (const std::string why = writeAll(fd, bytes); !why.empty()) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw Error(path.string() + ": write failed (" + why + "); the previous file is untouched");
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     const std::string why = std::strerror(errno);
