@@ -6,6 +6,8 @@
 #include <cstring>
 #include <exception>
 #include <limits>
+#include <memory>
+#include <vector>
 
 #include "adhuc/kernel_abi.h"
 #include "opencl/build_options.hpp"
@@ -16,22 +18,37 @@ namespace {
 
 using opencl::check;
 
-// Leaving an operation by an exception (an enqueue or build that failed half
-// way) first waits for what was already queued: earlier non-blocking writes
-// read host memory that is freed as the exception unwinds. Found with an
-// injected enqueue failure (tests/test_faults.cpp) as a crash in PoCL's thread.
-class QueueDrain {
+// One operation's host side of the queue. Non-blocking writes read host
+// memory until the device has copied it, so a table the operation builds for
+// the device is made here (`stage`) and lives as long as this object. Leaving
+// by an exception (an enqueue or build failing half way) first waits for what
+// was already queued, and only then frees the staged tables: with the tables
+// as plain locals they were freed by the unwinding before any drain could run,
+// found by AddressSanitizer as a use-after-free in PoCL's thread under an
+// injected enqueue failure (Cli.ADeviceFailingMidRun..., tests/test_cli.cpp).
+// On the normal path every operation ends with a blocking read, which in the
+// in-order queue completes every earlier write.
+class HostStaging {
  public:
-  explicit QueueDrain(cl_command_queue q) : q_(q), exceptions_(std::uncaught_exceptions()) {}
-  ~QueueDrain() {
+  explicit HostStaging(cl_command_queue q) : q_(q), exceptions_(std::uncaught_exceptions()) {}
+  ~HostStaging() {
     if (std::uncaught_exceptions() > exceptions_) clFinish(q_);  // its own error: already failing
   }
-  QueueDrain(const QueueDrain&) = delete;
-  QueueDrain& operator=(const QueueDrain&) = delete;
+  HostStaging(const HostStaging&) = delete;
+  HostStaging& operator=(const HostStaging&) = delete;
+
+  template <class T>
+  std::vector<T>& stage(std::size_t n, T value = T{}) {
+    auto v = std::make_shared<std::vector<T>>(n, value);
+    std::vector<T>& ref = *v;
+    kept_.push_back(std::move(v));
+    return ref;
+  }
 
  private:
   cl_command_queue q_;
   int exceptions_;
+  std::vector<std::shared_ptr<void>> kept_;  // destroyed after the drain above
 };
 
 // Work-group shape for the 2D kernels; the global size is rounded up and the
@@ -167,7 +184,7 @@ std::string OpenClBackend::description() const {
 }
 
 Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::SpatialFilterInput& in) {
-  const QueueDrain drain(ctx_.queue());
+  HostStaging staging(ctx_.queue());
   in.validate();
   const int w = in.region.width, h = in.region.height;
   Image<std::int32_t> out(std::max(w, 0), std::max(h, 0));
@@ -216,7 +233,7 @@ Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::Spatial
 }
 
 Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInput& in) {
-  const QueueDrain drain(ctx_.queue());
+  HostStaging staging(ctx_.queue());
   in.validate();
   const int w = std::max(in.region.width, 0), h = std::max(in.region.height, 0);
   Image<std::int64_t> out(w, h);
@@ -228,8 +245,9 @@ Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInpu
   const std::size_t r = std::size_t(in.spatial.radius);
   const std::size_t stride = roundUp(std::size_t(w), vw);
   const std::size_t taps = std::size_t(2 * rt + 1);
-  std::vector<cl_int> slots(taps);
-  std::vector<cl_float> nearM(taps), farM(taps);
+  std::vector<cl_int>& slots = staging.stage<cl_int>(taps);
+  std::vector<cl_float>& nearM = staging.stage<cl_float>(taps);
+  std::vector<cl_float>& farM = staging.stage<cl_float>(taps);
   for (std::size_t i = 0; i < taps; ++i) {
     slots[i] = slotOf(in.centreFrame - rt + std::int64_t(i), ring.capacity);
     nearM[i] = in.windows[i].nearM;
@@ -285,7 +303,7 @@ Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInpu
 }
 
 Image<std::uint8_t> OpenClBackend::localMaxima(const saliency::LocalMaximaInput& in) {
-  const QueueDrain drain(ctx_.queue());
+  HostStaging staging(ctx_.queue());
   in.validate();
   const int w = in.response.width(), h = in.response.height();
   Image<std::uint8_t> out(w, h);
@@ -310,7 +328,7 @@ Image<std::uint8_t> OpenClBackend::localMaxima(const saliency::LocalMaximaInput&
 }
 
 Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& in) {
-  const QueueDrain drain(ctx_.queue());
+  HostStaging staging(ctx_.queue());
   in.validate();
   Image<std::int64_t> out(ADHUC_HOG3D_ROW_VALUES, int(in.supports.size()));
   if (in.supports.empty()) return out;
@@ -322,7 +340,7 @@ Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& i
   }
   DeviceFrames& ring = residentFrames(in.history, first, last);
 
-  std::vector<cl_int> table(8 * in.supports.size(), 0);
+  std::vector<cl_int>& table = staging.stage<cl_int>(8 * in.supports.size(), 0);
   for (std::size_t i = 0; i < in.supports.size(); ++i) {
     const auto& s = in.supports[i];
     cl_int* e = &table[8 * i];
@@ -334,7 +352,7 @@ Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& i
     e[5] = std::bit_cast<cl_int>(s.window.nearM);
     e[6] = std::bit_cast<cl_int>(s.window.farM);
   }
-  std::vector<cl_int> normals;
+  std::vector<cl_int>& normals = staging.stage<cl_int>(0);
   for (const auto& n : description::icosahedronNormalsQ10())
     normals.insert(normals.end(), n.begin(), n.end());
   cl_mem supports = supports_.get(ctx_, table.size() * sizeof(cl_int));
@@ -358,7 +376,7 @@ Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& i
 }
 
 Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInput& in) {
-  const QueueDrain drain(ctx_.queue());
+  HostStaging staging(ctx_.queue());
   in.validate();
   const int rows = in.descriptors.rows(), dims = in.descriptors.dims(), k = in.words.rows();
   Image<std::int64_t> out(2, rows);
@@ -380,8 +398,9 @@ Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInp
   // iteration).
   // (A larger codebook reallocates the buffers; it is also a new generation.)
   if (wordsGeneration_ != in.words.generation()) {
-    std::vector<std::uint16_t> w(std::size_t(padded) * std::size_t(dims), 0);
-    std::vector<cl_int> norms(std::size_t(padded), 0);
+    std::vector<std::uint16_t>& w =
+        staging.stage<std::uint16_t>(std::size_t(padded) * std::size_t(dims), 0);
+    std::vector<cl_int>& norms = staging.stage<cl_int>(std::size_t(padded), 0);
     for (int j = 0; j < k; ++j) {
       const auto r = in.words.row(j);
       cl_int n = 0;
@@ -391,7 +410,7 @@ Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInp
       }
       norms[std::size_t(j)] = n;
     }
-    writeAll(ctx_, words, w);  // blocking: `w` and `norms` end here
+    writeAll(ctx_, words, w);
     writeAll(ctx_, wordNorms, norms);
     check(clEnqueueWriteBuffer(ctx_.queue(), firstWord, CL_TRUE, 0,
                                std::size_t(dims) * sizeof(std::uint16_t), in.words.row(0).data(), 0,
@@ -427,7 +446,7 @@ Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInp
 }
 
 Image<float> OpenClBackend::chiSquaredDistances(const recognition::ChiSquaredInput& in) {
-  const QueueDrain drain(ctx_.queue());
+  HostStaging staging(ctx_.queue());
   in.validate();
   Image<float> out(in.b.height(), in.a.height());
   if (out.empty()) return out;
