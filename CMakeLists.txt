@@ -9,6 +9,7 @@ option(ADHUC_BUILD_TESTS  "Build the GoogleTest suite" ON)
 option(ADHUC_BUILD_BENCH  "Build the Google Benchmark programs" ON)
 option(ADHUC_WERROR       "Treat warnings in the project's own code as errors" ON)
 option(ADHUC_SANITIZE     "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(ADHUC_TSAN         "Build everything with ThreadSanitizer (tools/tsan.sh)" OFF)
 option(ADHUC_FUZZ         "Build the libFuzzer programs of fuzz/ (clang; tools/fuzz.sh)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -80,6 +81,7 @@ add_library(adhuc SHARED
   host/description/hog3d_op.cpp
   host/sources/files.cpp
   host/sources/frame_source.cpp
+  host/sources/frame_feed.cpp
   host/sources/armi_dataset.cpp
   host/sources/utd_mhad.cpp
   host/sources/pcd_sequence.cpp

@@ -18,6 +18,15 @@ if(ADHUC_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The ThreadSanitizer build (tools/tsan.sh): cannot be combined with ASan.
+if(ADHUC_TSAN)
+  if(ADHUC_SANITIZE)
+    message(FATAL_ERROR "ADHUC_TSAN and ADHUC_SANITIZE exclude each other")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=thread)
+endif()
+
 # The fuzz build (tools/fuzz.sh): everything instrumented for libFuzzer's
 # coverage, with ASan + UBSan; the fuzz programs add -fsanitize=fuzzer.
 if(ADHUC_FUZZ)

@@ -356,3 +356,41 @@ TEST(Cli, CompareSkipsWhatCannotBeTrainedAndTriesTheRest) {
   EXPECT_NE(r.output.find("compare: depth-cuboid: skipped: "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("no representation could be trained"), std::string::npos) << r.output;
 }
+
+// A live stream (--pace): every frame is answered or counted as dropped, and
+// the counts agree between the JSON lines, the summary and the --stats log.
+// (Whether frames are dropped depends on the machine; that the oldest are,
+// and counted, is FrameFeed.ALiveStreamDropsTheOldestFramesAndCountsThem.)
+TEST(Cli, ALiveStreamAnswersOrCountsEveryFrame) {
+  const auto dir = cliTemp("live");
+  const auto stats = dir / "s.csv";
+  const Result r =
+      run("--device cpu run sim:easy:3 --pace 1000 --queue 2 --total-frames 120 --json " +
+          (dir / "r.jsonl").string() + " --stats " + stats.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir / "r.jsonl");
+  std::int64_t previous = -1, lines = 0, dropped = -1;
+  for (std::string line; std::getline(in, line); ++lines) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_GT(j.at("frame").get<std::int64_t>(), previous);  // in order
+    previous = j.at("frame").get<std::int64_t>();
+    dropped = j.at("dropped").get<std::int64_t>();
+  }
+  EXPECT_EQ(lines + dropped, 120);
+  EXPECT_NE(r.output.find(std::to_string(120 - lines) + " of 120 frames dropped"),
+            std::string::npos)
+      << r.output;
+  std::ifstream csv(stats);
+  std::string header, row, last;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("elapsed_s,frames_read,frames_processed,dropped,", 0), 0u) << header;
+  while (std::getline(csv, row)) last = row;
+  std::stringstream fields(last);
+  std::vector<std::string> f;
+  for (std::string v; std::getline(fields, v, ',');) f.push_back(v);
+  ASSERT_GE(f.size(), 4u) << last;
+  EXPECT_EQ(f[1], "120");
+  EXPECT_EQ(f[2], std::to_string(lines));
+  EXPECT_EQ(f[3], std::to_string(120 - lines));
+  std::filesystem::remove_all(dir);
+}

@@ -152,4 +152,8 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
   return out;
 }
 
+bool isLiveSource(const std::string& spec) {
+  return spec == "openni2" || spec.starts_with("openni2:");
+}
+
 }  // namespace adhuc

@@ -25,6 +25,7 @@
 #include "adhuc/saliency/saliency_response.hpp"
 #include "adhuc/saliency/spatial_filter.hpp"
 #include "adhuc/sources/armi_dataset.hpp"
+#include "adhuc/sources/frame_feed.hpp"
 #include "adhuc/sources/frame_source.hpp"
 #include "adhuc/sources/open.hpp"
 #include "adhuc/sources/openni2.hpp"

@@ -75,6 +75,13 @@ commands:
                           FRAMES frames (default 90), as JSON lines; --draw/--video
                           draw box, identity, activity and features; the model
                           defaults to $ADHUC_ACTIVITY_MODEL, else the shipped one
+      [--pace HZ] [--queue N] [--total-frames N] [--stats FILE.csv] [--stats-every SECONDS]
+                          --pace plays the source as a live sensor at HZ (an openni2
+                          device is live anyway): the frames are one stream, and
+                          when the engine falls behind the oldest of N (default 4)
+                          queued frames is dropped and counted; --stats writes
+                          throughput, drops, latency and memory every 10 s;
+                          --total-frames stops after N frames in all
   demo [--frames N] [--video FILE.avi] [--model MODEL]
                           the main job: simulate a Simon Says scene, recognize every
                           player with the shipped model, write adhuc_demo.avi and

@@ -1,13 +1,18 @@
 // adhuc run and adhuc demo: streaming recognition. Each person's current
 // activity is the model's answer for the bag of words of that person's
 // features over a sliding window of recent frames (docs/recognition.md).
+#include <unistd.h>
+
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -51,8 +56,12 @@ std::string defaultActivityModel() {
 }
 
 struct RunOptions {
-  std::string source, model, draw, video, jsonOut;
-  int window = 90;  // frames of features per decision: 3 s at 30 Hz
+  std::string source, model, draw, video, jsonOut, stats;
+  int window = 90;                // frames of features per decision: 3 s at 30 Hz
+  double paceHz = 0;              // --pace: play the source live at this rate
+  std::size_t queue = 4;          // --queue: FrameFeed::Parameters::capacity
+  double statsEveryS = 10.0;      // --stats-every
+  std::int64_t totalFrames = -1;  // --total-frames
   PipelineOptions pipeline;
 };
 
@@ -60,118 +69,257 @@ struct PersonState {
   std::deque<std::pair<std::int64_t, int>> words;  // (frame, word) in the window
   std::string activity;
   std::vector<double> scores;
+  std::int64_t lastSeen = 0;
 };
 
-// Streams one source: prints a JSON line per frame, draws if asked.
+// What runs on the frames of one stream: a sequence, or in a live run the
+// whole input.
+struct StreamPipeline {
+  StreamPipeline(const RunOptions& o, const Localizer::Parameters& lp, const SequenceOpener& seq,
+                 const recognition::ActivityModel& model)
+      : localizer(o.pipeline, lp),
+        tracker(trackerParameters(o.pipeline, seq)),
+        extractor(model.representation, model.features) {}
+  AnyLocalizer localizer;
+  Tracker tracker;
+  features::PersonFeatures extractor;
+  std::map<int, PersonState> people;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const auto k = std::size_t(std::clamp(q * double(v.size() - 1), 0.0, double(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  return v[k];
+}
+
+// The whole run's latencies, in constant memory (a run may last for days):
+// 0.25 ms buckets up to 10 s, and one for anything slower.
+class LatencyHistogram {
+ public:
+  void add(double ms) {
+    const double b = std::max(ms, 0.0) / kBucketMs;
+    ++counts_[b < double(kBuckets) ? std::size_t(b) : kBuckets];
+    ++total_;
+  }
+  // The bucket's upper edge: "at most this".
+  double percentile(double q) const {
+    if (total_ == 0) return 0;
+    const auto want = std::uint64_t(std::ceil(q * double(total_)));
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i <= kBuckets; ++i)
+      if ((seen += counts_[i]) >= std::max<std::uint64_t>(want, 1))
+        return i == kBuckets ? std::numeric_limits<double>::infinity() : double(i + 1) * kBucketMs;
+    return std::numeric_limits<double>::infinity();
+  }
+
+ private:
+  static constexpr double kBucketMs = 0.25;
+  static constexpr std::size_t kBuckets = 40000;
+  std::vector<std::uint64_t> counts_ = std::vector<std::uint64_t>(kBuckets + 1, 0);
+  std::uint64_t total_ = 0;
+};
+
+double residentMiB() {
+  std::ifstream statm("/proc/self/statm");
+  std::uint64_t size = 0, resident = 0;
+  if (!(statm >> size >> resident)) return 0;
+  return double(resident) * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+// --stats FILE: one CSV row per interval, flushed as it is written, so that a
+// run stopped half way keeps what it measured (a log, not a data file).
+class StatsLog {
+ public:
+  StatsLog(const std::string& path, double everyS) : everyS_(everyS) {
+    if (path.empty()) return;
+    out_.open(path, std::ios::trunc);
+    if (!out_) throw Error(path + ": cannot write the statistics");
+    out_ << "elapsed_s,frames_read,frames_processed,dropped,late,queued,most_queued,"
+            "latency_ms_p50,latency_ms_p99,latency_ms_max,process_ms_mean,resident_mib,people\n"
+         << std::flush;
+    path_ = path;
+  }
+  void frame(double latencyMs, double processMs) {
+    latency_.push_back(latencyMs);
+    processMs_ += processMs;
+  }
+  void maybeWrite(const FrameFeed& feed, std::size_t people, bool last = false) {
+    if (!out_.is_open()) return;
+    const double t = secondsSince(start_);
+    if (!last && t < nextS_) return;
+    nextS_ = t + everyS_;
+    const auto c = feed.counts();
+    out_ << std::fixed << std::setprecision(1) << t << "," << c.read << "," << c.delivered << ","
+         << c.dropped << "," << c.late << "," << c.queued << "," << c.mostQueued << ","
+         << std::setprecision(2) << percentile(latency_, 0.5) << "," << percentile(latency_, 0.99)
+         << "," << (latency_.empty() ? 0.0 : *std::max_element(latency_.begin(), latency_.end()))
+         << "," << (latency_.empty() ? 0.0 : processMs_ / double(latency_.size())) << ","
+         << std::setprecision(1) << residentMiB() << "," << people << "\n"
+         << std::flush;
+    if (!out_) throw Error(path_ + ": cannot write the statistics");
+    latency_.clear();
+    processMs_ = 0;
+  }
+
+ private:
+  static double secondsSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  }
+  std::ofstream out_;
+  std::string path_;
+  double everyS_, nextS_ = 0;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::vector<double> latency_;  // this interval's
+  double processMs_ = 0;
+};
+
+// Streams the source: prints a JSON line per frame, draws if asked. A live
+// source (a sensor, or --pace) is one stream whose frames are dropped, and
+// counted, when the engine falls behind (FrameFeed); a recording is read as
+// fast as the engine goes, sequence by sequence, and nothing is dropped.
 int runStream(const RunOptions& o, const DeviceSelection& device) {
   const auto model = recognition::ActivityModel::load(o.model);
   auto sequences = limit(openSequences(o.source, o.pipeline.split), o.pipeline);
   if (sequences.empty()) usageError("run: '" + o.source + "' holds no sequence");
+  const bool live = o.paceHz > 0 || isLiveSource(o.source);
+  FrameFeed::Parameters fp;
+  fp.capacity = o.queue;
+  fp.paceHz = o.paceHz;
+  fp.whenFull = live ? FrameFeed::WhenFull::DropOldest : FrameFeed::WhenFull::Wait;
+  fp.continuous = live;
+  fp.framesPerSequence = o.pipeline.maxFrames;
+  fp.totalFrames = o.totalFrames;
   auto backend = makeBackend(device);
   std::cerr << "run: " << backend->description() << "; model " << model.name << "\n";
+  if (live)
+    std::cerr << "run: a live stream"
+              << (o.paceHz > 0 ? " played at " + std::to_string(o.paceHz) + " frames/s" : "")
+              << ": when the engine falls behind, the oldest of " << o.queue
+              << " queued frames is dropped (counted)\n";
   if (!o.draw.empty()) fs::create_directories(o.draw);
+  StatsLog stats(o.stats, o.statsEveryS);
   cv::VideoWriter video;
   std::ostringstream lines;
   std::int64_t frames = 0;
   double ms = 0;
+  LatencyHistogram latencies;
   const Localizer::Parameters lp = localizerParameters(o.pipeline);
-  for (std::size_t s = 0; s < sequences.size(); ++s) {
-    features::PersonFeatures extractor(model.representation, model.features);
-    std::map<int, PersonState> people;
-    runSequence(
-        sequences[s], o.pipeline, lp, [](const RgbdFrame&, const FrameSource&) {},
-        [&](const FrameRun& r, const FrameSource&) {
-          const auto t0 = std::chrono::steady_clock::now();
-          const auto feats = extractor.process(*backend, r.frame, r.regions);
-          recognition::DescriptorMatrix d(description::kDescriptorLength);
-          for (const auto& f : feats) d.add(f.descriptor);
-          const auto words = recognition::assignWords(*backend, d, model.codebook);
-          for (std::size_t i = 0; i < feats.size(); ++i)
-            people[feats[i].person].words.emplace_back(feats[i].frame, words[i]);
-          // Decide for everyone in view from their window.
-          std::vector<std::vector<float>> histograms;
-          std::vector<int> ids;
-          for (const auto& reg : r.regions) {
-            auto& p = people[reg.id];
-            while (!p.words.empty() && p.words.front().first <= r.frame.index - o.window)
-              p.words.pop_front();
-            if (p.words.empty()) continue;
-            std::vector<int> w;
-            for (const auto& [t, word] : p.words) w.push_back(word);
-            histograms.push_back(recognition::wordHistogram(w, model.codebook.words.rows()));
-            ids.push_back(reg.id);
-          }
-          if (!histograms.empty()) {
-            const auto dec = model.decisions(
-                *backend, recognition::histogramRows(histograms, model.codebook.words.rows()));
-            for (std::size_t k = 0; k < ids.size(); ++k) {
-              auto& p = people[ids[k]];
-              p.scores.assign(std::size_t(dec.width()), 0.0);
-              int best = 0;
-              for (int a = 0; a < dec.width(); ++a) {
-                p.scores[std::size_t(a)] = dec.at(a, int(k));
-                if (dec.at(a, int(k)) > dec.at(best, int(k))) best = a;
-              }
-              p.activity = model.activities[std::size_t(best)];
-            }
-          }
-          ms += r.localizeMs + r.trackMs + msSince(t0);
-          ++frames;
-          nlohmann::json line{{"sequence", sequences[s].name},
-                              {"frame", r.frame.index},
-                              {"people", nlohmann::json::array()}};
-          for (const auto& reg : r.regions) {
-            const auto& p = people[reg.id];
-            nlohmann::json j{
-                {"id", reg.id},
-                {"box", {reg.box.x, reg.box.y, reg.box.width, reg.box.height}},
-                {"center", {reg.centroid[0], reg.centroid[1], reg.centroid[2]}},
-                {"activity", p.activity.empty() ? nullptr : nlohmann::json(p.activity)}};
-            if (!p.scores.empty()) {
-              nlohmann::json sc = nlohmann::json::object();
-              for (std::size_t a = 0; a < p.scores.size(); ++a)
-                sc[model.activities[a]] = p.scores[a];
-              j["scores"] = sc;
-            }
-            line["people"].push_back(j);
-          }
-          (o.jsonOut.empty() ? std::cout : lines) << line.dump() << "\n";
-          if (o.draw.empty() && o.video.empty()) return;
-          cv::Mat img = frameImage(r.frame);
-          for (const auto& f : feats)  // features are of an earlier frame: drawn where they were
-            cv::circle(img, cv::Point(f.x, f.y), std::max(2, f.region.side / 2), idColor(f.person),
-                       1, cv::LINE_AA);
-          for (const auto& reg : r.regions) {
-            const cv::Scalar c = idColor(reg.id);
-            cv::rectangle(img, cv::Rect(reg.box.x, reg.box.y, reg.box.width, reg.box.height), c, 2);
-            const auto& p = people[reg.id];
-            const std::string label = "#" + std::to_string(reg.id) + " " +
-                                      (p.activity.empty() ? std::string("...") : p.activity);
-            cv::putText(img, label, cv::Point(reg.box.x + 2, std::max(14, reg.box.y - 5)),
-                        cv::FONT_HERSHEY_SIMPLEX, 0.6, c, 2);
-          }
-          cv::putText(img, "frame " + std::to_string(r.frame.index), cv::Point(6, img.rows - 8),
-                      cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1);
-          if (!o.draw.empty()) {
-            char name[64];
-            std::snprintf(name, sizeof name, "s%03zu_%06lld.png", s,
-                          static_cast<long long>(r.frame.index));
-            const auto file = fs::path(o.draw) / name;
-            if (!cv::imwrite(file.string(), img)) throw Error(file.string() + ": cannot write");
-          }
-          if (!o.video.empty()) {
-            if (!video.isOpened()) {
-              const auto tmp = fs::path(o.video).parent_path() /
-                               ("." + fs::path(o.video).filename().string() + ".partial.avi");
-              video.open(tmp.string(), cv::CAP_OPENCV_MJPEG,
-                         cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                         r.frame.camera.fps > 0 ? r.frame.camera.fps : 30.0, img.size());
-              if (!video.isOpened()) throw Error(o.video + ": cannot write the video");
-            }
-            video.write(img);
-          }
-        });
+  FrameFeed feed(sequences, fp);
+  std::optional<StreamPipeline> pipe;
+  std::size_t current = 0;
+  while (auto arrival = feed.next()) {
+    const std::size_t s = arrival->sequence;
+    if (!pipe || (!live && s != current)) pipe.emplace(o, lp, sequences[s], model);
+    current = s;
+    const RgbdFrame& frame = arrival->frame;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto loc = pipe->localizer.localize(frame);
+    const auto regions = pipe->tracker.update(frame, loc);
+    const auto feats = pipe->extractor.process(*backend, frame, regions);
+    recognition::DescriptorMatrix d(description::kDescriptorLength);
+    for (const auto& f : feats) d.add(f.descriptor);
+    const auto words = recognition::assignWords(*backend, d, model.codebook);
+    auto& people = pipe->people;
+    for (std::size_t i = 0; i < feats.size(); ++i)
+      people[feats[i].person].words.emplace_back(feats[i].frame, words[i]);
+    // Decide for everyone in view from their window.
+    std::vector<std::vector<float>> histograms;
+    std::vector<int> ids;
+    for (const auto& reg : regions) {
+      auto& p = people[reg.id];
+      p.lastSeen = frame.index;
+      while (!p.words.empty() && p.words.front().first <= frame.index - o.window)
+        p.words.pop_front();
+      if (p.words.empty()) continue;
+      std::vector<int> w;
+      for (const auto& [t, word] : p.words) w.push_back(word);
+      histograms.push_back(recognition::wordHistogram(w, model.codebook.words.rows()));
+      ids.push_back(reg.id);
+    }
+    // Forget who has been out of view for a whole window: a stream that runs
+    // for hours meets many people.
+    for (auto it = people.begin(); it != people.end();)
+      it = it->second.lastSeen < frame.index - o.window - pipe->extractor.latencyFrames()
+               ? people.erase(it)
+               : std::next(it);
+    if (!histograms.empty()) {
+      const auto dec = model.decisions(
+          *backend, recognition::histogramRows(histograms, model.codebook.words.rows()));
+      for (std::size_t k = 0; k < ids.size(); ++k) {
+        auto& p = people[ids[k]];
+        p.scores.assign(std::size_t(dec.width()), 0.0);
+        int best = 0;
+        for (int a = 0; a < dec.width(); ++a) {
+          p.scores[std::size_t(a)] = dec.at(a, int(k));
+          if (dec.at(a, int(k)) > dec.at(best, int(k))) best = a;
+        }
+        p.activity = model.activities[std::size_t(best)];
+      }
+    }
+    const double processMs = msSince(t0);
+    ms += processMs;
+    ++frames;
+    nlohmann::json line{{"sequence", sequences[s].name},
+                        {"frame", frame.index},
+                        {"people", nlohmann::json::array()}};
+    if (live) line["dropped"] = feed.counts().dropped;  // so far
+    for (const auto& reg : regions) {
+      const auto& p = people[reg.id];
+      nlohmann::json j{{"id", reg.id},
+                       {"box", {reg.box.x, reg.box.y, reg.box.width, reg.box.height}},
+                       {"center", {reg.centroid[0], reg.centroid[1], reg.centroid[2]}},
+                       {"activity", p.activity.empty() ? nullptr : nlohmann::json(p.activity)}};
+      if (!p.scores.empty()) {
+        nlohmann::json sc = nlohmann::json::object();
+        for (std::size_t a = 0; a < p.scores.size(); ++a) sc[model.activities[a]] = p.scores[a];
+        j["scores"] = sc;
+      }
+      line["people"].push_back(j);
+    }
+    (o.jsonOut.empty() ? std::cout : lines) << line.dump() << "\n";
+    if (!o.draw.empty() || !o.video.empty()) {
+      cv::Mat img = frameImage(frame);
+      for (const auto& f : feats)  // features are of an earlier frame: drawn where they were
+        cv::circle(img, cv::Point(f.x, f.y), std::max(2, f.region.side / 2), idColor(f.person), 1,
+                   cv::LINE_AA);
+      for (const auto& reg : regions) {
+        const cv::Scalar c = idColor(reg.id);
+        cv::rectangle(img, cv::Rect(reg.box.x, reg.box.y, reg.box.width, reg.box.height), c, 2);
+        const auto& p = people[reg.id];
+        const std::string label = "#" + std::to_string(reg.id) + " " +
+                                  (p.activity.empty() ? std::string("...") : p.activity);
+        cv::putText(img, label, cv::Point(reg.box.x + 2, std::max(14, reg.box.y - 5)),
+                    cv::FONT_HERSHEY_SIMPLEX, 0.6, c, 2);
+      }
+      cv::putText(img, "frame " + std::to_string(frame.index), cv::Point(6, img.rows - 8),
+                  cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1);
+      if (!o.draw.empty()) {
+        char name[64];
+        std::snprintf(name, sizeof name, "s%03zu_%06lld.png", s,
+                      static_cast<long long>(frame.index));
+        const auto file = fs::path(o.draw) / name;
+        if (!cv::imwrite(file.string(), img)) throw Error(file.string() + ": cannot write");
+      }
+      if (!o.video.empty()) {
+        if (!video.isOpened()) {
+          const auto tmp = fs::path(o.video).parent_path() /
+                           ("." + fs::path(o.video).filename().string() + ".partial.avi");
+          video.open(tmp.string(), cv::CAP_OPENCV_MJPEG,
+                     cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                     frame.camera.fps > 0 ? frame.camera.fps : 30.0, img.size());
+          if (!video.isOpened()) throw Error(o.video + ": cannot write the video");
+        }
+        video.write(img);
+      }
+    }
+    // From the frame's arrival to its answer: queueing included.
+    const double latencyMs = msSince(arrival->arrived);
+    latencies.add(latencyMs);
+    stats.frame(latencyMs, processMs);
+    stats.maybeWrite(feed, pipe->people.size());
   }
+  stats.maybeWrite(feed, pipe ? pipe->people.size() : 0, true);
   if (video.isOpened()) {
     video.release();
     const auto tmp = fs::path(o.video).parent_path() /
@@ -179,9 +327,18 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
     fs::rename(tmp, o.video);  // the finished video appears at once
   }
   if (!o.jsonOut.empty()) writeFileAtomically(o.jsonOut, lines.str());
+  const auto c = feed.counts();
   std::cerr << "run: " << frames << " frames, " << std::fixed << std::setprecision(2)
             << (frames ? ms / double(frames) : 0.0) << " ms per frame ("
-            << (ms > 0 ? 1000.0 * double(frames) / ms : 0.0) << " frames/s), the whole pipeline\n";
+            << (ms > 0 ? 1000.0 * double(frames) / ms : 0.0) << " frames/s), the whole pipeline";
+  // (Read ahead from a file, a frame waits in the queue by design: its
+  // latency says nothing.)
+  if (live)
+    std::cerr << "; latency from arrival to answer: median " << latencies.percentile(0.5)
+              << " ms, 99th percentile " << latencies.percentile(0.99) << " ms; " << c.dropped
+              << " of " << c.read << " frames dropped";
+  if (c.late) std::cerr << "; " << c.late << " frames came from the source after their time";
+  std::cerr << "\n";
   return 0;
 }
 
@@ -204,6 +361,16 @@ int cmdRun(const std::vector<std::string>& args, const DeviceSelection& device) 
       o.video = value();
     else if (a == "--json")
       o.jsonOut = value();
+    else if (a == "--stats")
+      o.stats = value();
+    else if (a == "--stats-every")
+      o.statsEveryS = double(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 86400));
+    else if (a == "--total-frames")
+      o.totalFrames = std::int64_t(parseNumber(a, value()));
+    else if (a == "--pace")
+      o.paceHz = double(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 10000));
+    else if (a == "--queue")
+      o.queue = std::size_t(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 1000));
     else if (a == "--window")
       o.window = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 100000));
     else if (!a.starts_with("-") && o.source.empty())

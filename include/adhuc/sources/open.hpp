@@ -32,4 +32,8 @@ struct SequenceOpener {
 std::vector<SequenceOpener> openSequences(const std::string& spec,
                                           std::optional<armi::Split> only = std::nullopt);
 
+// Whether `spec` names a live sensor (openni2[:URI]): one that streams at its
+// own rate and does not wait for the engine (FrameFeed::WhenFull::DropOldest).
+bool isLiveSource(const std::string& spec);
+
 }  // namespace adhuc

@@ -1,0 +1,168 @@
+#include "adhuc/sources/frame_feed.hpp"
+
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <utility>
+
+#include "adhuc/error.hpp"
+
+namespace adhuc {
+
+struct FrameFeed::State {
+  std::vector<SequenceOpener> sequences;
+  std::vector<std::string> names;
+  Parameters p;
+
+  mutable std::mutex mutex;
+  std::condition_variable changed;           // a frame queued, room made, the end, or stop
+  std::deque<std::optional<Arrival>> queue;  // (optional: GCC 12 warned moving out of a plain one)
+  Counts counts;
+  bool finished = false;  // the reader has queued everything it will
+  bool stop = false;      // the feed is being destroyed
+  std::exception_ptr error;
+  std::thread reader;
+
+  void read();
+  // False when stopping.
+  bool push(Arrival a);
+  bool waitUntil(Clock::time_point t);
+};
+
+bool FrameFeed::State::waitUntil(Clock::time_point t) {
+  std::unique_lock lock(mutex);
+  return !changed.wait_until(lock, t, [&] { return stop; });
+}
+
+bool FrameFeed::State::push(Arrival a) {
+  std::unique_lock lock(mutex);
+  if (p.whenFull == WhenFull::Wait)
+    changed.wait(lock, [&] { return stop || queue.size() < p.capacity; });
+  if (stop) return false;
+  if (queue.size() >= p.capacity) {  // DropOldest: the engine is behind
+    queue.pop_front();
+    ++counts.dropped;
+  }
+  a.arrived = Clock::now();
+  queue.emplace_back(std::move(a));
+  counts.mostQueued = std::max(counts.mostQueued, queue.size());
+  changed.notify_all();
+  return true;
+}
+
+void FrameFeed::State::read() {
+  try {
+    const Clock::time_point start = Clock::now();
+    std::uint64_t k = 0;  // frames of the whole stream so far
+    std::optional<std::int64_t> lastIndex;
+    double lastTimestampS = 0, periodS = 1.0 / 30.0;
+    for (std::size_t s = 0; s < sequences.size(); ++s) {
+      auto source = sequences[s].open();
+      if (source->camera().fps > 0) periodS = 1.0 / source->camera().fps;
+      // Where this sequence's first frame goes in the stream: the first
+      // sequence keeps its numbers and times, a later one follows on.
+      std::optional<std::int64_t> firstIndex;
+      double firstTimestampS = 0;
+      std::int64_t baseIndex = 0;
+      double baseTimestampS = 0;
+      for (std::int64_t n = 0; p.framesPerSequence < 0 || n < p.framesPerSequence; ++n) {
+        if (p.totalFrames >= 0 && k >= std::uint64_t(p.totalFrames)) break;
+        {
+          const std::lock_guard lock(mutex);
+          if (stop) return;
+        }
+        auto f = source->next();
+        if (!f) break;
+        {
+          const std::lock_guard lock(mutex);
+          ++counts.read;
+        }
+        if (p.continuous) {
+          if (!firstIndex) {
+            firstIndex = f->index;
+            firstTimestampS = f->timestampS;
+            baseIndex = lastIndex ? *lastIndex + 1 : f->index;
+            baseTimestampS = lastIndex ? lastTimestampS + periodS : f->timestampS;
+          }
+          f->index = baseIndex + (f->index - *firstIndex);  // gaps within a sequence stay
+          f->timestampS = baseTimestampS + (f->timestampS - firstTimestampS);
+        }
+        lastIndex = f->index;
+        lastTimestampS = f->timestampS;
+        if (p.paceHz > 0) {
+          const auto release = start + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(double(k) / p.paceHz));
+          // Late: a whole period after its time (the source is slower than
+          // the pace: the simulator rendering, or a disk).
+          const auto period = std::chrono::duration_cast<Clock::duration>(
+              std::chrono::duration<double>(1.0 / p.paceHz));
+          if (Clock::now() > release + period) {
+            const std::lock_guard lock(mutex);
+            ++counts.late;
+          } else if (!waitUntil(release)) {
+            return;
+          }
+        }
+        ++k;
+        if (!push(Arrival{std::move(*f), s, {}})) return;
+      }
+    }
+  } catch (...) {
+    const std::lock_guard lock(mutex);
+    error = std::current_exception();
+  }
+  const std::lock_guard lock(mutex);
+  finished = true;
+  changed.notify_all();
+}
+
+FrameFeed::FrameFeed(std::vector<SequenceOpener> sequences, const Parameters& parameters)
+    : state_(std::make_unique<State>()) {
+  if (parameters.capacity < 1) throw InvalidArgument("FrameFeed: capacity must be at least 1");
+  if (!(parameters.paceHz >= 0) || !std::isfinite(parameters.paceHz))
+    throw InvalidArgument("FrameFeed: the pace must be a finite rate >= 0");
+  state_->p = parameters;
+  for (const auto& s : sequences) state_->names.push_back(s.name);
+  state_->sequences = std::move(sequences);
+  state_->reader = std::thread([s = state_.get()] { s->read(); });
+}
+
+FrameFeed::~FrameFeed() {
+  {
+    const std::lock_guard lock(state_->mutex);
+    state_->stop = true;
+    state_->changed.notify_all();
+  }
+  state_->reader.join();
+}
+
+std::optional<FrameFeed::Arrival> FrameFeed::next() {
+  std::unique_lock lock(state_->mutex);
+  state_->changed.wait(lock, [&] { return !state_->queue.empty() || state_->finished; });
+  if (state_->queue.empty()) {
+    if (state_->error) std::rethrow_exception(std::exchange(state_->error, nullptr));
+    return std::nullopt;
+  }
+  std::optional<Arrival> a;
+  a.swap(state_->queue.front());
+  state_->queue.pop_front();
+  ++state_->counts.delivered;
+  state_->changed.notify_all();  // room for a waiting reader
+  return a;
+}
+
+FrameFeed::Counts FrameFeed::counts() const {
+  const std::lock_guard lock(state_->mutex);
+  Counts c = state_->counts;
+  c.queued = state_->queue.size();
+  return c;
+}
+
+const FrameFeed::Parameters& FrameFeed::parameters() const { return state_->p; }
+
+const std::vector<std::string>& FrameFeed::names() const { return state_->names; }
+
+}  // namespace adhuc
