@@ -1,5 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# The ThreadSanitizer build's tests are run by tools/tsan.sh, which sets
+# TSAN_OPTIONS with tests/tsan.supp: listing them at build time without it
+# fails on OpenNI2's own reports at exit (tests/tsan.supp says which).
+if(ADHUC_TSAN)
+  macro(gtest_discover_tests)
+  endmacro()
+endif()
 
 # Unit tests of the library, the CLI and the OpenCL runtime.
 add_executable(adhuc_tests
@@ -75,8 +82,8 @@ gtest_discover_tests(adhuc_conformance_tests
   DISCOVERY_TIMEOUT 60)
 
 # The installed package works for a project outside this tree. Not in the
-# sanitizer build, whose static library needs the sanitizer runtime to link.
-if(NOT ADHUC_SANITIZE)
+# sanitizer builds, whose static library needs the sanitizer runtime to link.
+if(NOT ADHUC_SANITIZE AND NOT ADHUC_TSAN)
   add_test(NAME install_and_consume_package
     COMMAND ${CMAKE_COMMAND}
       -DBUILD_DIR=${PROJECT_BINARY_DIR}

@@ -23,12 +23,15 @@ start=$(date +%s)
   --stats-every 60 "$@" >/dev/null 2>"$out/soak.log" || { cat "$out/soak.log" >&2; exit 1; }
 cat "$out/soak.log"
 echo "soak: $(( $(date +%s) - start )) s of wall time"
-# The first and last minute, the extremes over the whole run.
-awk -F, 'NR == 2 { first = $12 } NR > 1 {
+# Memory after the first minute (row 1 is the first frame) and at the end;
+# the extremes over the whole run.
+awk -F, 'NR == 3 { first = $12 } NR > 1 {
            if ($12 > rss) rss = $12; if ($10 > lat) lat = $10; if ($9 > p99) p99 = $9
+           features += $14; if ($14 == 0) dry++; rows++
            last = $0; lastRss = $12 }
          END { split(last, l, ",")
                printf "soak: %d frames read, %d processed, %d dropped (%.2f%%), %d late from the source\n", l[2], l[3], l[4], 100 * l[4] / l[2], l[5]
                printf "soak: resident memory %.1f MiB after the first minute, %.1f MiB at the end, %.1f MiB at most\n", first, lastRss, rss
-               printf "soak: latency from arrival to answer: worst minute p99 %.1f ms, worst frame %.1f ms\n", p99, lat }' \
+               printf "soak: latency from arrival to answer: worst minute p99 %.1f ms, worst frame %.1f ms\n", p99, lat
+               printf "soak: %d features in all; %d of %d minutes without any\n", features, dry, rows }' \
   "$out/soak.csv"

@@ -46,3 +46,10 @@ ASAN_OPTIONS="abort_on_error=1" \
 LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE long
+
+# ThreadSanitizer over the threaded parts: a third full build, so not in the
+# default run (docs/reliability.md, "Threads").
+if [ "${ADHUC_TEST_TSAN:-0}" = 1 ]; then
+  echo "== the threaded parts under ThreadSanitizer (build-tsan/)"
+  tools/tsan.sh
+fi

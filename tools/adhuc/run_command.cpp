@@ -136,13 +136,14 @@ class StatsLog {
     out_.open(path, std::ios::trunc);
     if (!out_) throw Error(path + ": cannot write the statistics");
     out_ << "elapsed_s,frames_read,frames_processed,dropped,late,queued,most_queued,"
-            "latency_ms_p50,latency_ms_p99,latency_ms_max,process_ms_mean,resident_mib,people\n"
+            "latency_ms_p50,latency_ms_p99,latency_ms_max,process_ms_mean,resident_mib,people,features\n"
          << std::flush;
     path_ = path;
   }
-  void frame(double latencyMs, double processMs) {
+  void frame(double latencyMs, double processMs, std::size_t features) {
     latency_.push_back(latencyMs);
     processMs_ += processMs;
+    features_ += features;
   }
   void maybeWrite(const FrameFeed& feed, std::size_t people, bool last = false) {
     if (!out_.is_open()) return;
@@ -155,11 +156,12 @@ class StatsLog {
          << std::setprecision(2) << percentile(latency_, 0.5) << "," << percentile(latency_, 0.99)
          << "," << (latency_.empty() ? 0.0 : *std::max_element(latency_.begin(), latency_.end()))
          << "," << (latency_.empty() ? 0.0 : processMs_ / double(latency_.size())) << ","
-         << std::setprecision(1) << residentMiB() << "," << people << "\n"
+         << std::setprecision(1) << residentMiB() << "," << people << "," << features_ << "\n"
          << std::flush;
     if (!out_) throw Error(path_ + ": cannot write the statistics");
     latency_.clear();
     processMs_ = 0;
+    features_ = 0;
   }
 
  private:
@@ -172,6 +174,7 @@ class StatsLog {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::vector<double> latency_;  // this interval's
   double processMs_ = 0;
+  std::uint64_t features_ = 0;
 };
 
 // Streams the source: prints a JSON line per frame, draws if asked. A live
@@ -316,7 +319,7 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
     // From the frame's arrival to its answer: queueing included.
     const double latencyMs = msSince(arrival->arrived);
     latencies.add(latencyMs);
-    stats.frame(latencyMs, processMs);
+    stats.frame(latencyMs, processMs, feats.size());
     stats.maybeWrite(feed, pipe->people.size());
   }
   stats.maybeWrite(feed, pipe ? pipe->people.size() : 0, true);
