@@ -27,10 +27,10 @@ echo "soak: $(( $(date +%s) - start )) s of wall time"
 # the extremes over the whole run.
 awk -F, 'NR == 3 { first = $12 } NR > 1 {
            if ($12 > rss) rss = $12; if ($10 > lat) lat = $10; if ($9 > p99) p99 = $9
-           features += $14; if ($14 == 0) dry++; rows++
+           features += $14; if (NR > 2) { if ($14 == 0) dry++; rows++ }
            last = $0; lastRss = $12 }
          END { split(last, l, ",")
-               printf "soak: %d frames read, %d processed, %d dropped (%.2f%%), %d late from the source\n", l[2], l[3], l[4], 100 * l[4] / l[2], l[5]
+               printf "soak: %d frames read in %.0f s (%.2f frames/s), %d processed, %d dropped (%.2f%%), %d a period or more late from the source\n", l[2], l[1], l[2] / l[1], l[3], l[4], 100 * l[4] / l[2], l[5]
                printf "soak: resident memory %.1f MiB after the first minute, %.1f MiB at the end, %.1f MiB at most\n", first, lastRss, rss
                printf "soak: latency from arrival to answer: worst minute p99 %.1f ms, worst frame %.1f ms\n", p99, lat
                printf "soak: %d features in all; %d of %d minutes without any\n", features, dry, rows }' \

@@ -55,7 +55,9 @@ bool FrameFeed::State::push(Arrival a) {
 
 void FrameFeed::State::read() {
   try {
-    const Clock::time_point start = Clock::now();
+    // The pace's clock starts at the first frame, as a sensor's does when it
+    // starts streaming: opening the first source is not the stream's time.
+    std::optional<Clock::time_point> start;
     std::uint64_t k = 0;  // frames of the whole stream so far
     std::optional<std::int64_t> lastIndex;
     double lastTimestampS = 0, periodS = 1.0 / 30.0;
@@ -93,8 +95,9 @@ void FrameFeed::State::read() {
         lastIndex = f->index;
         lastTimestampS = f->timestampS;
         if (p.paceHz > 0) {
-          const auto release = start + std::chrono::duration_cast<Clock::duration>(
-                                           std::chrono::duration<double>(double(k) / p.paceHz));
+          if (!start) start = Clock::now();
+          const auto release = *start + std::chrono::duration_cast<Clock::duration>(
+                                            std::chrono::duration<double>(double(k) / p.paceHz));
           // Late: a whole period after its time (the source is slower than
           // the pace: the simulator rendering, or a disk).
           const auto period = std::chrono::duration_cast<Clock::duration>(
