@@ -377,7 +377,7 @@ TEST(Cli, ALiveStreamAnswersOrCountsEveryFrame) {
     dropped = j.at("dropped").get<std::int64_t>();
   }
   EXPECT_EQ(lines + dropped, 120);
-  EXPECT_NE(r.output.find(std::to_string(120 - lines) + " of 120 frames dropped"),
+  EXPECT_NE(r.output.find("; " + std::to_string(120 - lines) + " of 120 frames dropped"),
             std::string::npos)
       << r.output;
   std::ifstream csv(stats);

@@ -163,7 +163,9 @@ TEST(KilledWriter, TheFileIsTheOldOrTheNewNeverHalf) {
     for (const auto& name : namesIn(tmp.path))  // a killed writer may leave its temporary
       if (name != "big.bin") fs::remove(tmp.path / name);
   }
-  EXPECT_GT(sawOld + sawNew, 0);
+  // At 0 ms the kill lands long before 32 MB are written: at least one
+  // writer really was killed half way (and left the old file).
+  EXPECT_GT(sawOld, 0) << sawNew << " of 8 writers finished before the kill";
 }
 
 // A source that misbehaves: whatever it is, FrameSource::next() refuses

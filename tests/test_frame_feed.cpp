@@ -5,6 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <limits>
+#include <memory>
+#include <mutex>
 #include <thread>
 
 #include "adhuc/adhuc.hpp"
@@ -46,6 +50,47 @@ SequenceOpener counting(std::int64_t first, std::int64_t count, std::int64_t fai
           [=] { return std::unique_ptr<FrameSource>(new CountingSource(first, count, failAt)); }};
 }
 
+// A source that reads frame i only once the test has allowed i + 1 frames:
+// the test decides when frames arrive.
+struct Gate {
+  std::mutex m;
+  std::condition_variable cv;
+  std::uint64_t allowed = 0;
+  void allow(std::uint64_t n) {
+    const std::lock_guard lock(m);
+    allowed = n;
+    cv.notify_all();
+  }
+};
+struct OpenGateAtExit {  // so that a failing test never leaves the reader blocked
+  std::shared_ptr<Gate> gate;
+  ~OpenGateAtExit() { gate->allow(std::numeric_limits<std::uint64_t>::max()); }
+};
+struct GatedSource final : FrameSource {
+  std::shared_ptr<Gate> gate;
+  CountingSource frames;
+  std::uint64_t at = 0;
+  GatedSource(std::shared_ptr<Gate> g, std::int64_t count)
+      : gate(std::move(g)), frames(0, count, -1) {}
+  std::string name() const override { return "gated"; }
+  const CameraIntrinsics& camera() const override { return frames.cam; }
+
+ protected:
+  std::optional<RgbdFrame> read() override {
+    if (frames.at >= frames.count) return std::nullopt;  // the end needs no permission
+    std::unique_lock lock(gate->m);
+    gate->cv.wait(lock, [&] { return at < gate->allowed; });
+    ++at;
+    lock.unlock();
+    return frames.next();
+  }
+};
+
+SequenceOpener gated(std::shared_ptr<Gate> gate, std::int64_t count) {
+  return {"gated", std::nullopt, count,
+          [=] { return std::unique_ptr<FrameSource>(new GatedSource(gate, count)); }};
+}
+
 // Waits until `done` holds for the feed's counts.
 template <class Done>
 void waitFor(const FrameFeed& feed, Done done) {
@@ -85,25 +130,53 @@ TEST(FrameFeed, ARecordingReachesTheEngineWholeAndInOrder) {
   EXPECT_LE(c.mostQueued, 2u);
 }
 
-TEST(FrameFeed, ALiveStreamDropsTheOldestFramesAndCountsThem) {
+TEST(FrameFeed, ALiveStreamDropsAFullQueueAndCountsIt) {
   FrameFeed::Parameters p;
   p.capacity = 3;
-  p.whenFull = FrameFeed::WhenFull::DropOldest;
+  p.whenFull = FrameFeed::WhenFull::DropQueued;
   FrameFeed feed({counting(100, 40)}, p);
   // The engine takes nothing while all 40 frames arrive: the reader never
-  // waits, memory stays at three frames, and the newest three are kept.
-  waitFor(feed, [](const FrameFeed::Counts& c) { return c.read == 40 && c.dropped == 37; });
-  EXPECT_EQ(drain(feed), (std::vector<std::int64_t>{137, 138, 139}));
+  // waits and memory stays at three frames. Frames 103, 106, ..., 139 each
+  // find the queue full and replace the three queued before them.
+  waitFor(feed, [](const FrameFeed::Counts& c) { return c.read == 40 && c.dropped == 39; });
+  EXPECT_EQ(drain(feed), (std::vector<std::int64_t>{139}));
   const auto c = feed.counts();
-  EXPECT_EQ(c.delivered, 3u);
-  EXPECT_EQ(c.dropped, 37u);
+  EXPECT_EQ(c.delivered, 1u);
+  EXPECT_EQ(c.dropped, 39u);
   EXPECT_EQ(c.mostQueued, 3u);
+}
+
+TEST(FrameFeed, WhatALiveStreamDeliversComesInRunsOfConsecutiveFrames) {
+  // An engine slightly slower than its sensor: it takes a frame after each
+  // arrival but every fifth. The queue (4) grows by one frame per five and
+  // is full after frame 19; frame 20 then replaces the four queued. So the
+  // engine sees 0-15 and 20-39: one gap, not a gap every five frames (which
+  // would restart the temporal filter over and over).
+  auto gate = std::make_shared<Gate>();
+  FrameFeed::Parameters p;
+  p.capacity = 4;
+  p.whenFull = FrameFeed::WhenFull::DropQueued;
+  FrameFeed feed({gated(gate, 40)}, p);
+  const OpenGateAtExit opened{gate};
+  std::vector<std::int64_t> got;
+  for (std::uint64_t n = 1; n <= 40; ++n) {
+    gate->allow(n);
+    waitFor(feed,
+            [&](const FrameFeed::Counts& c) { return c.delivered + c.dropped + c.queued == n; });
+    if (n % 5 != 0) got.push_back(feed.next()->frame.index);
+  }
+  for (auto a = feed.next(); a; a = feed.next()) got.push_back(a->frame.index);
+  std::vector<std::int64_t> want;
+  for (int i = 0; i <= 15; ++i) want.push_back(i);
+  for (int i = 20; i <= 39; ++i) want.push_back(i);
+  EXPECT_EQ(got, want);
+  EXPECT_EQ(feed.counts().dropped, 4u);
 }
 
 TEST(FrameFeed, EveryFrameReadIsDeliveredInOrderOrCountedAsDropped) {
   FrameFeed::Parameters p;
   p.capacity = 4;
-  p.whenFull = FrameFeed::WhenFull::DropOldest;
+  p.whenFull = FrameFeed::WhenFull::DropQueued;
   FrameFeed feed({counting(0, 200)}, p);
   std::int64_t previous = -1;
   std::uint64_t got = 0;

@@ -30,8 +30,6 @@ std::string readText(const std::filesystem::path& path, std::size_t maxBytes) {
   return text;
 }
 
-namespace {
-// Writes all of `bytes` to `fd`; the reason on failure, "" on success.
 std::string writeAll(int fd, std::string_view bytes) {
   std::size_t done = 0;
   while (done < bytes.size()) {
@@ -42,7 +40,6 @@ std::string writeAll(int fd, std::string_view bytes) {
   }
   return {};
 }
-}  // namespace
 
 void writeChecked(const std::filesystem::path& path, std::string_view bytes) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -56,24 +53,9 @@ void writeChecked(const std::filesystem::path& path, std::string_view bytes) {
 }
 
 void writeAtomically(const std::filesystem::path& path, std::string_view bytes) {
-  const std::filesystem::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error(tmp.string() + ": cannot create: " + std::strerror(errno));
-  if (const std::string why = writeAll(fd, bytes); !why.empty()) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw Error(path.string() + ": write failed (" + why + "); the previous file is untouched");
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const std::string why = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw Error(path.string() + ": write failed (" + why + "); the previous file is untouched");
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw Error(path.string() + ": cannot replace (" + why + ")");
-  }
+  AtomicFileWriter w(path);
+  w.write(bytes);
+  w.commit();
 }
 
 nlohmann::json parseJsonText(const std::string& text, const std::string& name, int maxDepth) {
@@ -103,5 +85,46 @@ nlohmann::json parseJson(const std::filesystem::path& path, std::size_t maxBytes
 namespace adhuc {
 void writeFileAtomically(const std::filesystem::path& path, std::string_view bytes) {
   files::writeAtomically(path, bytes);
+}
+
+AtomicFileWriter::AtomicFileWriter(std::filesystem::path path)
+    : path_(std::move(path)), tmp_(path_.string() + ".tmp-" + std::to_string(::getpid())) {
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error(tmp_.string() + ": cannot create: " + std::strerror(errno));
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ < 0) return;
+  ::close(fd_);
+  ::unlink(tmp_.c_str());
+}
+
+void AtomicFileWriter::fail(const std::string& why) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  throw Error(path_.string() + ": " + why);
+}
+
+void AtomicFileWriter::write(std::string_view bytes) {
+  if (fd_ < 0) throw Error(path_.string() + ": written after commit or failure");
+  if (const std::string why = files::writeAll(fd_, bytes); !why.empty())
+    fail("write failed (" + why + "); the previous file is untouched");
+}
+
+void AtomicFileWriter::commit() {
+  if (fd_ < 0) throw Error(path_.string() + ": committed twice or after failure");
+  if (::fsync(fd_) != 0 || ::close(fd_) != 0) {
+    const std::string why = std::strerror(errno);
+    fd_ = -1;
+    ::unlink(tmp_.c_str());
+    throw Error(path_.string() + ": write failed (" + why + "); the previous file is untouched");
+  }
+  fd_ = -1;
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    ::unlink(tmp_.c_str());
+    throw Error(path_.string() + ": cannot replace (" + why + ")");
+  }
 }
 }  // namespace adhuc

@@ -19,6 +19,10 @@ void writeAtomically(const std::filesystem::path& path, std::string_view bytes);
 // durable and renamed into place as a whole. Error naming the path on failure.
 void writeChecked(const std::filesystem::path& path, std::string_view bytes);
 
+// Writes all of `bytes` to `fd`, again after short writes and EINTR; the
+// reason on failure, "" on success.
+std::string writeAll(int fd, std::string_view bytes);
+
 // Parses JSON with a nesting limit; DataError naming the file and the byte.
 nlohmann::json parseJsonText(const std::string& text, const std::string& name, int maxDepth = 32);
 nlohmann::json parseJson(const std::filesystem::path& path, std::size_t maxBytes = 256u << 20,

@@ -42,9 +42,12 @@ bool FrameFeed::State::push(Arrival a) {
   if (p.whenFull == WhenFull::Wait)
     changed.wait(lock, [&] { return stop || queue.size() < p.capacity; });
   if (stop) return false;
-  if (queue.size() >= p.capacity) {  // DropOldest: the engine is behind
-    queue.pop_front();
-    ++counts.dropped;
+  if (queue.size() >= p.capacity) {  // DropQueued: the engine is behind
+    // All of them: what the engine gets next stays a run of consecutive
+    // frames, which the temporal filter needs (one frame dropped at a time
+    // would leave a gap every few frames, and every gap restarts it).
+    counts.dropped += queue.size();
+    queue.clear();
   }
   a.arrived = Clock::now();
   queue.emplace_back(std::move(a));
@@ -60,10 +63,11 @@ void FrameFeed::State::read() {
     std::optional<Clock::time_point> start;
     std::uint64_t k = 0;  // frames of the whole stream so far
     std::optional<std::int64_t> lastIndex;
-    double lastTimestampS = 0, periodS = 1.0 / 30.0;
-    for (std::size_t s = 0; s < sequences.size(); ++s) {
+    double lastTimestampS = 0, periodS = 1.0 / 30.0;  // the last sequence's frame period
+    auto limitReached = [&] { return p.totalFrames >= 0 && k >= std::uint64_t(p.totalFrames); };
+    for (std::size_t s = 0; s < sequences.size() && !limitReached(); ++s) {
       auto source = sequences[s].open();
-      if (source->camera().fps > 0) periodS = 1.0 / source->camera().fps;
+      const double joinS = periodS;  // the gap at the join: one period of the stream so far
       // Where this sequence's first frame goes in the stream: the first
       // sequence keeps its numbers and times, a later one follows on.
       std::optional<std::int64_t> firstIndex;
@@ -71,7 +75,7 @@ void FrameFeed::State::read() {
       std::int64_t baseIndex = 0;
       double baseTimestampS = 0;
       for (std::int64_t n = 0; p.framesPerSequence < 0 || n < p.framesPerSequence; ++n) {
-        if (p.totalFrames >= 0 && k >= std::uint64_t(p.totalFrames)) break;
+        if (limitReached()) break;
         {
           const std::lock_guard lock(mutex);
           if (stop) return;
@@ -87,22 +91,28 @@ void FrameFeed::State::read() {
             firstIndex = f->index;
             firstTimestampS = f->timestampS;
             baseIndex = lastIndex ? *lastIndex + 1 : f->index;
-            baseTimestampS = lastIndex ? lastTimestampS + periodS : f->timestampS;
+            baseTimestampS = lastIndex ? lastTimestampS + joinS : f->timestampS;
           }
           f->index = baseIndex + (f->index - *firstIndex);  // gaps within a sequence stay
           f->timestampS = baseTimestampS + (f->timestampS - firstTimestampS);
         }
         lastIndex = f->index;
         lastTimestampS = f->timestampS;
+        if (source->camera().fps > 0) periodS = 1.0 / source->camera().fps;
         if (p.paceHz > 0) {
-          if (!start) start = Clock::now();
-          const auto release = *start + std::chrono::duration_cast<Clock::duration>(
-                                            std::chrono::duration<double>(double(k) / p.paceHz));
+          const auto since = [&](std::uint64_t frames) {
+            return std::chrono::duration_cast<Clock::duration>(
+                std::chrono::duration<double>(double(frames) / p.paceHz));
+          };
+          const auto now = Clock::now();
+          if (!start) start = now;
+          const auto release = *start + since(k);
           // Late: a whole period after its time (the source is slower than
-          // the pace: the simulator rendering, or a disk).
-          const auto period = std::chrono::duration_cast<Clock::duration>(
-              std::chrono::duration<double>(1.0 / p.paceHz));
-          if (Clock::now() > release + period) {
+          // the pace: the simulator rendering, a disk, opening the next
+          // scene). The clock then restarts from this frame, as a sensor's
+          // goes on from now rather than sending what it missed in a burst.
+          if (now > release + since(1)) {
+            start = now - since(k);
             const std::lock_guard lock(mutex);
             ++counts.late;
           } else if (!waitUntil(release)) {

@@ -2,8 +2,28 @@
 // Writing a file so that a crash, a full disk or a killed process leaves the
 // old file (or none) in place, never half of a new one.
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 namespace adhuc {
 void writeFileAtomically(const std::filesystem::path& path, std::string_view bytes);
+
+// The same for a file written piece by piece (a long run's output): the
+// pieces go to a temporary beside `path`, which replaces `path` only at
+// commit(). Destroyed uncommitted (an error, a stop), it removes the
+// temporary and leaves `path` as it was. Errors name `path` and the reason.
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(std::filesystem::path path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  void write(std::string_view bytes);
+  void commit();  // fsync, then rename over `path`
+
+ private:
+  void fail(const std::string& why);
+  std::filesystem::path path_, tmp_;
+  int fd_ = -1;
+};
 }  // namespace adhuc

@@ -86,9 +86,12 @@ struct StreamPipeline {
   std::map<int, PersonState> people;
 };
 
+// Nearest rank, as LatencyHistogram: the smallest value with at least q of
+// the values at or below it.
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
-  const auto k = std::size_t(std::clamp(q * double(v.size() - 1), 0.0, double(v.size() - 1)));
+  const double rank = std::ceil(q * double(v.size()));
+  const auto k = std::size_t(std::clamp(rank - 1.0, 0.0, double(v.size() - 1)));
   std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
   return v[k];
 }
@@ -136,7 +139,8 @@ class StatsLog {
     out_.open(path, std::ios::trunc);
     if (!out_) throw Error(path + ": cannot write the statistics");
     out_ << "elapsed_s,frames_read,frames_processed,dropped,late,queued,most_queued,"
-            "latency_ms_p50,latency_ms_p99,latency_ms_max,process_ms_mean,resident_mib,people,features\n"
+            "latency_ms_p50,latency_ms_p99,latency_ms_max,process_ms_mean,resident_mib,people,"
+            "features\n"
          << std::flush;
     path_ = path;
   }
@@ -189,7 +193,7 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
   FrameFeed::Parameters fp;
   fp.capacity = o.queue;
   fp.paceHz = o.paceHz;
-  fp.whenFull = live ? FrameFeed::WhenFull::DropOldest : FrameFeed::WhenFull::Wait;
+  fp.whenFull = live ? FrameFeed::WhenFull::DropQueued : FrameFeed::WhenFull::Wait;
   fp.continuous = live;
   fp.framesPerSequence = o.pipeline.maxFrames;
   fp.totalFrames = o.totalFrames;
@@ -198,12 +202,15 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
   if (live)
     std::cerr << "run: a live stream"
               << (o.paceHz > 0 ? " played at " + std::to_string(o.paceHz) + " frames/s" : "")
-              << ": when the engine falls behind, the oldest of " << o.queue
-              << " queued frames is dropped (counted)\n";
+              << ": when the engine falls behind, the queued frames (at most " << o.queue
+              << ") are dropped and counted\n";
   if (!o.draw.empty()) fs::create_directories(o.draw);
   StatsLog stats(o.stats, o.statsEveryS);
   cv::VideoWriter video;
-  std::ostringstream lines;
+  // --json: written as it goes (a live run may last for days), and in place
+  // only when the run ends well.
+  std::optional<AtomicFileWriter> jsonFile;
+  if (!o.jsonOut.empty()) jsonFile.emplace(o.jsonOut);
   std::int64_t frames = 0;
   double ms = 0;
   LatencyHistogram latencies;
@@ -240,9 +247,10 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
       histograms.push_back(recognition::wordHistogram(w, model.codebook.words.rows()));
       ids.push_back(reg.id);
     }
-    // Forget who has been out of view for a whole window: a stream that runs
-    // for hours meets many people.
-    for (auto it = people.begin(); it != people.end();)
+    // A live stream forgets who has been out of view for a whole window: it
+    // may run for days and meet many people. (A recording's sequence keeps
+    // everyone it met, as it always did; it ends.)
+    for (auto it = people.begin(); live && it != people.end();)
       it = it->second.lastSeen < frame.index - o.window - pipe->extractor.latencyFrames()
                ? people.erase(it)
                : std::next(it);
@@ -280,7 +288,10 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
       }
       line["people"].push_back(j);
     }
-    (o.jsonOut.empty() ? std::cout : lines) << line.dump() << "\n";
+    if (jsonFile)
+      jsonFile->write(line.dump() + "\n");
+    else
+      std::cout << line.dump() << "\n";
     if (!o.draw.empty() || !o.video.empty()) {
       cv::Mat img = frameImage(frame);
       for (const auto& f : feats)  // features are of an earlier frame: drawn where they were
@@ -329,7 +340,7 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
                      ("." + fs::path(o.video).filename().string() + ".partial.avi");
     fs::rename(tmp, o.video);  // the finished video appears at once
   }
-  if (!o.jsonOut.empty()) writeFileAtomically(o.jsonOut, lines.str());
+  if (jsonFile) jsonFile->commit();
   const auto c = feed.counts();
   std::cerr << "run: " << frames << " frames, " << std::fixed << std::setprecision(2)
             << (frames ? ms / double(frames) : 0.0) << " ms per frame ("

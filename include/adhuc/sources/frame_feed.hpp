@@ -1,11 +1,13 @@
 #pragma once
 // Sources read on their own thread into a bounded queue: how the engine keeps
 // up with a sensor that does not wait for it. The policy (docs/reliability.md
-// "Load"): a live stream never waits and never queues without limit; when the
-// queue is full, the oldest queued frame is dropped and counted, so memory is
-// at most `capacity` frames and a frame is at most `capacity` frames old when
-// the engine takes it. A file read as fast as the engine goes waits instead
-// and drops nothing.
+// "Load"): a live stream never waits and never queues without limit; when a
+// frame arrives to a full queue, the queued frames are dropped, all of them,
+// and counted, and the new one is kept. So memory is at most `capacity`
+// frames, a frame is at most `capacity` frames old when the engine takes it,
+// and what the engine processes comes in runs of consecutive frames (the
+// temporal filter needs 19 in a row). A file read as fast as the engine goes
+// waits instead and drops nothing.
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -22,7 +24,7 @@ class FrameFeed {
  public:
   enum class WhenFull {
     Wait,        // the reader waits for room: every frame reaches the engine
-    DropOldest,  // the reader never waits: the oldest queued frame is dropped
+    DropQueued,  // the reader never waits: a full queue's frames are dropped
   };
   struct Parameters {
     // Frames queued between the reader and the engine. Four frames are 133 ms

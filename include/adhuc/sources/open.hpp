@@ -33,7 +33,7 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
                                           std::optional<armi::Split> only = std::nullopt);
 
 // Whether `spec` names a live sensor (openni2[:URI]): one that streams at its
-// own rate and does not wait for the engine (FrameFeed::WhenFull::DropOldest).
+// own rate and does not wait for the engine (FrameFeed::WhenFull::DropQueued).
 bool isLiveSource(const std::string& spec);
 
 }  // namespace adhuc
