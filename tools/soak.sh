@@ -50,7 +50,7 @@ awk -F, 'NR > 1 { rows++; row[rows] = $0 }
            }
            split(row[rows > 1 ? 2 : 1], f, ",")
            rate = l[1] > 0 ? l[2] / l[1] : 0
-           printf "soak: %d frames read in %.0f s (%.2f frames/s), %d processed, %d dropped (%.2f%%), %d a period or more late from the source\n", l[2], l[1], rate, l[3], l[4], l[2] > 0 ? 100 * l[4] / l[2] : 0, l[5]
+           printf "soak: %d frames read in %.0f s (%.2f frames/s), %d processed, %d dropped (%.2f%%), %d a period or more late from the source\n", l[2], l[1], rate, l[3], l[4], (l[2] > 0 ? 100 * l[4] / l[2] : 0), l[5]
            printf "soak: resident memory %.1f MiB after the first minute, %.1f MiB at the end, %.1f MiB at most\n", f[12], l[12], rss
            printf "soak: latency from arrival to answer: worst minute p99 %.1f ms, worst frame %.1f ms\n", p99, lat
            printf "soak: %d features in all; %d of %d whole minutes without any\n", features, dry, minutes
