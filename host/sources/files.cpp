@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "adhuc/files.hpp"
 #include "adhuc/sources/frame_source.hpp"
@@ -114,17 +115,13 @@ void AtomicFileWriter::write(std::string_view bytes) {
 
 void AtomicFileWriter::commit() {
   if (fd_ < 0) throw Error(path_.string() + ": committed twice or after failure");
-  if (::fsync(fd_) != 0 || ::close(fd_) != 0) {
-    const std::string why = std::strerror(errno);
-    fd_ = -1;
-    ::unlink(tmp_.c_str());
-    throw Error(path_.string() + ": write failed (" + why + "); the previous file is untouched");
-  }
-  fd_ = -1;
-  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    ::unlink(tmp_.c_str());
-    throw Error(path_.string() + ": cannot replace (" + why + ")");
-  }
+  if (::fsync(fd_) != 0)
+    fail(std::string("write failed (") + std::strerror(errno) +
+         "); the previous file is untouched");
+  if (::close(std::exchange(fd_, -1)) != 0)
+    fail(std::string("write failed (") + std::strerror(errno) +
+         "); the previous file is untouched");
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0)
+    fail(std::string("cannot replace (") + std::strerror(errno) + ")");
 }
 }  // namespace adhuc

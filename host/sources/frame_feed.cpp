@@ -14,7 +14,6 @@ namespace adhuc {
 
 struct FrameFeed::State {
   std::vector<SequenceOpener> sequences;
-  std::vector<std::string> names;
   Parameters p;
 
   mutable std::mutex mutex;
@@ -138,7 +137,6 @@ FrameFeed::FrameFeed(std::vector<SequenceOpener> sequences, const Parameters& pa
   if (!(parameters.paceHz >= 0) || !std::isfinite(parameters.paceHz))
     throw InvalidArgument("FrameFeed: the pace must be a finite rate >= 0");
   state_->p = parameters;
-  for (const auto& s : sequences) state_->names.push_back(s.name);
   state_->sequences = std::move(sequences);
   state_->reader = std::thread([s = state_.get()] { s->read(); });
 }
@@ -173,9 +171,5 @@ FrameFeed::Counts FrameFeed::counts() const {
   c.queued = state_->queue.size();
   return c;
 }
-
-const FrameFeed::Parameters& FrameFeed::parameters() const { return state_->p; }
-
-const std::vector<std::string>& FrameFeed::names() const { return state_->names; }
 
 }  // namespace adhuc

@@ -73,9 +73,6 @@ class FrameFeed {
   // read before it.
   std::optional<Arrival> next();
   Counts counts() const;
-  const Parameters& parameters() const;
-  // The sequences' names, in order.
-  const std::vector<std::string>& names() const;
 
  private:
   struct State;
