@@ -84,6 +84,7 @@ add_library(adhuc SHARED
   host/sources/frame_feed.cpp
   host/sources/armi_dataset.cpp
   host/sources/utd_mhad.cpp
+  host/sources/pcd_file.cpp
   host/sources/pcd_sequence.cpp
   host/sources/simulator/body.cpp
   host/sources/simulator/render.cpp

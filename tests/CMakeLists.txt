@@ -32,6 +32,11 @@ add_executable(adhuc_tests
   $<$<BOOL:${ADHUC_WITH_OPENCL}>:test_opencl_runtime.cpp>)
 target_link_libraries(adhuc_tests PRIVATE adhuc::adhuc GTest::gtest GTest::gtest_main)
 target_include_directories(adhuc_tests PRIVATE ${PROJECT_SOURCE_DIR}/host)
+# PCL's own PCD reader and writer: the reference our PCD reader is held to
+# (test_pcd_sources.cpp).
+target_include_directories(adhuc_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(adhuc_tests PRIVATE ${PCL_LIBRARIES})
+target_compile_definitions(adhuc_tests PRIVATE ${PCL_DEFINITIONS})
 target_compile_definitions(adhuc_tests PRIVATE
   ADHUC_CLI_PATH="$<TARGET_FILE:adhuc_cli>"
   ADHUC_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

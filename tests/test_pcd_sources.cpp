@@ -1,9 +1,14 @@
-// PCL sources on real recordings (golden), and malformed clouds.
+// PCL sources on real recordings (golden), our PCD reader against PCL's, and
+// malformed clouds.
 #include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "adhuc/sources/pcd_sequence.hpp"
 #include "shared_data.hpp"
@@ -17,7 +22,128 @@ std::string readAll(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
 }
+
+bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Every value our reader gives equals PCL's reading of the same file, bit for
+// bit (NaN included): x, y, z, and the color when the point type has one.
+template <class Point>
+void expectSameAsPcl(const fs::path& file) {
+  SCOPED_TRACE(file.string());
+  pcl::PointCloud<Point> ref;
+  ASSERT_EQ(pcl::io::loadPCDFile(file.string(), ref), 0);
+  const pcd::PcdCloud ours = pcd::readPcdCloud(file);
+  ASSERT_EQ(ours.width, int(ref.width));
+  ASSERT_EQ(ours.height, int(ref.height));
+  ASSERT_EQ(ours.z.size(), ref.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const Point& p = ref[i];
+    bool same = sameBits(ours.x[i], p.x) && sameBits(ours.y[i], p.y) && sameBits(ours.z[i], p.z);
+    if constexpr (requires { p.r; }) {
+      same = same && ours.color.size() == ref.size() && ours.color[i] == Rgb8{p.r, p.g, p.b};
+    } else {
+      EXPECT_TRUE(ours.color.empty());
+    }
+    differ += !same;
+  }
+  EXPECT_EQ(differ, 0u);
+}
+
+// A cloud with every kind of value a sensor file holds: NaN (no return),
+// negative and tiny coordinates, and colors whose packed bits are NaN as a
+// float (alpha 255 with any color: why PCL writes "rgb" as an integer).
+template <class Point>
+pcl::PointCloud<Point> awkwardCloud(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> coord(-5.0f, 5.0f);
+  pcl::PointCloud<Point> c(37, 23);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    Point& p = c[i];
+    p.x = coord(rng), p.y = coord(rng), p.z = std::abs(coord(rng));
+    if (i % 7 == 0) p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN();
+    if (i % 11 == 0) p.x = 1e-30f, p.y = -0.0f;
+    if constexpr (requires { p.r; }) {
+      p.r = std::uint8_t(rng()), p.g = std::uint8_t(rng()), p.b = std::uint8_t(rng());
+      if constexpr (requires { p.a; }) p.a = i % 2 ? 255 : std::uint8_t(rng());
+    }
+  }
+  return c;
+}
 }  // namespace
+
+TEST(PcdReader, ReadsTheSharedCloudsAsPclDoes) {
+  ADHUC_REQUIRE_SHARED_DATA("pcl/five_people.pcd");
+  expectSameAsPcl<pcl::PointXYZRGBA>(sharedData("pcl/five_people.pcd"));
+  expectSameAsPcl<pcl::PointXYZ>(sharedData("pcl/person.pcd"));
+}
+
+TEST(PcdReader, ReadsEveryEncodingPclWritesAsPclDoes) {
+  TempDir tmp;
+  pcl::PCDWriter writer;
+  auto each = [&]<class Point>(const char* name, Point) {
+    const auto cloud = awkwardCloud<Point>(7);
+    const fs::path ascii = tmp.path / (std::string(name) + "_ascii.pcd"),
+                   binary = tmp.path / (std::string(name) + "_binary.pcd"),
+                   packed = tmp.path / (std::string(name) + "_compressed.pcd");
+    ASSERT_EQ(writer.writeASCII(ascii.string(), cloud), 0);
+    ASSERT_EQ(writer.writeBinary(binary.string(), cloud), 0);
+    ASSERT_EQ(writer.writeBinaryCompressed(packed.string(), cloud), 0);
+    for (const fs::path& f : {ascii, binary, packed}) expectSameAsPcl<Point>(f);
+    // Binary encodings hold the very floats written.
+    const pcd::PcdCloud back = pcd::readPcdCloud(binary);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      differ += !sameBits(back.x[i], cloud[i].x) || !sameBits(back.z[i], cloud[i].z);
+    EXPECT_EQ(differ, 0u) << name;
+  };
+  each("xyz", pcl::PointXYZ{});
+  each("xyzrgb", pcl::PointXYZRGB{});    // "rgb", TYPE F
+  each("xyzrgba", pcl::PointXYZRGBA{});  // "rgba", TYPE U
+}
+
+TEST(PcdReader, BadHeadersAndDamagedDataAreErrorsSayingWhat) {
+  const std::string head =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 2\n"
+      "POINTS 4\n";
+  const std::string points = "1 2 3\n4 5 6\n7 8 9\n1 1 1\n";
+  ASSERT_EQ(pcd::parsePcd(head + "DATA ascii\n" + points, "ok.pcd").z[2], 9.0f);
+  const std::pair<std::string, const char*> cases[] = {
+      {"FIELDS x y z\n" + head + "DATA ascii\n" + points, "FIELDS given twice"},
+      {head + "DATA ascii\n1 2 3\n4 5 6\n", "ascii data has 2 points, POINTS says 4"},
+      {head + "DATA ascii\n1 2 3\n4 5\n7 8 9\n1 1 1\n", "point 1 has 2 values"},
+      {head + "DATA ascii\n1 2 3\n4 five 6\n7 8 9\n1 1 1\n", "\"five\" is not a value of y"},
+      {head + "DATA binary\n" + std::string(47, '\0'), "binary data shorter"},
+      {head + "DATA binary_compressed\n" + std::string("\x02\0\0\0\x30\0\0\0\xe0\x10", 10),
+       "LZF stream"},
+      {head + "DATA binary_compressed\n" + std::string("\x02\0\0\0\x31\0\0\0\x01\x10", 10),
+       "unpacks to 49 bytes, POINTS need 48"},
+      {head + "DATA lzma\n", "DATA lzma is not"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n",
+       "TYPE \"Q\""},
+      {"FIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n", "SIZE of z"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 9999999999\nHEIGHT 9\nDATA binary\n",
+       "WIDTH x HEIGHT out of range"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\n", "header ends before DATA"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nCOLOR 3\nDATA ascii\n",
+       "unknown header line \"COLOR 3\""},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F U\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n",
+       "field z is not one float per point"},
+      {"FIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2\n", "field z missing"},
+      {"FIELDS x y z rgb\nSIZE 4 4 4 2\nTYPE F F F U\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3 4\n",
+       "field rgb is not 4 packed bytes"}};
+  for (const auto& [bytes, expect] : cases) {
+    SCOPED_TRACE(bytes.substr(0, 60));
+    try {
+      pcd::parsePcd(bytes, "bad.pcd");
+      ADD_FAILURE() << "accepted";
+    } catch (const DataError& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind("bad.pcd: ", 0), 0u) << m;
+      EXPECT_NE(m.find(expect), std::string::npos) << m;
+    }
+  }
+}
 
 TEST(PcdSource, FivePeopleIsAnOrganized640x480KinectFrame) {
   ADHUC_REQUIRE_SHARED_DATA("pcl/five_people.pcd");

@@ -1,11 +1,7 @@
 #include "adhuc/sources/pcd_sequence.hpp"
 
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/common/io.h>
 #include <pcl/console/print.h>
-#include <pcl/conversions.h>
 #include <pcl/io/lzf_image_io.h>
-#include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
 #include <algorithm>
@@ -23,11 +19,6 @@ namespace {
 // PCL prints its own errors to stderr; ours carry the file name instead.
 void quietPcl() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
 
-bool hasField(const pcl::PCLPointCloud2& c, const std::string& name) {
-  return std::any_of(c.fields.begin(), c.fields.end(),
-                     [&](const pcl::PCLPointField& f) { return f.name == name; });
-}
-
 // Least squares for u = f * (x / z) + c over the finite points of one axis.
 bool fitAxis(const std::vector<double>& ratio, const std::vector<double>& pixel, double& f,
              double& c) {
@@ -44,187 +35,31 @@ bool fitAxis(const std::vector<double>& ratio, const std::vector<double>& pixel,
   return std::isfinite(f) && std::isfinite(c) && f > 0;
 }
 
-// PCL's reader trusts the header and the compressed sizes it finds, and
-// crashes on a truncated or inconsistent file; this checks both against the
-// file first, so PCL only ever sees a file whose payload is where the header
-// says (PCD v0.7: pointclouds.org/documentation/tutorials/pcd_file_format).
-void checkPcdLayout(const std::string& bytes, const std::string& where) {
-  std::size_t pos = 0, pointSize = 0, nfields = 0;
-  std::uint64_t width = 0, height = 0, points = 0;
-  std::vector<std::size_t> sizes, counts;
-  std::string data;
-  auto fail = [&](const std::string& what) -> void {
-    throw DataError(where + ": not a readable PCD file (" + what + ")");
-  };
-  auto number = [&](const std::string& key, const std::string& v) {
-    try {
-      std::size_t used = 0;
-      const unsigned long long n = std::stoull(v, &used);
-      if (used == v.size()) return std::uint64_t(n);
-    } catch (const std::exception&) {
-    }
-    fail(key + " \"" + v.substr(0, 20) + "\" is not a count");
-    return std::uint64_t(0);
-  };
-  while (data.empty()) {
-    const std::size_t eol = bytes.find('\n', pos);
-    if (eol == std::string::npos || eol - pos > 4096) fail("header ends before DATA");
-    std::string line = bytes.substr(pos, eol - pos);
-    pos = eol + 1;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    // The header is ASCII text; PCL's own parser crashes on some other bytes
-    // in it (found by fuzzing, docs/reliability.md).
-    if (!std::all_of(line.begin(), line.end(),
-                     [](unsigned char c) { return c == '\t' || (c >= 0x20 && c < 0x7f); }))
-      fail("a header line holds bytes that are not ASCII text");
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> tok;
-    for (std::size_t i = 0; i < line.size();) {
-      const std::size_t j = line.find_first_of(" \t", i);
-      const std::size_t e = j == std::string::npos ? line.size() : j;
-      if (e > i) tok.push_back(line.substr(i, e - i));
-      i = e + 1;
-    }
-    if (tok.empty()) continue;
-    const std::string& key = tok[0];
-    if (key == "FIELDS")
-      nfields = tok.size() - 1;
-    else if (key == "SIZE")
-      for (std::size_t i = 1; i < tok.size(); ++i)
-        sizes.push_back(std::size_t(number(key, tok[i])));
-    else if (key == "COUNT")
-      for (std::size_t i = 1; i < tok.size(); ++i)
-        counts.push_back(std::size_t(number(key, tok[i])));
-    else if (key == "WIDTH" && tok.size() == 2)
-      width = number(key, tok[1]);
-    else if (key == "HEIGHT" && tok.size() == 2)
-      height = number(key, tok[1]);
-    else if (key == "POINTS" && tok.size() == 2)
-      points = number(key, tok[1]);
-    else if (key == "DATA" && tok.size() == 2)
-      data = tok[1];
-    else if (key != "VERSION" && key != "TYPE" && key != "VIEWPOINT")
-      fail("unknown header line \"" + line.substr(0, 20) + "\"");
-  }
-  if (nfields == 0 || sizes.size() != nfields) fail("FIELDS and SIZE disagree");
-  if (counts.empty()) counts.assign(nfields, 1);
-  if (counts.size() != nfields) fail("FIELDS and COUNT disagree");
-  for (std::size_t i = 0; i < nfields; ++i) {
-    if (sizes[i] != 1 && sizes[i] != 2 && sizes[i] != 4 && sizes[i] != 8)
-      fail("a SIZE is not 1, 2, 4 or 8");
-    if (counts[i] < 1 || counts[i] > 4096) fail("a COUNT is out of range");
-    pointSize += sizes[i] * counts[i];
-  }
-  if (width == 0 || height == 0 || width > 100000000 || height > 100000000 ||
-      width * height > 100000000)
-    fail("WIDTH x HEIGHT out of range");
-  if (points != width * height)
-    fail("POINTS " + std::to_string(points) + " != WIDTH x HEIGHT " +
-         std::to_string(width * height));
-  const std::uint64_t payload = points * pointSize;
-  if (data == "binary") {
-    if (bytes.size() - pos < payload)
-      fail("binary data shorter than POINTS x point size (truncated)");
-  } else if (data == "binary_compressed") {
-    if (bytes.size() - pos < 8) fail("compressed data header missing (truncated)");
-    std::uint32_t packed = 0, unpacked = 0;
-    std::memcpy(&packed, bytes.data() + pos, 4);
-    std::memcpy(&unpacked, bytes.data() + pos + 4, 4);
-    if (unpacked != payload)
-      fail("compressed data unpacks to " + std::to_string(unpacked) + " bytes, POINTS need " +
-           std::to_string(payload));
-    if (bytes.size() - pos - 8 < packed)
-      fail("compressed data shorter than its header says (truncated)");
-  } else if (data == "ascii") {
-    // One line per point, one number per value (PCL reads past the end of a
-    // short file; seen by fuzzing, docs/reliability.md).
-    std::size_t values = 0;
-    for (std::size_t c : counts) values += c;
-    std::uint64_t lines = 0;
-    while (pos < bytes.size() && lines < points) {
-      std::size_t eol = bytes.find('\n', pos);
-      if (eol == std::string::npos) eol = bytes.size();
-      std::size_t tokens = 0;
-      for (std::size_t i = pos; i < eol;) {
-        const std::size_t j = bytes.find_first_of(" \t\r", i);
-        const std::size_t e = j == std::string::npos || j > eol ? eol : j;
-        if (e > i) {
-          const std::string token = bytes.substr(i, e - i);
-          char* end = nullptr;
-          std::strtod(token.c_str(), &end);
-          if (end != token.c_str() + token.size())
-            fail("point " + std::to_string(lines) + ": \"" + token.substr(0, 20) +
-                 "\" is not a number");
-          ++tokens;
-        }
-        i = e + 1;
-      }
-      pos = eol + 1;
-      if (tokens == 0) continue;  // blank line
-      if (tokens != values)
-        fail("point " + std::to_string(lines) + " has " + std::to_string(tokens) +
-             " values, FIELDS and COUNT say " + std::to_string(values));
-      ++lines;
-    }
-    if (lines < points)
-      fail("ascii data has " + std::to_string(lines) + " points, POINTS says " +
-           std::to_string(points) + " (truncated)");
-  } else {
-    fail("DATA " + data + " is not ascii, binary or binary_compressed");
-  }
-}
-
 }  // namespace
 
 CloudFrame readOrganizedPcd(const fs::path& file) {
-  quietPcl();
   const std::string where = file.string();
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) throw DataError(where + ": missing");
-  {
-    std::ifstream in(file, std::ios::binary);
-    const std::string bytes{std::istreambuf_iterator<char>(in), {}};
-    checkPcdLayout(bytes, where);
-  }
-  pcl::PCLPointCloud2 blob;
-  pcl::PCDReader reader;
-  if (reader.read(where, blob) < 0)
-    throw DataError(where +
-                    ": not a readable PCD file (bad header, wrong point count, or truncated data)");
-  if (blob.height <= 1)
-    throw DataError(where + ": not organized (height " + std::to_string(blob.height) +
+  const PcdCloud cloud = readPcdCloud(file);
+  if (cloud.height <= 1)
+    throw DataError(where + ": not organized (height " + std::to_string(cloud.height) +
                     "); a frame needs an organized cloud, e.g. 640x480");
-  for (const char* f : {"x", "y", "z"})
-    if (!hasField(blob, f)) throw DataError(where + ": field " + f + " missing");
-  const bool color = hasField(blob, "rgb") || hasField(blob, "rgba");
-  pcl::PointCloud<pcl::PointXYZRGBA> cloud;
-  if (color) {
-    pcl::fromPCLPointCloud2(blob, cloud);
-  } else {
-    pcl::PointCloud<pcl::PointXYZ> xyz;
-    pcl::fromPCLPointCloud2(blob, xyz);
-    pcl::copyPointCloud(xyz, cloud);
-  }
-  if (cloud.width != blob.width || cloud.height != blob.height ||
-      cloud.size() != std::size_t(blob.width) * blob.height)
-    throw DataError(where + ": point count does not match " + std::to_string(blob.width) + "x" +
-                    std::to_string(blob.height));
-
+  const bool color = !cloud.color.empty();
   CloudFrame out;
   RgbdFrame& f = out.frame;
-  const int w = int(cloud.width), h = int(cloud.height);
+  const int w = cloud.width, h = cloud.height;
   f.depthM = Image<float>(w, h);
   if (color) f.color = Image<Rgb8>(w, h);
   std::vector<double> rx, px, ry, py;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      const auto& p = cloud.at(x, y);
-      if (color) f.color.at(x, y) = {p.r, p.g, p.b};
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || p.z <= 0) continue;
-      f.depthM.at(x, y) = p.z;
+      const std::size_t i = std::size_t(y) * std::size_t(w) + std::size_t(x);
+      const float X = cloud.x[i], Y = cloud.y[i], Z = cloud.z[i];
+      if (color) f.color.at(x, y) = cloud.color[i];
+      if (!std::isfinite(X) || !std::isfinite(Y) || !std::isfinite(Z) || Z <= 0) continue;
+      f.depthM.at(x, y) = Z;
       ++out.finitePoints;
-      rx.push_back(double(p.x) / p.z), px.push_back(x);
-      ry.push_back(double(p.y) / p.z), py.push_back(y);
+      rx.push_back(double(X) / Z), px.push_back(x);
+      ry.push_back(double(Y) / Z), py.push_back(y);
     }
   CameraIntrinsics cam;
   cam.width = w;

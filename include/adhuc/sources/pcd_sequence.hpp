@@ -1,16 +1,32 @@
 #pragma once
-// Point-cloud sources through PCL: a folder of organized PCD clouds (one frame
-// each), and PCL's grabber recordings (depth + color as 16/8-bit TIFF pairs,
+// Point-cloud sources: a folder of organized PCD clouds (one frame each, read
+// by our own PCD reader), and PCL's grabber recordings (depth + color as 16/8-bit TIFF pairs,
 // or PCL's LZF-compressed .pclzf with an .xml of intrinsics).
 #include <cstddef>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "adhuc/sources/frame_source.hpp"
 
 namespace adhuc::pcd {
+
+// The points of one PCD v0.7 file (ascii, binary or binary_compressed), row
+// by row. Our own reader, not PCL's: PCL's trusts the header and crashed on
+// fuzzed files (host/sources/pcd_file.cpp); tests hold the two to the same
+// values on files PCL reads safely.
+struct PcdCloud {
+  int width = 0, height = 0;
+  std::vector<float> x, y, z;  // width x height each; NaN where PCL writes NaN
+  std::vector<Rgb8> color;     // from an rgb or rgba field; empty without one
+};
+// Throws DataError naming `where` and what is wrong (a header count the bytes
+// do not hold, a value that is not a number, a damaged compressed block, no
+// x, y or z).
+PcdCloud parsePcd(std::string_view bytes, const std::string& where);
+PcdCloud readPcdCloud(const std::filesystem::path& file);
 
 struct CloudFrame {
   RgbdFrame frame;  // depth = z of each point (0 where not finite)
