@@ -119,6 +119,13 @@ TEST(PcdReader, BadHeadersAndDamagedDataAreErrorsSayingWhat) {
       {head + "DATA binary_compressed\n" + std::string("\x02\0\0\0\x31\0\0\0\x01\x10", 10),
        "unpacks to 49 bytes, POINTS need 48"},
       {head + "DATA lzma\n", "DATA lzma is not"},
+      // Headers promising more than the bytes can hold are refused before
+      // anything is allocated for them.
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10000\nHEIGHT 10000\nDATA ascii\n1 2 3\n",
+       "cannot hold 100000000 points"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 100\nHEIGHT 100\nDATA binary_compressed\n" +
+           std::string("\x02\0\0\0\xc0\xd4\x01\0\x01\x10", 10),
+       "a compressed block of 2 bytes cannot unpack to 120000"},
       {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n",
        "TYPE \"Q\""},
       {"FIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n", "SIZE of z"},

@@ -271,6 +271,11 @@ PcdCloud parsePcd(std::string_view bytes, const std::string& where) {
                       " bytes, POINTS need " + std::to_string(payload));
     if (body.size() - 8 < packed)
       fail(where, "compressed data shorter than its header says (truncated)");
+    // LZF writes at most 264 bytes for 3 of input: a block cannot unpack past
+    // 88 x its size (so a lying header cannot make us allocate).
+    if (payload > 88ull * packed + 32)
+      fail(where, "a compressed block of " + std::to_string(packed) + " bytes cannot unpack to " +
+                      std::to_string(payload));
     owned.resize(std::size_t(payload));
     if (!lzfDecompress(body.substr(8, packed), owned))
       fail(where, "compressed data is damaged (LZF stream does not unpack to its size)");
@@ -278,6 +283,10 @@ PcdCloud parsePcd(std::string_view bytes, const std::string& where) {
     fieldMajor = true;
   } else if (h.data == "ascii") {
     // One line per point, one number per value; blank lines are skipped.
+    // Each value takes at least two bytes of text and at most 8 of binary.
+    if (payload > 4 * (std::uint64_t(body.size()) + 1))
+      fail(where, "ascii data of " + std::to_string(body.size()) + " bytes cannot hold " +
+                      std::to_string(n) + " points (truncated)");
     owned.resize(std::size_t(payload));
     std::size_t pos = 0, p = 0;
     while (p < n && pos < body.size()) {
