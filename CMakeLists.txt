@@ -70,6 +70,8 @@ add_library(adhuc SHARED
   host/description/support_depth.cpp
   host/description/hog3d.cpp
   host/features/feature_extractor.cpp
+  host/features/whole_frame.cpp
+  host/features/harris3d.cpp
   host/features/representation.cpp
   host/recognition/codebook.cpp
   host/recognition/chi_squared.cpp

@@ -28,6 +28,7 @@ add_executable(adhuc_tests
   test_fuzz_regressions.cpp
   test_faults.cpp
   test_frame_feed.cpp
+  test_harris3d.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/targets.cpp
   $<$<BOOL:${ADHUC_WITH_OPENCL}>:test_opencl_runtime.cpp>)
 target_link_libraries(adhuc_tests PRIVATE adhuc::adhuc GTest::gtest GTest::gtest_main)

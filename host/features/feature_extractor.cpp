@@ -5,13 +5,11 @@
 
 #include "adhuc/backend.hpp"
 #include "adhuc/kernel_abi.h"
+#include "whole_frame.hpp"
 
 namespace adhuc::features {
 
 namespace {
-
-constexpr double kMinValidDepthM = 0.5;  // paper sec. IV: Kinect's valid range
-constexpr double kMaxValidDepthM = 8.0;
 
 int alphaQ8(double alpha, bool hasColor) {
   if (!hasColor) return ADHUC_ALPHA_ONE;  // sec. 3: depth-only input
@@ -38,18 +36,6 @@ std::vector<Feature> collect(const Image<std::uint8_t>& flags, const Image<std::
         out.push_back(std::move(f));
       }
   return out;
-}
-
-// HOG3D over every feature's support region at once, then eq. (12).
-void describe(Backend& backend, const saliency::FrameHistory& history,
-              std::vector<Feature>& features) {
-  if (features.empty()) return;
-  std::vector<description::SupportRegion> supports;
-  for (const auto& f : features) supports.push_back(f.region);
-  const Image<std::int64_t> bins = backend.hog3dBinning({history, supports});
-  for (std::size_t i = 0; i < features.size(); ++i)
-    features[i].descriptor = description::normalizeDescriptor(
-        {&bins.at(0, int(i)), std::size_t(ADHUC_HOG3D_ROW_VALUES)});
 }
 
 // The frames a stage must keep: the temporal filter's radius either side of
@@ -179,7 +165,7 @@ std::vector<Feature> HumanCenteredFeatures::process(
       features.push_back(std::move(f));
     }
   }
-  if (parameters_.describe) describe(backend, history_, features);
+  if (parameters_.describe) describeAll(backend, history_, features);
   return features;
 }
 
@@ -198,7 +184,7 @@ std::vector<Feature> wholeFrameMaxima(Backend& backend, const saliency::FrameHis
                                       const saliency::GaborTaps& temporal) {
   const int rt = temporal.radius;
   const saliency::ChannelFrame& at = history.at(t);
-  const saliency::PassThroughWindow all{float(kMinValidDepthM), float(kMaxValidDepthM)};
+  const saliency::PassThroughWindow all = wholeSensorRange();
   const Rect whole{0, 0, at.depthM.width(), at.depthM.height()};
   const saliency::ResponseInput input{history,
                                       t,
@@ -260,11 +246,7 @@ std::vector<Feature> WholeFrameCuboidFeatures::process(
   std::vector<Feature> features;
   for (auto& f :
        wholeFrameMaxima(backend, history_, t, parameters_.detection, spatial_, temporal_)) {
-    const tracking::AffiliationRegion* owner = nullptr;
-    for (const auto& a : people)
-      if (a.box.contains(f.x, f.y) &&
-          (!owner || std::abs(a.center[2] - f.zM) < std::abs(owner->center[2] - f.zM)))
-        owner = &a;
+    const tracking::AffiliationRegion* owner = ownerByBox(people, f);
     if (!owner) {
       ++unaffiliated_;
       continue;
@@ -272,11 +254,10 @@ std::vector<Feature> WholeFrameCuboidFeatures::process(
     f.person = owner->id;
     f.supportDepthM = f.zM;  // not used: the cuboid's size does not depend on depth
     f.support = {double(side_), 0.0, frames_};
-    f.region = {t - half,        frames_, f.x - side_ / 2,
-                f.y - side_ / 2, side_,   {float(kMinValidDepthM), float(kMaxValidDepthM)}};
+    f.region = {t - half, frames_, f.x - side_ / 2, f.y - side_ / 2, side_, wholeSensorRange()};
     features.push_back(std::move(f));
   }
-  if (parameters_.describe) describe(backend, history_, features);
+  if (parameters_.describe) describeAll(backend, history_, features);
   return features;
 }
 

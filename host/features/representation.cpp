@@ -14,14 +14,22 @@ constexpr std::pair<Representation, const char*> kNames[] = {
     {Representation::AdHuCFixedSupport, "adhuc-fixed-support"},
     {Representation::AdHuCIntensity, "adhuc-intensity"},
     {Representation::AdHuCDepth, "adhuc-depth"},
+    {Representation::DepthHarris3D, "depth-harris3d"},
+    {Representation::ColorHarris3D, "color-harris3d"},
 };
 
 bool isCuboid(Representation r) {
   return r == Representation::DepthCuboid || r == Representation::ColorCuboid;
 }
 
-std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures> makeStage(
+std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures> makeStage(
     Representation r, const HumanCenteredFeatures::Parameters& p) {
+  if (r == Representation::DepthHarris3D || r == Representation::ColorHarris3D) {
+    Harris3dFeatures::Parameters h;
+    h.detection.depth = r == Representation::DepthHarris3D;
+    h.describe = p.describe;
+    return Harris3dFeatures(h);
+  }
   if (!isCuboid(r)) return HumanCenteredFeatures(representationParameters(r, p));
   WholeFrameCuboidFeatures::Parameters c;
   c.detection = p.detection;
@@ -39,7 +47,8 @@ std::string representationName(Representation r) {
 }
 
 bool representationNeedsColor(Representation r) noexcept {
-  return r == Representation::ColorCuboid || r == Representation::AdHuCIntensity;
+  return r == Representation::ColorCuboid || r == Representation::AdHuCIntensity ||
+         r == Representation::ColorHarris3D;
 }
 
 std::vector<Representation> allRepresentations() {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/features/harris3d.hpp"
 
 namespace adhuc::features {
 
@@ -21,10 +22,14 @@ enum class Representation {
   AdHuCFixedSupport,   // every support sized as at 3 m (no eq. 11 adaptation)
   AdHuCIntensity,      // alpha = 0: intensity alone; needs color frames
   AdHuCDepth,          // alpha = 1: depth alone
+  // Laptev's space-time Harris corners over whole frames (Harris3dFeatures):
+  DepthHarris3D,
+  ColorHarris3D,  // on luma; needs color frames
 };
 
 // "adhuc", "depth-cuboid", "color-cuboid", "adhuc-no-pass-through",
-// "adhuc-fixed-support", "adhuc-intensity", "adhuc-depth".
+// "adhuc-fixed-support", "adhuc-intensity", "adhuc-depth", "depth-harris3d",
+// "color-harris3d".
 std::string representationName(Representation r);
 // Throws InvalidArgument naming the known ones.
 Representation representationNamed(const std::string& name);
@@ -39,7 +44,8 @@ HumanCenteredFeatures::Parameters representationParameters(
     Representation r, HumanCenteredFeatures::Parameters parameters);
 
 // The feature stage of a representation, with AdHuC's parameters (the
-// cuboids take its detection scales and threshold; alpha is theirs).
+// cuboids take its detection scales and threshold; alpha is theirs; Harris3D
+// has its own, Harris3dParameters).
 class PersonFeatures {
  public:
   PersonFeatures(Representation representation,
@@ -52,7 +58,7 @@ class PersonFeatures {
 
  private:
   Representation representation_;
-  std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures> stage_;
+  std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures> stage_;
 };
 
 }  // namespace adhuc::features

@@ -1,0 +1,31 @@
+#include "whole_frame.hpp"
+
+#include <cmath>
+
+#include "adhuc/backend.hpp"
+#include "adhuc/kernel_abi.h"
+
+namespace adhuc::features {
+
+const tracking::AffiliationRegion* ownerByBox(std::span<const tracking::AffiliationRegion> people,
+                                              const Feature& f) {
+  const tracking::AffiliationRegion* owner = nullptr;
+  for (const auto& a : people)
+    if (a.box.contains(f.x, f.y) &&
+        (!owner || std::abs(a.center[2] - f.zM) < std::abs(owner->center[2] - f.zM)))
+      owner = &a;
+  return owner;
+}
+
+void describeAll(Backend& backend, const saliency::FrameHistory& history,
+                 std::vector<Feature>& features) {
+  if (features.empty()) return;
+  std::vector<description::SupportRegion> supports;
+  for (const auto& f : features) supports.push_back(f.region);
+  const Image<std::int64_t> bins = backend.hog3dBinning({history, supports});
+  for (std::size_t i = 0; i < features.size(); ++i)
+    features[i].descriptor = description::normalizeDescriptor(
+        {&bins.at(0, int(i)), std::size_t(ADHUC_HOG3D_ROW_VALUES)});
+}
+
+}  // namespace adhuc::features

@@ -1,0 +1,29 @@
+#pragma once
+// What the whole-frame representations (the cuboids, Harris3D) share: the
+// sensor's valid range as their "pass-through", the rule giving a feature to
+// a person, and HOG3D over all of a frame's features at once.
+#include <span>
+#include <vector>
+
+#include "adhuc/features/feature_extractor.hpp"
+
+namespace adhuc::features {
+
+inline constexpr double kMinValidDepthM = 0.5;  // paper sec. IV: Kinect's valid range
+inline constexpr double kMaxValidDepthM = 8.0;
+
+inline saliency::PassThroughWindow wholeSensorRange() {
+  return {float(kMinValidDepthM), float(kMaxValidDepthM)};
+}
+
+// The person whose affiliation-region box holds the feature's pixel, the
+// nearest in depth (to f.zM) where boxes overlap; nullptr for nobody. The
+// paper's baselines get a people localizer "so that they can do ARMI at all".
+const tracking::AffiliationRegion* ownerByBox(std::span<const tracking::AffiliationRegion> people,
+                                              const Feature& f);
+
+// HOG3D over every feature's support region in one backend call, then eq. (12).
+void describeAll(Backend& backend, const saliency::FrameHistory& history,
+                 std::vector<Feature>& features);
+
+}  // namespace adhuc::features
