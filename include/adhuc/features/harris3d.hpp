@@ -10,9 +10,10 @@
 // and an interest point wherever H has a space-time local maximum (its 26
 // neighbours in x, y, t) above a threshold. Over whole frames: a detector
 // that does not know where people are, as the paper's baselines are. One
-// scale, the first of Laptev et al.'s STIP code (CVPR 2008, "Learning
-// realistic human actions from movies"): sigma_l^2 = 4, tau_l^2 = 2; the
-// multi-scale search and scale selection are left out (docs/recognition.md).
+// scale, sigma_l^2 = 4, tau_l^2 = 2: the first of the grid Laptev's MATLAB
+// detection scripts search (sigma^2 in {4, 8}, tau^2 in {2, 4}, integration
+// at 2x); the multi-scale search and scale selection are left out
+// (docs/recognition.md).
 //
 // A host (CPU) stage, not a device kernel: it is a baseline measured against
 // AdHuC, not part of the engine's path.
@@ -27,8 +28,8 @@
 namespace adhuc::features {
 
 struct Harris3dParameters {
-  double sigmaSq = 4.0;  // sigma_l^2, pixels^2 (STIP code's first spatial scale)
-  double tauSq = 2.0;    // tau_l^2, frames^2 (STIP code's first temporal scale)
+  double sigmaSq = 4.0;  // sigma_l^2, pixels^2
+  double tauSq = 2.0;    // tau_l^2, frames^2
   double s = 2.0;        // integration scale = s x local scale (Laptev 2005)
   double k = 0.005;      // Laptev 2005, sec. 2
   // H must exceed this, samples in [0, 1]: luma / 255 or depth in cm / 255
