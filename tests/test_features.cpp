@@ -504,6 +504,48 @@ TEST(WholeFrameCuboidFeatures, FixedCuboidsGivenToThePersonWhoseBoxHoldsThem) {
   }
 }
 
+// 4D-LST weighs both channels (eq. 6, alpha 0.5): it sees a change in depth
+// alone and one in color alone, each cuboid only its own.
+TEST(WholeFrameCuboidFeatures, FourDLstSeesColorAndDepthEachCuboidOnlyItsOwn) {
+  auto frame = [](std::int64_t t) {
+    RgbdFrame f = cuboidTestFrame(t);  // a square moving in depth, x 17-53, y 40-70
+    f.color = Image<Rgb8>(160, 120, Rgb8{90, 90, 90});
+    const std::uint8_t v = t % 4 < 2 ? 40 : 200;  // a patch flickering in color only
+    for (int y = 90; y < 104; ++y)
+      for (int x = 30; x < 44; ++x) f.color.at(x, y) = {v, v, v};
+    return f;
+  };
+  auto count = [&](features::Representation r) {
+    features::PersonFeatures stage(r, {});
+    auto backend = makeCpuReferenceBackend();
+    tracking::AffiliationRegion person;
+    person.id = 7;
+    person.box = {0, 0, 80, 120};
+    person.center = {0.0f, 0.0f, 2.0f};
+    person.size = {0.6f, 1.7f, 0.5f};
+    std::pair<int, int> found{0, 0};  // near the moving square, near the patch
+    for (std::int64_t t = 0; t < 60; ++t) {
+      person.frame = t;
+      for (const auto& f : stage.process(*backend, frame(t), {&person, 1})) {
+        EXPECT_EQ(f.person, 7);
+        (f.y < 80 ? found.first : found.second) += 1;
+      }
+    }
+    return found;
+  };
+  const auto lst = count(features::Representation::ColorDepth4dLst);
+  const auto depth = count(features::Representation::DepthCuboid);
+  const auto color = count(features::Representation::ColorCuboid);
+  EXPECT_GT(lst.first, 0);
+  EXPECT_GT(lst.second, 0);
+  EXPECT_GT(depth.first, 0);
+  EXPECT_EQ(depth.second, 0);
+  EXPECT_EQ(color.first, 0);
+  EXPECT_GT(color.second, 0);
+  EXPECT_TRUE(features::representationNeedsColor(features::Representation::ColorDepth4dLst));
+  EXPECT_EQ(features::representationNamed("4d-lst"), features::Representation::ColorDepth4dLst);
+}
+
 TEST(Representation, NamesAndColorCuboidsRefuseDepthOnlyInput) {
   for (const auto r : {features::Representation::AdHuC, features::Representation::DepthCuboid,
                        features::Representation::ColorCuboid})

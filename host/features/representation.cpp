@@ -16,10 +16,18 @@ constexpr std::pair<Representation, const char*> kNames[] = {
     {Representation::AdHuCDepth, "adhuc-depth"},
     {Representation::DepthHarris3D, "depth-harris3d"},
     {Representation::ColorHarris3D, "color-harris3d"},
+    {Representation::ColorDepth4dLst, "4d-lst"},
 };
 
 bool isCuboid(Representation r) {
-  return r == Representation::DepthCuboid || r == Representation::ColorCuboid;
+  return r == Representation::DepthCuboid || r == Representation::ColorCuboid ||
+         r == Representation::ColorDepth4dLst;
+}
+
+// The cuboid response's channel weight (eq. 6): depth, intensity, or both
+// alike as 4D-LST combines them (Zhang and Parker, IROS 2011).
+double cuboidAlpha(Representation r) {
+  return r == Representation::DepthCuboid ? 1.0 : r == Representation::ColorCuboid ? 0.0 : 0.5;
 }
 
 std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures> makeStage(
@@ -33,7 +41,7 @@ std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures> 
   if (!isCuboid(r)) return HumanCenteredFeatures(representationParameters(r, p));
   WholeFrameCuboidFeatures::Parameters c;
   c.detection = p.detection;
-  c.detection.alpha = r == Representation::DepthCuboid ? 1.0 : 0.0;
+  c.detection.alpha = cuboidAlpha(r);
   c.describe = p.describe;
   return WholeFrameCuboidFeatures(c);
 }
@@ -48,7 +56,7 @@ std::string representationName(Representation r) {
 
 bool representationNeedsColor(Representation r) noexcept {
   return r == Representation::ColorCuboid || r == Representation::AdHuCIntensity ||
-         r == Representation::ColorHarris3D;
+         r == Representation::ColorHarris3D || r == Representation::ColorDepth4dLst;
 }
 
 std::vector<Representation> allRepresentations() {

@@ -25,11 +25,14 @@ enum class Representation {
   // Laptev's space-time Harris corners over whole frames (Harris3dFeatures):
   DepthHarris3D,
   ColorHarris3D,  // on luma; needs color frames
+  // Zhang and Parker's 4D-LST: the cuboid response on color and depth
+  // together (eq. 6, alpha 0.5) over whole frames, fixed cuboids; needs color
+  ColorDepth4dLst,
 };
 
 // "adhuc", "depth-cuboid", "color-cuboid", "adhuc-no-pass-through",
 // "adhuc-fixed-support", "adhuc-intensity", "adhuc-depth", "depth-harris3d",
-// "color-harris3d".
+// "color-harris3d", "4d-lst".
 std::string representationName(Representation r);
 // Throws InvalidArgument naming the known ones.
 Representation representationNamed(const std::string& name);
