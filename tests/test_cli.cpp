@@ -250,6 +250,9 @@ TEST(CliLong, CompareTrainsAndTestsEveryRepresentationInOneRun) {
   ASSERT_EQ(doc.at("representations").size(), 2u);
   EXPECT_EQ(doc["representations"][0].at("name"), "adhuc");
   EXPECT_EQ(doc["representations"][1].at("name"), "depth-cuboid");
+  // Both on the people the engine finds (the default: features compared alone).
+  EXPECT_EQ(doc["representations"][0].at("localizer"), "adhuc");
+  EXPECT_EQ(doc["representations"][1].at("localizer"), "adhuc");
   for (const auto& rep : doc["representations"]) {
     EXPECT_TRUE(rep.at("per_activity").is_object());
     EXPECT_GE(rep.at("overall").get<double>(), 0.0);
@@ -257,6 +260,25 @@ TEST(CliLong, CompareTrainsAndTestsEveryRepresentationInOneRun) {
   }
   EXPECT_TRUE(std::filesystem::exists(dir / "c.png"));
   std::filesystem::remove_all(dir);
+}
+
+// Table I's protocol on request: the whole-frame representations take the
+// people the baseline's HOG windows find, AdHuC its own; --localizer is not
+// ignored by the recognition commands.
+TEST(Cli, CompareWithThePapersLocalizersGivesTheBaselineToWholeFrameRepresentations) {
+  const Result r =
+      run("compare sim:benchmark --sequences 1 --frames 30 --words 16 --samples 500 "
+          "--representations adhuc,depth-cuboid --localizer paper");
+  EXPECT_NE(r.output.find("train: adhuc features, people found by the engine's localizer"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("train: depth-cuboid features, people found by the baseline HOG"),
+            std::string::npos)
+      << r.output;
+  const Result bad = run("track sim:easy:3 --frames 3 --localizer paper");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("--localizer needs adhuc or baseline"), std::string::npos)
+      << bad.output;
 }
 
 TEST(Cli, CompareRefusesASourceWithoutASplit) {

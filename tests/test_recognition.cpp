@@ -210,14 +210,47 @@ TEST(ActivityModelFile, RoundTripAndClearErrors) {
   expectError(hugeCount, "svm.training_histograms_f32_zlib_base64");
   EXPECT_THROW(ActivityModel::load(dir.path / "absent.json"), DataError);
   std::string badRepresentation = text;
-  badRepresentation.replace(badRepresentation.find("\"adhuc\""), 7, "\"hog3d\"");
+  badRepresentation.replace(badRepresentation.find("\"representation\":\"adhuc\""), 24,
+                            "\"representation\":\"hog3d\"");
   expectError(badRepresentation, "features.representation: unknown representation 'hog3d'");
-  // The representation a model was trained with comes back with it.
+  std::string badLocalizer = text;
+  badLocalizer.replace(badLocalizer.find("\"localizer\":\"adhuc\""), 19, "\"localizer\":\"pcl\"");
+  expectError(badLocalizer, "features.localizer: unknown localizer 'pcl' (known: adhuc, baseline)");
+  // The representation a model was trained with, and who found its people,
+  // come back with it.
+  EXPECT_EQ(back.localizer, localization::LocalizerKind::AdHuC);
   ActivityModel cuboid = m;
   cuboid.representation = features::Representation::DepthCuboid;
+  cuboid.localizer = localization::LocalizerKind::Baseline;
   cuboid.save(dir.path / "cuboid.json");
-  EXPECT_EQ(ActivityModel::load(dir.path / "cuboid.json").representation,
-            features::Representation::DepthCuboid);
+  const ActivityModel cuboidBack = ActivityModel::load(dir.path / "cuboid.json");
+  EXPECT_EQ(cuboidBack.representation, features::Representation::DepthCuboid);
+  EXPECT_EQ(cuboidBack.localizer, localization::LocalizerKind::Baseline);
+  // Files written before the localizer was recorded: the engine's found them.
+  nlohmann::json old = nlohmann::json::parse(text);
+  old["features"].erase("localizer");
+  std::ofstream(dir.path / "old.json") << old.dump();
+  EXPECT_EQ(ActivityModel::load(dir.path / "old.json").localizer,
+            localization::LocalizerKind::AdHuC);
+}
+
+// Table I's protocol: the paper's baseline localizer for the whole-frame
+// representations, AdHuC's own for AdHuC and its ablations.
+TEST(Representation, WholeFrameRepresentationsGetThePapersBaselineLocalizer) {
+  using features::Representation;
+  for (const auto r : features::allRepresentations()) {
+    const bool wholeFrame = r == Representation::DepthCuboid || r == Representation::ColorCuboid ||
+                            r == Representation::DepthHarris3D ||
+                            r == Representation::ColorHarris3D ||
+                            r == Representation::ColorDepth4dLst;
+    EXPECT_EQ(features::representationIsWholeFrame(r), wholeFrame)
+        << features::representationName(r);
+    EXPECT_EQ(features::paperLocalizer(r), wholeFrame ? localization::LocalizerKind::Baseline
+                                                      : localization::LocalizerKind::AdHuC)
+        << features::representationName(r);
+  }
+  EXPECT_EQ(localization::localizerKindNamed("baseline"), localization::LocalizerKind::Baseline);
+  EXPECT_THROW(localization::localizerKindNamed("hog"), InvalidArgument);
 }
 
 // Models written before the arrays were deflated still load, to the same model.

@@ -59,6 +59,15 @@ bool representationNeedsColor(Representation r) noexcept {
          r == Representation::ColorHarris3D || r == Representation::ColorDepth4dLst;
 }
 
+bool representationIsWholeFrame(Representation r) noexcept {
+  return isCuboid(r) || r == Representation::DepthHarris3D || r == Representation::ColorHarris3D;
+}
+
+localization::LocalizerKind paperLocalizer(Representation r) noexcept {
+  return representationIsWholeFrame(r) ? localization::LocalizerKind::Baseline
+                                       : localization::LocalizerKind::AdHuC;
+}
+
 std::vector<Representation> allRepresentations() {
   std::vector<Representation> out;
   for (const auto& [value, name] : kNames) out.push_back(value);

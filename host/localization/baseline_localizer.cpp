@@ -7,9 +7,20 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 
+#include "adhuc/error.hpp"
 #include "localization/candidate_geometry.hpp"
 
 namespace adhuc::localization {
+
+std::string localizerKindName(LocalizerKind kind) {
+  return kind == LocalizerKind::Baseline ? "baseline" : "adhuc";
+}
+
+LocalizerKind localizerKindNamed(const std::string& name) {
+  if (name == "adhuc") return LocalizerKind::AdHuC;
+  if (name == "baseline") return LocalizerKind::Baseline;
+  throw InvalidArgument("unknown localizer '" + name + "' (known: adhuc, baseline)");
+}
 
 namespace {
 

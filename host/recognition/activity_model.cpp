@@ -277,6 +277,7 @@ void ActivityModel::save(const std::filesystem::path& file) const {
                  {"activities", activities},
                  {"features",
                   {{"representation", features::representationName(representation)},
+                   {"localizer", localization::localizerKindName(localizer)},
                    {"sigma_px", d.sigmaPx},
                    {"delta_m", d.deltaM},
                    {"tau", d.tau},
@@ -355,6 +356,15 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
         m.representation = features::representationNamed(f.at("representation").get<std::string>());
       } catch (const InvalidArgument& e) {
         throw DataError(where + ": features.representation: " + e.what());
+      }
+    }
+    // Absent in files written before it was recorded: every such model was
+    // trained on people the engine's localizer found.
+    if (f.contains("localizer")) {
+      try {
+        m.localizer = localization::localizerKindNamed(f.at("localizer").get<std::string>());
+      } catch (const InvalidArgument& e) {
+        throw DataError(where + ": features.localizer: " + e.what());
       }
     }
     auto& d = m.features.detection;

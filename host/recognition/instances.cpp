@@ -19,10 +19,12 @@ const armi::SequenceLabels* segmentsOf(const FrameSource& source) {
 std::vector<Instance> collectInstances(
     Backend& backend, FrameSource& source, const std::string& sequence,
     std::optional<armi::Split> split, const localization::Localizer::Parameters& lp,
-    const tracking::Tracker::Parameters& tp, features::Representation representation,
-    const features::HumanCenteredFeatures::Parameters& fp, std::int64_t maxFrames,
-    CollectionStats& stats, const std::function<void()>& onFrame) {
+    localization::LocalizerKind kind, const tracking::Tracker::Parameters& tp,
+    features::Representation representation, const features::HumanCenteredFeatures::Parameters& fp,
+    std::int64_t maxFrames, CollectionStats& stats, const std::function<void()>& onFrame) {
   localization::Localizer localizer(lp);
+  std::optional<localization::BaselineLocalizer> baseline;
+  if (kind == localization::LocalizerKind::Baseline) baseline.emplace();
   tracking::Tracker tracker(tp);
   features::PersonFeatures extractor(representation, fp);
   struct TrackFeature {
@@ -44,7 +46,8 @@ std::vector<Instance> collectInstances(
     }
     lastFrame = f->index;
     const auto t0 = std::chrono::steady_clock::now();
-    const auto regions = tracker.update(*f, localizer.localize(*f));
+    const auto regions = tracker.update(
+        *f, baseline && f->hasColor() ? baseline->localize(*f) : localizer.localize(*f));
     const auto feats = extractor.process(backend, *f, regions);
     stats.pipelineMs +=
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

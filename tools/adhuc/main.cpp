@@ -89,7 +89,9 @@ commands:
   version                 print the version
 
 Common options: --frames N (per sequence), --sequences N (the first N), --split,
---localizer adhuc|baseline (baseline: HOG sliding windows, 800 per frame),
+--localizer adhuc|baseline (baseline: HOG sliding windows, 800 per frame; train,
+eval and compare also take paper: the baseline for the whole-frame
+representations, AdHuC's own for AdHuC, as in the paper's Table I),
 --confirm N (hits in a row before a new person is reported; default 5, 1 for a
 single point cloud).
 SOURCE: sim:PRESET[:SEED[-LAST]] (easy, paper, hard), sim:benchmark, an ARMI dataset

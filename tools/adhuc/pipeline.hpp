@@ -21,6 +21,8 @@ using tracking::Tracker;
 struct PipelineOptions {
   std::string rejector = "sim";  // HogModel::fromSpec, or "none"
   bool baseline = false;         // --localizer baseline: HOG sliding windows
+  bool localizerGiven = false;   // --localizer was given (eval: else the model's)
+  bool paperLocalizers = false;  // --localizer paper (train, eval, compare): Table I's protocol
   std::int64_t maxFrames = -1;   // per sequence
   std::size_t maxSequences = 0;  // 0: all
   int confirm = -1;              // Tracker::Parameters::confirmFrames; -1: its default
@@ -39,8 +41,14 @@ inline bool pipelineOption(const std::vector<std::string>& args, std::size_t& i,
     o.rejector = value();
   } else if (a == "--localizer") {
     const std::string& v = value();
-    if (v != "adhuc" && v != "baseline") usageError(cmd + ": --localizer needs adhuc or baseline");
+    // "paper": each representation the people finder Table I gave it
+    // (features::paperLocalizer); only where representations are trained.
+    const bool recognition = cmd == "train" || cmd == "eval" || cmd == "compare";
+    if (v != "adhuc" && v != "baseline" && !(recognition && v == "paper"))
+      usageError(cmd + ": --localizer needs adhuc or baseline" + (recognition ? " or paper" : ""));
     o.baseline = v == "baseline";
+    o.paperLocalizers = v == "paper";
+    o.localizerGiven = true;
   } else if (a == "--frames") {
     o.maxFrames = std::int64_t(parseNumber(a, value()));
   } else if (a == "--confirm") {

@@ -66,7 +66,8 @@ struct Collected {
 // with its own backend (a Backend serves one thread); results keep the
 // sequences' order, so they do not depend on the number of workers.
 Collected collect(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
-                  const PipelineOptions& o, features::Representation representation,
+                  const PipelineOptions& o, localization::LocalizerKind localizer,
+                  features::Representation representation,
                   const features::HumanCenteredFeatures::Parameters& fp, unsigned maxWorkers) {
   std::int64_t total = 0;
   for (const auto& s : sequences)
@@ -85,7 +86,7 @@ Collected collect(const DeviceSelection& device, const std::vector<SequenceOpene
       for (std::size_t s; (s = next++) < sequences.size();) {
         auto src = sequences[s].open();
         parts[s] = recognition::collectInstances(
-            *backend, *src, sequences[s].name, sequences[s].split, lp,
+            *backend, *src, sequences[s].name, sequences[s].split, lp, localizer,
             trackerParameters(o, sequences[s]), representation, fp, o.maxFrames, stats[s], [&] {
               const auto n = ++frames;
               std::lock_guard lock(printing);
@@ -117,6 +118,21 @@ Collected collect(const DeviceSelection& device, const std::vector<SequenceOpene
   return c;
 }
 
+// Who finds the people a representation's features are taken from: the
+// engine's localizer unless --localizer says baseline, or paper (Table I's
+// protocol: the whole-frame representations get the baseline).
+localization::LocalizerKind localizerFor(const PipelineOptions& o, features::Representation r) {
+  if (o.paperLocalizers) return features::paperLocalizer(r);
+  return o.baseline ? localization::LocalizerKind::Baseline : localization::LocalizerKind::AdHuC;
+}
+
+std::string localizerLine(localization::LocalizerKind k) {
+  return k == localization::LocalizerKind::Baseline
+             ? "people found by the baseline HOG sliding windows (the engine's localizer on "
+               "depth-only frames)"
+             : "people found by the engine's localizer";
+}
+
 std::vector<float> histogramOf(Backend& backend, const Instance& in,
                                const recognition::Codebook& codebook) {
   return recognition::wordHistogram(recognition::assignWords(backend, in.descriptors, codebook),
@@ -139,20 +155,23 @@ recognition::ActivityModel trainModel(const DeviceSelection& device,
                                       const PipelineOptions& o, const TrainOptions& t,
                                       const std::string& source, double& minutes) {
   auto backend = makeBackend(device);
+  const localization::LocalizerKind localizer = localizerFor(o, t.representation);
   std::cerr << "train: " << features::representationName(t.representation) << " features, "
-            << backend->description() << "\n";
+            << localizerLine(localizer) << ", " << backend->description() << "\n";
   const auto started = std::chrono::steady_clock::now();
 
   recognition::ActivityModel model;
   model.name = t.name.empty() ? "trained on " + source : t.name;
   model.codebookParameters = t.codebook;
   model.representation = t.representation;
+  model.localizer = localizer;
   model.features = features::representationParameters(t.representation, model.features);
   if (t.delta) {
     if (!(*t.delta > 0.0) || *t.delta > 8.0) usageError("train: --delta must be in (0, 8] metres");
     model.features.detection.deltaM = *t.delta;
   }
-  Collected c = collect(device, sequences, o, model.representation, model.features, t.workers);
+  Collected c =
+      collect(device, sequences, o, localizer, model.representation, model.features, t.workers);
   std::set<std::string> activities;
   recognition::DescriptorMatrix all(description::kDescriptorLength);
   std::size_t used = 0, unmatched = 0, empty = 0;
@@ -268,6 +287,7 @@ struct Evaluation {
   int correct = 0, counted = 0, unmatched = 0, unknown = 0, workers = 1;
   double overall = 0, fps = 0, pipelineMsPerFrame = 0, classifyMs = 0;
   std::int64_t frames = 0;
+  localization::LocalizerKind localizer = localization::LocalizerKind::AdHuC;
 };
 
 // Runs `model` over the test instances of `sequences`, as the engine runs:
@@ -276,9 +296,13 @@ Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpe
                     const PipelineOptions& o, const recognition::ActivityModel& model,
                     unsigned workers) {
   auto backend = makeBackend(device);
+  // People are found as they were for training unless --localizer says otherwise.
+  const localization::LocalizerKind localizer =
+      o.localizerGiven ? localizerFor(o, model.representation) : model.localizer;
   std::cerr << "eval: " << features::representationName(model.representation) << " features, "
-            << backend->description() << "\n";
-  Collected c = collect(device, sequences, o, model.representation, model.features, workers);
+            << localizerLine(localizer) << ", " << backend->description() << "\n";
+  Collected c =
+      collect(device, sequences, o, localizer, model.representation, model.features, workers);
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<float>> histograms;
@@ -295,6 +319,7 @@ Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpe
     for (std::size_t k = 0; k < which.size(); ++k) predicted[which[k]] = p[k];
   }
   Evaluation e;
+  e.localizer = localizer;
   e.classifyMs =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   e.activities = model.activities;
@@ -416,6 +441,7 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
     const nlohmann::json doc{{"source", source},
                              {"model", modelFile},
                              {"representation", features::representationName(model.representation)},
+                             {"localizer", localization::localizerKindName(e.localizer)},
                              {"workers", e.workers},
                              {"overall", e.overall},
                              {"per_activity", perActivityJson(e, acts)},
@@ -543,11 +569,20 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
             << train.size() << " training and " << test.size()
             << " test sequences; every representation trained and tested in this run with "
             << t.codebook.words << " words and the same SVM protocol\n";
+  for (const auto kind :
+       {localization::LocalizerKind::AdHuC, localization::LocalizerKind::Baseline}) {
+    std::string who;
+    for (const auto& row : rows)
+      if (row.evaluation.localizer == kind)
+        who += (who.empty() ? "" : ", ") + features::representationName(row.representation);
+    if (!who.empty()) std::cout << localizerLine(kind) << ": " << who << "\n";
+  }
   for (const auto& [name, why] : skipped) std::cout << name << ": skipped (" << why << ")\n";
   if (!jsonOut.empty()) {
     nlohmann::json list = nlohmann::json::array(), skip = nlohmann::json::array();
     for (const auto& row : rows)
       list.push_back({{"name", features::representationName(row.representation)},
+                      {"localizer", localization::localizerKindName(row.evaluation.localizer)},
                       {"overall", row.evaluation.overall},
                       {"per_activity", perActivityJson(row.evaluation, columns)},
                       {"fps", row.evaluation.fps},

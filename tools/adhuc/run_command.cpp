@@ -72,12 +72,19 @@ struct PersonState {
   std::int64_t lastSeen = 0;
 };
 
+// People are found as they were for the model's training, unless
+// --localizer says otherwise.
+PipelineOptions withModelsLocalizer(PipelineOptions o, const recognition::ActivityModel& model) {
+  if (!o.localizerGiven) o.baseline = model.localizer == localization::LocalizerKind::Baseline;
+  return o;
+}
+
 // What runs on the frames of one stream: a sequence, or in a live run the
 // whole input.
 struct StreamPipeline {
   StreamPipeline(const RunOptions& o, const Localizer::Parameters& lp, const SequenceOpener& seq,
                  const recognition::ActivityModel& model)
-      : localizer(o.pipeline, lp),
+      : localizer(withModelsLocalizer(o.pipeline, model), lp),
         tracker(trackerParameters(o.pipeline, seq)),
         extractor(model.representation, model.features) {}
   AnyLocalizer localizer;

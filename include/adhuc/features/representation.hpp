@@ -10,6 +10,7 @@
 
 #include "adhuc/features/feature_extractor.hpp"
 #include "adhuc/features/harris3d.hpp"
+#include "adhuc/localization/baseline_localizer.hpp"
 
 namespace adhuc::features {
 
@@ -38,6 +39,13 @@ std::string representationName(Representation r);
 Representation representationNamed(const std::string& name);
 // Whether it reads intensity only (and so refuses depth-only input).
 bool representationNeedsColor(Representation r) noexcept;
+// The cuboids, 4D-LST and Harris3D: detectors over whole frames that do not
+// know where people are.
+bool representationIsWholeFrame(Representation r) noexcept;
+// Table I's protocol: the whole-frame representations get the paper's
+// baseline localizer (HOG sliding windows, "so that they can do ARMI at
+// all"), AdHuC and its ablations their own.
+localization::LocalizerKind paperLocalizer(Representation r) noexcept;
 // Every representation, in the order above.
 std::vector<Representation> allRepresentations();
 

@@ -6,11 +6,20 @@
 // localizer's: its depth pixels near the box's median depth, so that the
 // tracker and the later stages take either. Depth-only frames: no detections.
 #include <cstdint>
+#include <string>
 
 #include "adhuc/frame.hpp"
 #include "adhuc/localization/localizer.hpp"
 
 namespace adhuc::localization {
+
+// Who finds the people: the engine's localizer (depth of interest and the
+// rejector cascade) or this baseline. "adhuc" and "baseline" on the command
+// line (--localizer) and in model files.
+enum class LocalizerKind { AdHuC, Baseline };
+std::string localizerKindName(LocalizerKind kind);
+// Throws InvalidArgument naming the known ones.
+LocalizerKind localizerKindNamed(const std::string& name);
 
 class BaselineLocalizer {
  public:

@@ -48,6 +48,8 @@ struct ActivityModel {
   std::string name;                     // free text: what it was trained on
   std::vector<std::string> activities;  // class index = position
   features::Representation representation = features::Representation::AdHuC;
+  // Who found the people it was trained on; eval finds them the same way.
+  localization::LocalizerKind localizer = localization::LocalizerKind::AdHuC;
   features::HumanCenteredFeatures::Parameters features;
   CodebookParameters codebookParameters;
   Codebook codebook;

@@ -13,6 +13,7 @@
 
 #include "adhuc/features/feature_extractor.hpp"
 #include "adhuc/features/representation.hpp"
+#include "adhuc/localization/baseline_localizer.hpp"
 #include "adhuc/localization/localizer.hpp"
 #include "adhuc/recognition/codebook.hpp"
 #include "adhuc/sources/armi_dataset.hpp"
@@ -50,10 +51,13 @@ struct CollectionStats {
 // (within the features' latency of the last frame read); at the end of the
 // source, a segment ending in its last frames keeps the features its earlier
 // frames have. `maxFrames` < 0: all. `onFrame` (if set) is called per frame.
+// People are found by `kind`: the baseline's HOG windows need color, so on
+// a depth-only frame the engine's localizer (with `localizer`) finds them.
 std::vector<Instance> collectInstances(
     Backend& backend, FrameSource& source, const std::string& sequence,
     std::optional<armi::Split> split, const localization::Localizer::Parameters& localizer,
-    const tracking::Tracker::Parameters& tracker, features::Representation representation,
+    localization::LocalizerKind kind, const tracking::Tracker::Parameters& tracker,
+    features::Representation representation,
     const features::HumanCenteredFeatures::Parameters& feats, std::int64_t maxFrames,
     CollectionStats& stats, const std::function<void()>& onFrame = {});
 
