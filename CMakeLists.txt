@@ -72,6 +72,7 @@ add_library(adhuc SHARED
   host/features/feature_extractor.cpp
   host/features/whole_frame.cpp
   host/features/harris3d.cpp
+  host/features/dstip.cpp
   host/features/representation.cpp
   host/recognition/codebook.cpp
   host/recognition/chi_squared.cpp

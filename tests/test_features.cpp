@@ -546,6 +546,67 @@ TEST(WholeFrameCuboidFeatures, FourDLstSeesColorAndDepthEachCuboidOnlyItsOwn) {
   EXPECT_EQ(features::representationNamed("4d-lst"), features::Representation::ColorDepth4dLst);
 }
 
+// DSTIP: no response where the depth flips to no reading (their noise), and
+// each support sized after detection from the nearest depth at the point.
+TEST(DstipFeatures, FlippingDepthIsSuppressedAndSupportsSizeFromThePointsDepth) {
+  auto frame = [](std::int64_t t, float nearM) {
+    RgbdFrame f = cuboidTestFrame(t);  // a square moving in depth, y 40-70
+    for (float& z : f.depthM.pixels()) z = z == 2.0f ? nearM : z == 3.0f ? nearM + 1.0f : z;
+    for (int y = 90; y < 104; ++y)  // a patch with a reading every other pair of frames
+      for (int x = 30; x < 44; ++x) f.depthM.at(x, y) = t % 4 < 2 ? 0.0f : nearM + 0.5f;
+    return f;
+  };
+  auto run = [&](features::Representation r, float nearM) {
+    features::PersonFeatures stage(r, {});
+    auto backend = makeCpuReferenceBackend();
+    tracking::AffiliationRegion person;
+    person.id = 7;
+    person.box = {0, 0, 80, 120};
+    person.center = {0.0f, 0.0f, nearM};
+    person.size = {0.6f, 1.7f, 0.5f};
+    std::vector<features::Feature> out;
+    for (std::int64_t t = 0; t < 60; ++t) {
+      person.frame = t;
+      for (auto& f : stage.process(*backend, frame(t, nearM), {&person, 1}))
+        out.push_back(std::move(f));
+    }
+    return out;
+  };
+  auto onPatch = [](const std::vector<features::Feature>& fs) {
+    return std::count_if(fs.begin(), fs.end(), [](const auto& f) { return f.y >= 80; });
+  };
+  // The depth cuboid fires on the flipping patch; DSTIP does not.
+  EXPECT_GT(onPatch(run(features::Representation::DepthCuboid, 2.0f)), 0);
+  const auto near = run(features::Representation::Dstip, 2.0f);
+  const auto far = run(features::Representation::Dstip, 4.0f);
+  EXPECT_EQ(onPatch(near), 0);
+  EXPECT_EQ(onPatch(far), 0);
+  ASSERT_FALSE(near.empty());
+  ASSERT_FALSE(far.empty());
+  auto meanSide = [](const std::vector<features::Feature>& fs) {
+    double sum = 0;
+    for (const auto& f : fs) {
+      EXPECT_EQ(f.person, 7);
+      // The nearest reading at the point over the last tau = 3 frames: the
+      // square or the wall behind it.
+      EXPECT_TRUE(f.supportDepthM == fs.front().supportDepthM ||
+                  f.supportDepthM == fs.front().supportDepthM + 1.0 ||
+                  f.supportDepthM == fs.front().supportDepthM - 1.0)
+          << f.supportDepthM;
+      // eq. (11) at that depth: sigma_0 sigma / z_s pixels, tau_0 tau frames.
+      EXPECT_EQ(f.region.side, int(std::lround(8.0 * 5.0 / f.supportDepthM)));
+      EXPECT_EQ(f.region.frames, 15);
+      EXPECT_EQ(f.descriptor.size(), std::size_t(kDescriptorLength));
+      sum += f.region.side;
+    }
+    return sum / double(fs.size());
+  };
+  const double ratio = meanSide(near) / meanSide(far);
+  EXPECT_GT(ratio, 1.4) << "supports at 2 m are larger than at 4 m";
+  EXPECT_EQ(features::representationNamed("dstip"), features::Representation::Dstip);
+  EXPECT_FALSE(features::representationNeedsColor(features::Representation::Dstip));
+}
+
 TEST(Representation, NamesAndColorCuboidsRefuseDepthOnlyInput) {
   for (const auto r : {features::Representation::AdHuC, features::Representation::DepthCuboid,
                        features::Representation::ColorCuboid})

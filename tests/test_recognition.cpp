@@ -242,7 +242,7 @@ TEST(Representation, WholeFrameRepresentationsGetThePapersBaselineLocalizer) {
     const bool wholeFrame = r == Representation::DepthCuboid || r == Representation::ColorCuboid ||
                             r == Representation::DepthHarris3D ||
                             r == Representation::ColorHarris3D ||
-                            r == Representation::ColorDepth4dLst;
+                            r == Representation::ColorDepth4dLst || r == Representation::Dstip;
     EXPECT_EQ(features::representationIsWholeFrame(r), wholeFrame)
         << features::representationName(r);
     EXPECT_EQ(features::paperLocalizer(r), wholeFrame ? localization::LocalizerKind::Baseline

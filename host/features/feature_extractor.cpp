@@ -38,18 +38,14 @@ std::vector<Feature> collect(const Image<std::uint8_t>& flags, const Image<std::
   return out;
 }
 
-// The frames a stage must keep: the temporal filter's radius either side of
-// the feature's frame t, and the support's frames (centred on t, one more each
-// side for the gradients). Sets the latency (frames after t) and returns the
-// history's capacity.
+}  // namespace
+
 int historyFrames(int filterRadius, int supportFrames, int& latency) {
   const int before = std::max(filterRadius, supportFrames / 2 + 1);
   const int after = std::max(filterRadius, supportFrames - supportFrames / 2);
   latency = after;
   return before + after + 1;
 }
-
-}  // namespace
 
 std::int64_t responseThreshold(double normalized) {
   if (!(normalized >= 0.0) || !std::isfinite(normalized))
@@ -175,13 +171,11 @@ WholeFrameCuboidDetector::WholeFrameCuboidDetector(DetectionParameters p)
       temporal_(saliency::GaborTaps::make(p.tau, p.omegaTau)),
       history_(2 * temporal_.radius + 1) {}
 
-namespace {
-
-// The whole-frame cuboid detector's maxima at frame t (history holds t +- r).
 std::vector<Feature> wholeFrameMaxima(Backend& backend, const saliency::FrameHistory& history,
                                       std::int64_t t, const DetectionParameters& p,
                                       const saliency::GaussianTaps& spatial,
-                                      const saliency::GaborTaps& temporal) {
+                                      const saliency::GaborTaps& temporal,
+                                      const std::function<void(Image<std::int64_t>&)>& filter) {
   const int rt = temporal.radius;
   const saliency::ChannelFrame& at = history.at(t);
   const saliency::PassThroughWindow all = wholeSensorRange();
@@ -193,13 +187,12 @@ std::vector<Feature> wholeFrameMaxima(Backend& backend, const saliency::FrameHis
                                       temporal,
                                       spatial,
                                       alphaQ8(p.alpha, history.hasColor())};
-  const Image<std::int64_t> response = backend.saliencyResponse(input);
+  Image<std::int64_t> response = backend.saliencyResponse(input);
+  if (filter) filter(response);
   const saliency::LocalMaximaInput maxima{
       response, at.depthM, whole, all, responseThreshold(p.threshold), p.suppressionRadiusPx};
   return collect(backend.localMaxima(maxima), response, at.depthM, whole, -1, t);
 }
-
-}  // namespace
 
 std::vector<Feature> WholeFrameCuboidDetector::process(Backend& backend, const RgbdFrame& frame) {
   history_.push(saliency::makeChannelFrame(frame));

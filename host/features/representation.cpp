@@ -17,6 +17,7 @@ constexpr std::pair<Representation, const char*> kNames[] = {
     {Representation::DepthHarris3D, "depth-harris3d"},
     {Representation::ColorHarris3D, "color-harris3d"},
     {Representation::ColorDepth4dLst, "4d-lst"},
+    {Representation::Dstip, "dstip"},
 };
 
 bool isCuboid(Representation r) {
@@ -30,8 +31,15 @@ double cuboidAlpha(Representation r) {
   return r == Representation::DepthCuboid ? 1.0 : r == Representation::ColorCuboid ? 0.0 : 0.5;
 }
 
-std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures> makeStage(
-    Representation r, const HumanCenteredFeatures::Parameters& p) {
+std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures, DstipFeatures>
+makeStage(Representation r, const HumanCenteredFeatures::Parameters& p) {
+  if (r == Representation::Dstip) {
+    DstipFeatures::Parameters d;
+    d.detection = p.detection;
+    d.support = p.support;
+    d.describe = p.describe;
+    return DstipFeatures(d);
+  }
   if (r == Representation::DepthHarris3D || r == Representation::ColorHarris3D) {
     Harris3dFeatures::Parameters h;
     h.detection.depth = r == Representation::DepthHarris3D;
@@ -60,7 +68,8 @@ bool representationNeedsColor(Representation r) noexcept {
 }
 
 bool representationIsWholeFrame(Representation r) noexcept {
-  return isCuboid(r) || r == Representation::DepthHarris3D || r == Representation::ColorHarris3D;
+  return isCuboid(r) || r == Representation::DepthHarris3D || r == Representation::ColorHarris3D ||
+         r == Representation::Dstip;
 }
 
 localization::LocalizerKind paperLocalizer(Representation r) noexcept {

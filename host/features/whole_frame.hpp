@@ -2,6 +2,7 @@
 // What the whole-frame representations (the cuboids, Harris3D) share: the
 // sensor's valid range as their "pass-through", the rule giving a feature to
 // a person, and HOG3D over all of a frame's features at once.
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -21,6 +22,22 @@ inline saliency::PassThroughWindow wholeSensorRange() {
 // paper's baselines get a people localizer "so that they can do ARMI at all".
 const tracking::AffiliationRegion* ownerByBox(std::span<const tracking::AffiliationRegion> people,
                                               const Feature& f);
+
+// The cuboid response over the whole frame t (the history holds t +- the
+// temporal radius) with a pass-through spanning the sensor's range, `filter`
+// (if set) applied to it, and its local maxima: features with person = -1.
+// (host/features/feature_extractor.cpp)
+std::vector<Feature> wholeFrameMaxima(Backend& backend, const saliency::FrameHistory& history,
+                                      std::int64_t t, const DetectionParameters& p,
+                                      const saliency::GaussianTaps& spatial,
+                                      const saliency::GaborTaps& temporal,
+                                      const std::function<void(Image<std::int64_t>&)>& filter = {});
+
+// The frames a stage must keep: the temporal filter's radius either side of
+// the feature's frame t, and the support's frames (centred on t, one more each
+// side for the gradients). Sets the latency (frames after t) and returns the
+// history's capacity. (host/features/feature_extractor.cpp)
+int historyFrames(int filterRadius, int supportFrames, int& latency);
 
 // HOG3D over every feature's support region in one backend call, then eq. (12).
 void describeAll(Backend& backend, const saliency::FrameHistory& history,

@@ -8,6 +8,7 @@
 #include <variant>
 #include <vector>
 
+#include "adhuc/features/dstip.hpp"
 #include "adhuc/features/feature_extractor.hpp"
 #include "adhuc/features/harris3d.hpp"
 #include "adhuc/localization/baseline_localizer.hpp"
@@ -29,17 +30,20 @@ enum class Representation {
   // Zhang and Parker's 4D-LST: the cuboid response on color and depth
   // together (eq. 6, alpha 0.5) over whole frames, fixed cuboids; needs color
   ColorDepth4dLst,
+  // Xia and Aggarwal's DSTIP: depth cuboids with noise suppression, support
+  // size from the depth at the point after detection (DstipFeatures)
+  Dstip,
 };
 
 // "adhuc", "depth-cuboid", "color-cuboid", "adhuc-no-pass-through",
 // "adhuc-fixed-support", "adhuc-intensity", "adhuc-depth", "depth-harris3d",
-// "color-harris3d", "4d-lst".
+// "color-harris3d", "4d-lst", "dstip".
 std::string representationName(Representation r);
 // Throws InvalidArgument naming the known ones.
 Representation representationNamed(const std::string& name);
 // Whether it reads intensity only (and so refuses depth-only input).
 bool representationNeedsColor(Representation r) noexcept;
-// The cuboids, 4D-LST and Harris3D: detectors over whole frames that do not
+// The cuboids, 4D-LST, Harris3D and DSTIP: detectors over whole frames that do not
 // know where people are.
 bool representationIsWholeFrame(Representation r) noexcept;
 // Table I's protocol: the whole-frame representations get the paper's
@@ -69,7 +73,8 @@ class PersonFeatures {
 
  private:
   Representation representation_;
-  std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures> stage_;
+  std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures, DstipFeatures>
+      stage_;
 };
 
 }  // namespace adhuc::features
