@@ -34,9 +34,11 @@ add_executable(adhuc_tests
 target_link_libraries(adhuc_tests PRIVATE adhuc::adhuc GTest::gtest GTest::gtest_main)
 target_include_directories(adhuc_tests PRIVATE ${PROJECT_SOURCE_DIR}/host)
 # PCL's own PCD reader and writer: the reference our PCD reader is held to
-# (test_pcd_sources.cpp).
+# (test_pcd_sources.cpp). pcl_io and pcl_common only: all of PCL brings
+# pcl_ml, whose own LIBSVM copy then stands in for the engine's (see
+# requireTheLibsvmWeWereBuiltWith in host/recognition/activity_model.cpp).
 target_include_directories(adhuc_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_link_libraries(adhuc_tests PRIVATE ${PCL_LIBRARIES})
+target_link_libraries(adhuc_tests PRIVATE pcl_io pcl_common)
 target_compile_definitions(adhuc_tests PRIVATE ${PCL_DEFINITIONS})
 target_compile_definitions(adhuc_tests PRIVATE
   ADHUC_CLI_PATH="$<TARGET_FILE:adhuc_cli>"

@@ -27,6 +27,20 @@ namespace {
 
 void quiet(const char*) {}
 
+// PCL's pcl_ml library carries its own LIBSVM (3.11, another svm_parameter
+// layout) under the same symbol names; a program that links pcl_ml ahead of
+// this library gets its svm_train in place of Debian's, and models that are
+// silently wrong (seen: CI's sanitizer test binary linked all of PCL,
+// 2026-12-14: cross-validation accuracy 0.08 on separable data). The
+// version symbol is interposed with the functions, so it tells.
+void requireTheLibsvmWeWereBuiltWith() {
+  if (libsvm_version != LIBSVM_VERSION)
+    throw Error("LIBSVM: this program's svm_train is LIBSVM " + std::to_string(libsvm_version) +
+                ", not the " + std::to_string(LIBSVM_VERSION) +
+                " this library was built with: another copy of LIBSVM (PCL's pcl_ml carries one) "
+                "comes first in the link order; link pcl_ml after adhuc, or not at all");
+}
+
 // One binary C-SVC on rows `train` of the kernel matrix K (N x N), labels
 // +1 / -1. Returns the support vectors as indices into `train`'s rows of K.
 BinarySvm trainBinary(const Image<float>& kernel, const std::vector<int>& train,
@@ -54,6 +68,7 @@ BinarySvm trainBinary(const Image<float>& kernel, const std::vector<int>& train,
   param.cache_size = 64;
   param.shrinking = 1;
   param.probability = 0;
+  requireTheLibsvmWeWereBuiltWith();
   if (const char* err = svm_check_parameter(&problem, &param))
     throw InvalidArgument(std::string("LIBSVM: ") + err);
   svm_set_print_string_function(quiet);
