@@ -121,8 +121,10 @@ TEST(PcdReader, BadHeadersAndDamagedDataAreErrorsSayingWhat) {
       {head + "DATA lzma\n", "DATA lzma is not"},
       // Headers promising more than the bytes can hold are refused before
       // anything is allocated for them.
-      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10000\nHEIGHT 10000\nDATA ascii\n1 2 3\n",
-       "cannot hold 100000000 points"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10000\nHEIGHT 1000\nDATA ascii\n1 2 3\n",
+       "cannot hold 10000000 points"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10000\nHEIGHT 10000\nDATA binary\n",
+       "1200000000 bytes, more than 1 GiB"},
       {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 100\nHEIGHT 100\nDATA binary_compressed\n" +
            std::string("\x02\0\0\0\xc0\xd4\x01\0\x01\x10", 10),
        "a compressed block of 2 bytes cannot unpack to 120000"},

@@ -65,7 +65,7 @@ std::vector<Feature> DstipFeatures::process(Backend& backend, const RgbdFrame& f
     // Detect, then assign: the nearest valid depth at the point over the
     // last tau frames.
     double zs = std::numeric_limits<double>::infinity();
-    for (int j = 0; j < int(std::lround(d.tau)); ++j) {
+    for (int j = 0; j < std::max(1, int(std::lround(d.tau))); ++j) {
       const float z = history_.at(t - j).depthM.at(f.x, f.y);
       if (z >= kMinValidDepthM && z <= kMaxValidDepthM) zs = std::min(zs, double(z));
     }

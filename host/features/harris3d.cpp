@@ -81,7 +81,7 @@ std::vector<Feature> Harris3dDetector::process(const saliency::ChannelFrame& fra
   const int w = width_, h = height_;
   if (w < 3 || h < 3) return {};
 
-  // The channel as samples in [0, 1]: luma / 255, or centimetres / 255.
+  // The channel as samples: luma / 255, or centimetres / 255 (1 = 2.55 m).
   Image<float> f(w, h);
   const Image<std::uint16_t>& source = p_.depth ? frame.depthCm : frame.intensity;
   for (std::size_t i = 0; i < f.pixels().size(); ++i)

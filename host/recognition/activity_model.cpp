@@ -32,11 +32,12 @@ void quiet(const char*) {}
 // this library gets its svm_train in place of Debian's, and models that are
 // silently wrong (seen: CI's sanitizer test binary linked all of PCL,
 // 2026-12-14: cross-validation accuracy 0.08 on separable data). The
-// version symbol is interposed with the functions, so it tells.
+// version symbol is interposed with the functions, so it tells. Only an
+// older one is refused: Debian keeps libsvm.so.3 across compatible 3.x.
 void requireTheLibsvmWeWereBuiltWith() {
-  if (libsvm_version != LIBSVM_VERSION)
+  if (libsvm_version < LIBSVM_VERSION)
     throw Error("LIBSVM: this program's svm_train is LIBSVM " + std::to_string(libsvm_version) +
-                ", not the " + std::to_string(LIBSVM_VERSION) +
+                ", older than the " + std::to_string(LIBSVM_VERSION) +
                 " this library was built with: another copy of LIBSVM (PCL's pcl_ml carries one) "
                 "comes first in the link order; link pcl_ml after adhuc, or not at all");
 }

@@ -39,7 +39,11 @@ struct Header {
   std::size_t bodyStart = 0;  // first byte after the DATA line
 };
 
-constexpr std::uint64_t kMostPoints = 100'000'000;  // 1.6 GB of x y z alone
+constexpr std::uint64_t kMostPoints = 100'000'000;  // 1.2 GB of x y z alone
+// What one file may unpack to, and be: a 640x480 x y z rgba frame is 4.9 MB
+// binary, about 20 MB ascii; a header cannot make us allocate more.
+constexpr std::uint64_t kMostPayloadBytes = 1ull << 30;
+constexpr std::uint64_t kMostFileBytes = 1ull << 30;
 constexpr std::size_t kMostValuesPerPoint = 4096;
 
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
@@ -251,6 +255,8 @@ PcdCloud parsePcd(std::string_view bytes, const std::string& where) {
   std::vector<std::size_t> offset;  // of each field inside one point
   for (const Field& f : h.fields) offset.push_back(pointBytes), pointBytes += f.bytes();
   const std::uint64_t payload = std::uint64_t(n) * pointBytes;
+  if (payload > kMostPayloadBytes)
+    fail(where, "POINTS x point size is " + std::to_string(payload) + " bytes, more than 1 GiB");
 
   // Every encoding ends as `payload` bytes; `at(p, i)` finds field i of
   // point p in them (points one after another, or fields one after another).
@@ -365,6 +371,11 @@ PcdCloud readPcdCloud(const fs::path& file) {
   const std::string where = file.string();
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) throw DataError(where + ": missing");
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (ec) throw DataError(where + ": cannot be read (" + ec.message() + ")");
+  if (size > kMostFileBytes)
+    throw DataError(where + ": " + std::to_string(size) +
+                    " bytes, more than a PCD frame can be (1 GiB)");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw DataError(where + ": cannot be opened");
   const std::string bytes{std::istreambuf_iterator<char>(in), {}};

@@ -87,16 +87,19 @@ inline Tracker::Parameters trackerParameters(const PipelineOptions& o, const Seq
 }
 
 // The AdHuC localizer or the sliding-window baseline, one interface.
+// `engineOnDepthOnly`: the baseline's HOG needs color, so depth-only frames
+// go to the engine's localizer, as recognition::collectInstances does for
+// training and eval (run finds people as they were found for its model);
+// the localization commands measure the baseline as it is.
 class AnyLocalizer {
  public:
-  AnyLocalizer(const PipelineOptions& o, const Localizer::Parameters& p) {
-    if (o.baseline)
-      baseline_.emplace();
-    else
-      adhuc_.emplace(p);
+  AnyLocalizer(const PipelineOptions& o, const Localizer::Parameters& p,
+               bool engineOnDepthOnly = false) {
+    if (o.baseline) baseline_.emplace();
+    if (!o.baseline || engineOnDepthOnly) adhuc_.emplace(p);
   }
   localization::LocalizationResult localize(const RgbdFrame& f) {
-    return adhuc_ ? adhuc_->localize(f) : baseline_->localize(f);
+    return baseline_ && (f.hasColor() || !adhuc_) ? baseline_->localize(f) : adhuc_->localize(f);
   }
   std::string describe() const {
     if (baseline_)

@@ -84,7 +84,7 @@ PipelineOptions withModelsLocalizer(PipelineOptions o, const recognition::Activi
 struct StreamPipeline {
   StreamPipeline(const RunOptions& o, const Localizer::Parameters& lp, const SequenceOpener& seq,
                  const recognition::ActivityModel& model)
-      : localizer(withModelsLocalizer(o.pipeline, model), lp),
+      : localizer(withModelsLocalizer(o.pipeline, model), lp, true),
         tracker(trackerParameters(o.pipeline, seq)),
         extractor(model.representation, model.features) {}
   AnyLocalizer localizer;

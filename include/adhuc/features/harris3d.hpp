@@ -32,7 +32,8 @@ struct Harris3dParameters {
   double tauSq = 2.0;    // tau_l^2, frames^2
   double s = 2.0;        // integration scale = s x local scale (Laptev 2005)
   double k = 0.005;      // Laptev 2005, sec. 2
-  // H must exceed this, samples in [0, 1]: luma / 255 or depth in cm / 255
+  // H must exceed this, samples being luma / 255 (0 to 1) or depth in cm / 255
+  // (1 = 2.55 m; H depends on differences only)
   // (the cuboid detector's sample scale). H grows with contrast^6; at these
   // scales a 50 cm (or 50-level) step appearing gives H = 1.2e-11 at its
   // corners (tests/test_harris3d.cpp), so 1e-14 keeps corners of steps from
@@ -59,7 +60,7 @@ class Harris3dDetector {
     Image<float> v[6];
   };
   Harris3dParameters p_;
-  std::vector<float> localSpace_, localTime_, integSpace_, integTime_;  // taps, centre first
+  std::vector<float> localSpace_, localTime_, integSpace_, integTime_;  // taps from -r to r
   int latency_ = 0;
   std::int64_t next_ = 0;  // the frame index expected next
   int width_ = 0, height_ = 0;

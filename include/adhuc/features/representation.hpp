@@ -41,7 +41,7 @@ enum class Representation {
 std::string representationName(Representation r);
 // Throws InvalidArgument naming the known ones.
 Representation representationNamed(const std::string& name);
-// Whether it reads intensity only (and so refuses depth-only input).
+// Whether it needs color frames (and so refuses depth-only input).
 bool representationNeedsColor(Representation r) noexcept;
 // The cuboids, 4D-LST, Harris3D and DSTIP: detectors over whole frames that do not
 // know where people are.
