@@ -236,20 +236,9 @@ std::vector<Feature> WholeFrameCuboidFeatures::process(
       regions_.front().first != t)
     return {};
   const auto& people = regions_.front().second;
-  std::vector<Feature> features;
-  for (auto& f :
-       wholeFrameMaxima(backend, history_, t, parameters_.detection, spatial_, temporal_)) {
-    const tracking::AffiliationRegion* owner = ownerByBox(people, f);
-    if (!owner) {
-      ++unaffiliated_;
-      continue;
-    }
-    f.person = owner->id;
-    f.supportDepthM = f.zM;  // not used: the cuboid's size does not depend on depth
-    f.support = {double(side_), 0.0, frames_};
-    f.region = {t - half, frames_, f.x - side_ / 2, f.y - side_ / 2, side_, wholeSensorRange()};
-    features.push_back(std::move(f));
-  }
+  std::vector<Feature> features = affiliateFixedSupports(
+      wholeFrameMaxima(backend, history_, t, parameters_.detection, spatial_, temporal_), people, t,
+      side_, frames_, unaffiliated_);
   if (parameters_.describe) describeAll(backend, history_, features);
   return features;
 }

@@ -196,20 +196,9 @@ std::vector<Feature> Harris3dFeatures::process(
   if (found.empty() || regions_.front().first != t || !history_.holds(t - half - 1, frame.index))
     return {};
   const saliency::ChannelFrame& at = history_.at(t);
-  std::vector<Feature> features;
-  for (auto& f : found) {
-    f.zM = at.depthM.at(f.x, f.y);
-    const tracking::AffiliationRegion* owner = ownerByBox(regions_.front().second, f);
-    if (!owner) {
-      ++unaffiliated_;
-      continue;
-    }
-    f.person = owner->id;
-    f.supportDepthM = f.zM;  // not used: the volume's size does not depend on depth
-    f.support = {double(side_), 0.0, frames_};
-    f.region = {t - half, frames_, f.x - side_ / 2, f.y - side_ / 2, side_, wholeSensorRange()};
-    features.push_back(std::move(f));
-  }
+  for (auto& f : found) f.zM = at.depthM.at(f.x, f.y);
+  std::vector<Feature> features = affiliateFixedSupports(std::move(found), regions_.front().second,
+                                                         t, side_, frames_, unaffiliated_);
   if (parameters_.describe) describeAll(backend, history_, features);
   return features;
 }

@@ -17,6 +17,26 @@ const tracking::AffiliationRegion* ownerByBox(std::span<const tracking::Affiliat
   return owner;
 }
 
+std::vector<Feature> affiliateFixedSupports(std::vector<Feature> found,
+                                            std::span<const tracking::AffiliationRegion> people,
+                                            std::int64_t t, int side, int frames,
+                                            std::int64_t& unaffiliated) {
+  std::vector<Feature> out;
+  for (auto& f : found) {
+    const tracking::AffiliationRegion* owner = ownerByBox(people, f);
+    if (!owner) {
+      ++unaffiliated;
+      continue;
+    }
+    f.person = owner->id;
+    f.supportDepthM = f.zM;  // not used: the support's size does not depend on depth
+    f.support = {double(side), 0.0, frames};
+    f.region = {t - frames / 2, frames, f.x - side / 2, f.y - side / 2, side, wholeSensorRange()};
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
 void describeAll(Backend& backend, const saliency::FrameHistory& history,
                  std::vector<Feature>& features) {
   if (features.empty()) return;

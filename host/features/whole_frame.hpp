@@ -39,6 +39,15 @@ std::vector<Feature> wholeFrameMaxima(Backend& backend, const saliency::FrameHis
 // history's capacity. (host/features/feature_extractor.cpp)
 int historyFrames(int filterRadius, int supportFrames, int& latency);
 
+// The features of frame t given to their box owners (ownerByBox), each with
+// a fixed support of `side` pixels by `frames` frames centred on it,
+// unmasked; those in nobody's box are dropped and counted in `unaffiliated`.
+// The cuboids' and Harris3D's rule (their supports do not depend on depth).
+std::vector<Feature> affiliateFixedSupports(std::vector<Feature> found,
+                                            std::span<const tracking::AffiliationRegion> people,
+                                            std::int64_t t, int side, int frames,
+                                            std::int64_t& unaffiliated);
+
 // HOG3D over every feature's support region in one backend call, then eq. (12).
 void describeAll(Backend& backend, const saliency::FrameHistory& history,
                  std::vector<Feature>& features);
