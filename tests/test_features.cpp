@@ -452,23 +452,27 @@ RgbdFrame cuboidTestFrame(std::int64_t t) {
   return f;
 }
 
-// Runs `stage` over 60 frames of cuboidTestFrame with one person (id 7) in
+// Runs `stage` over 60 frames make(t) with one person (id 7, at depthM) in
 // the left half.
-template <class Stage>
-std::vector<features::Feature> runCuboids(Stage& stage) {
+template <class Stage, class Make>
+std::vector<features::Feature> runOnePerson(Stage& stage, Make make, float depthM = 2.0f) {
   auto backend = makeCpuReferenceBackend();
   tracking::AffiliationRegion person;
   person.id = 7;
   person.box = {0, 0, 80, 120};
-  person.center = {0.0f, 0.0f, 2.0f};
+  person.center = {0.0f, 0.0f, depthM};
   person.size = {0.6f, 1.7f, 0.5f};
   std::vector<features::Feature> out;
   for (std::int64_t t = 0; t < 60; ++t) {
     person.frame = t;
-    for (auto& f : stage.process(*backend, cuboidTestFrame(t), {&person, 1}))
-      out.push_back(std::move(f));
+    for (auto& f : stage.process(*backend, make(t), {&person, 1})) out.push_back(std::move(f));
   }
   return out;
+}
+
+template <class Stage>
+std::vector<features::Feature> runCuboids(Stage& stage) {
+  return runOnePerson(stage, cuboidTestFrame);
 }
 
 }  // namespace
@@ -517,19 +521,10 @@ TEST(WholeFrameCuboidFeatures, FourDLstSeesColorAndDepthEachCuboidOnlyItsOwn) {
   };
   auto count = [&](features::Representation r) {
     features::PersonFeatures stage(r, {});
-    auto backend = makeCpuReferenceBackend();
-    tracking::AffiliationRegion person;
-    person.id = 7;
-    person.box = {0, 0, 80, 120};
-    person.center = {0.0f, 0.0f, 2.0f};
-    person.size = {0.6f, 1.7f, 0.5f};
     std::pair<int, int> found{0, 0};  // near the moving square, near the patch
-    for (std::int64_t t = 0; t < 60; ++t) {
-      person.frame = t;
-      for (const auto& f : stage.process(*backend, frame(t), {&person, 1})) {
-        EXPECT_EQ(f.person, 7);
-        (f.y < 80 ? found.first : found.second) += 1;
-      }
+    for (const auto& f : runOnePerson(stage, frame)) {
+      EXPECT_EQ(f.person, 7);
+      (f.y < 80 ? found.first : found.second) += 1;
     }
     return found;
   };
@@ -558,19 +553,8 @@ TEST(DstipFeatures, FlippingDepthIsSuppressedAndSupportsSizeFromThePointsDepth) 
   };
   auto run = [&](features::Representation r, float nearM) {
     features::PersonFeatures stage(r, {});
-    auto backend = makeCpuReferenceBackend();
-    tracking::AffiliationRegion person;
-    person.id = 7;
-    person.box = {0, 0, 80, 120};
-    person.center = {0.0f, 0.0f, nearM};
-    person.size = {0.6f, 1.7f, 0.5f};
-    std::vector<features::Feature> out;
-    for (std::int64_t t = 0; t < 60; ++t) {
-      person.frame = t;
-      for (auto& f : stage.process(*backend, frame(t, nearM), {&person, 1}))
-        out.push_back(std::move(f));
-    }
-    return out;
+    return runOnePerson(
+        stage, [&](std::int64_t t) { return frame(t, nearM); }, nearM);
   };
   auto onPatch = [](const std::vector<features::Feature>& fs) {
     return std::count_if(fs.begin(), fs.end(), [](const auto& f) { return f.y >= 80; });
