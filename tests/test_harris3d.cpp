@@ -113,6 +113,12 @@ TEST(Harris3dDetector, APatchGivesItsCornersWhenItAppearsAndVanishes) {
   }
   EXPECT_GE(atAppearance, 4);  // all four corners
   EXPECT_GE(atVanishing, 4);
+  // The strength the threshold's documentation quotes: H = 1.2e-11 at the
+  // corners of a 50 cm step appearing (response in units of 1e-12).
+  std::int64_t strongest = 0;
+  for (const Feature& f : found) strongest = std::max(strongest, f.response);
+  EXPECT_GE(strongest, 11);
+  EXPECT_LE(strongest, 13);
   // Luma sees the same when the patch is a bright one.
   features::Harris3dParameters luma;
   luma.depth = false;
