@@ -42,6 +42,9 @@ for t in "${targets[@]}"; do
   log="$build/fuzz-$t.log"
   result=ok
   # -close_fd_mask=1: what the readers print on stdout stays out of the log.
+  # intercept_tls_get_addr=0: clang 14's LeakSanitizer can die on a dynamic
+  # TLS block it mistakes for a glibc 2.19 one (tools/test.sh says how).
+  ASAN_OPTIONS="${ASAN_OPTIONS:-intercept_tls_get_addr=0}" \
   "$build/bin/adhuc_fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -close_fd_mask=1 -artifact_prefix="$crashes/" \
     -seed="${ADHUC_FUZZ_SEED:-1}" \

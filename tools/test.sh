@@ -42,7 +42,17 @@ ADHUC_BUILD_DIR=build-asan tools/setup.sh -DADHUC_SANITIZE=ON -DADHUC_BUILD_BENC
 # LeakSanitizer is on (ASan's default here), with suppressions for leaks
 # inside OpenNI2's drivers only (tests/lsan.supp); PoCL's kernels themselves
 # are compiled by PoCL and not instrumented.
-ASAN_OPTIONS="abort_on_error=1" \
+# intercept_tls_get_addr=0: the __tls_get_addr interceptor of GCC <= 13 and
+# LLVM <= 16 (Debian 12: GCC 12) takes any dynamic TLS block that happens to
+# start 16 bytes into a page for a glibc 2.19 header and reads its bounds from
+# the two words before it; LeakSanitizer's tracer then scans garbage and dies
+# ("Tracer caught signal 11") after a test has passed, reporting no leak.
+# Seen once in CI, at the exit of Conformance.Hog3dBinningOtherSeed (PoCL's
+# threads; not reproduced in 8 reruns): this is the known cause of that
+# message with these runtimes, and the flag is the fix Mudlet/Mudlet#9930
+# adopted. Dynamic TLS blocks are malloc'd by glibc >= 2.25 and reached from
+# the thread's DTV, so leak checking still sees them.
+ASAN_OPTIONS="abort_on_error=1:intercept_tls_get_addr=0" \
 LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE long
