@@ -71,6 +71,7 @@ add_library(adhuc SHARED
   host/description/hog3d.cpp
   host/features/feature_extractor.cpp
   host/features/whole_frame.cpp
+  host/features/dlmc_stip.cpp
   host/features/harris3d.cpp
   host/features/dstip.cpp
   host/features/representation.cpp

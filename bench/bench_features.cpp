@@ -12,15 +12,15 @@
 #include <cstring>
 #include <deque>
 #include <map>
+#include <memory>
 #include <optional>
 #include <tuple>
-#include <memory>
 #include <vector>
 
 #include "adhuc/backend.hpp"
 #include "adhuc/features/feature_extractor.hpp"
-#include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/localization/localizer.hpp"
+#include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/sources/simulator.hpp"
 #include "adhuc/tracking/tracker.hpp"
 #include "conformance/compare.hpp"
@@ -137,6 +137,11 @@ void BM_DetectionOnly_OpenCl(benchmark::State& s) { runStage(s, "opencl", false)
 // Localization, tracking, features, descriptors, word assignment and the
 // one-vs-all decision for every person over a 90-frame window, with the
 // shipped model (issue 6's target: >= 30 frames/s for 3 people at 640x480).
+struct WindowWord {  // a feature's word in a person's window, as `adhuc run` keeps it
+  std::int64_t frame;
+  int word, channel;
+};
+
 void BM_WholePipeline_OpenCl(benchmark::State& state) {
   auto backend = backendOrSkip(state, "opencl");
   if (!backend) return;
@@ -153,7 +158,7 @@ void BM_WholePipeline_OpenCl(benchmark::State& state) {
   auto fresh = [&] {
     return std::make_tuple(localization::Localizer(), tracking::Tracker(),
                            features::HumanCenteredFeatures(model->features),
-                           std::map<int, std::deque<std::pair<std::int64_t, int>>>());
+                           std::map<int, std::deque<WindowWord>>());
   };
   auto [loc, tracker, extractor, windows] = fresh();
   auto step = [&](const RgbdFrame& f) {
@@ -163,18 +168,18 @@ void BM_WholePipeline_OpenCl(benchmark::State& state) {
     for (const auto& ft : feats) d.add(ft.descriptor);
     const auto words = recognition::assignWords(*backend, d, model->codebook);
     for (std::size_t k = 0; k < feats.size(); ++k)
-      windows[feats[k].person].emplace_back(feats[k].frame, words[k]);
+      windows[feats[k].person].push_back({feats[k].frame, words[k], feats[k].channel});
     std::vector<std::vector<float>> histograms;
     for (const auto& r : regions) {
       auto& w = windows[r.id];
-      while (!w.empty() && w.front().first <= f.index - 90) w.pop_front();
-      std::vector<int> ws;
-      for (const auto& [t, word] : w) ws.push_back(word);
-      if (!ws.empty()) histograms.push_back(recognition::wordHistogram(ws, model->codebook.words.rows()));
+      while (!w.empty() && w.front().frame <= f.index - 90) w.pop_front();
+      std::vector<int> ws, cs;
+      for (const auto& x : w) ws.push_back(x.word), cs.push_back(x.channel);
+      if (!ws.empty()) histograms.push_back(model->histogram(ws, cs));
     }
     if (!histograms.empty())
       benchmark::DoNotOptimize(
-          model->decisions(*backend, recognition::histogramRows(histograms, model->codebook.words.rows()))
+          model->decisions(*backend, recognition::histogramRows(histograms, model->histogramBins()))
               .data());
   };
   for (const auto& f : rec.frames) step(f);  // builds every kernel, untimed
@@ -261,7 +266,8 @@ const recognition::NearestWordOp::Problem& wordProblem(int words) {
   static std::map<int, recognition::NearestWordOp::Problem> problems;
   auto it = problems.find(words);
   if (it == problems.end())
-    it = problems.emplace(words, recognition::NearestWordOp::makeProblem(4000, 1920, words, 45)).first;
+    it = problems.emplace(words, recognition::NearestWordOp::makeProblem(4000, 1920, words, 45))
+             .first;
   return it->second;
 }
 void BM_NearestWord_OpenCl(benchmark::State& s) {

@@ -1,11 +1,13 @@
 // Laptev's Harris3D (include/adhuc/features/harris3d.hpp) on constructed
 // sequences whose space-time corners are known: a square that turns round, a
-// patch that appears and vanishes, and still scenes that have none.
+// patch that appears and vanishes, and still scenes that have none; and
+// DLMC-STIP (dlmc_stip.hpp), its color points put into depth layers.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "adhuc/backend.hpp"
+#include "adhuc/features/dlmc_stip.hpp"
 #include "adhuc/features/harris3d.hpp"
 #include "adhuc/features/representation.hpp"
 #include "adhuc/kernel_abi.h"
@@ -214,4 +216,88 @@ TEST(Harris3dFeatures, VolumesOfLaptevsSizeGivenToThePersonWhoseBoxHoldsThem) {
     EXPECT_EQ(features::representationNamed(features::representationName(r)), r);
   EXPECT_TRUE(features::representationNeedsColor(features::Representation::ColorHarris3D));
   EXPECT_FALSE(features::representationNeedsColor(features::Representation::DepthHarris3D));
+}
+
+TEST(DlmcStipFeatures, LayersSplitTheSensorsRangeIntoEight) {
+  features::DlmcStipFeatures d({});
+  EXPECT_EQ(d.parameters().layers, 8);
+  EXPECT_FALSE(d.parameters().harris.detection.depth) << "color STIPs";
+  // 0.5 to 8 m in slabs of 0.9375 m.
+  EXPECT_EQ(d.layerOf(0.5), 0);
+  EXPECT_EQ(d.layerOf(1.4), 0);
+  EXPECT_EQ(d.layerOf(1.4375), 1);
+  EXPECT_EQ(d.layerOf(2.0), 1);
+  EXPECT_EQ(d.layerOf(5.0), 4);
+  EXPECT_EQ(d.layerOf(7.99), 7);
+  EXPECT_EQ(d.layerOf(8.0), 7);  // the far end, and past it, in the last
+  EXPECT_EQ(d.layerOf(30.0), 7);
+  EXPECT_EQ(d.layerOf(0.3), 0);   // nearer than the range: the first
+  EXPECT_EQ(d.layerOf(0.0), -1);  // no reading
+  EXPECT_EQ(d.layerOf(std::nan("")), -1);
+  EXPECT_EQ(d.layerOf(INFINITY), -1);
+  features::DlmcStipFeatures::Parameters bad;
+  bad.layers = 0;
+  EXPECT_THROW(features::DlmcStipFeatures{bad}, InvalidArgument);
+  bad = {};
+  bad.farM = bad.nearM;
+  EXPECT_THROW(features::DlmcStipFeatures{bad}, InvalidArgument);
+  EXPECT_EQ(features::histogramChannels(features::Representation::DlmcStip), 8);
+  EXPECT_EQ(features::histogramChannels(features::Representation::ColorHarris3D), 1);
+  EXPECT_TRUE(features::representationNeedsColor(features::Representation::DlmcStip));
+  EXPECT_EQ(features::representationNamed("dlmc-stip"), features::Representation::DlmcStip);
+}
+
+// Two people, at 2 m (left half) and 5 m (right half), each with a bright
+// patch that appears and vanishes: Color-Harris3D's points, each in its
+// person's depth layer (1 and 4), taken from the reading at the point or,
+// where there is none, from the person's depth.
+TEST(DlmcStipFeatures, ColorHarris3dPointsInTheDepthLayerOfTheirReading) {
+  auto make = [](std::int64_t t, bool rightHasDepth) {
+    auto f = blankFrame(t);
+    f.color = Image<Rgb8>(160, 120, Rgb8{40, 40, 40});
+    for (int y = 0; y < 120; ++y)
+      for (int x = 0; x < 160; ++x) f.depthM.at(x, y) = x < 80 ? 2.0f : rightHasDepth ? 5.0f : 0.0f;
+    if (t >= 20 && t < 40)
+      for (int y = 50; y < 66; ++y)
+        for (int x : {30, 110})
+          for (int dx = 0; dx < 16; ++dx) f.color.at(x + dx, y) = {230, 230, 230};
+    return f;
+  };
+  auto run = [&](auto& stage, bool rightHasDepth) {
+    auto backend = makeCpuReferenceBackend();
+    tracking::AffiliationRegion people[2];
+    people[0].id = 3, people[0].box = {0, 0, 80, 120}, people[0].center = {-0.5f, 0.0f, 2.0f};
+    people[1].id = 4, people[1].box = {80, 0, 80, 120}, people[1].center = {1.2f, 0.0f, 5.0f};
+    std::vector<Feature> out;
+    for (std::int64_t t = 0; t < 60; ++t) {
+      for (auto& p : people) p.frame = t;
+      for (auto& f : stage.process(*backend, make(t, rightHasDepth), people))
+        out.push_back(std::move(f));
+    }
+    return out;
+  };
+  for (const bool rightHasDepth : {true, false}) {
+    SCOPED_TRACE(rightHasDepth ? "readings everywhere" : "no reading on the right");
+    features::PersonFeatures dlmc(features::Representation::DlmcStip, {});
+    features::PersonFeatures harris(features::Representation::ColorHarris3D, {});
+    const auto found = run(dlmc, rightHasDepth);
+    const auto plain = run(harris, rightHasDepth);
+    int left = 0, right = 0;
+    for (const Feature& f : found) {
+      EXPECT_EQ(f.person, f.x < 80 ? 3 : 4);
+      EXPECT_EQ(f.channel, f.x < 80 ? 1 : 4) << f.x << "," << f.y << " t " << f.frame;
+      (f.x < 80 ? left : right) += 1;
+    }
+    EXPECT_GE(left, 4);  // a patch's corners where it appears and where it vanishes
+    EXPECT_GE(right, 4);
+    // The points and descriptors are Color-Harris3D's; only the channel is new.
+    ASSERT_EQ(found.size(), plain.size());
+    for (std::size_t i = 0; i < found.size(); ++i) {
+      EXPECT_EQ(plain[i].channel, 0);
+      EXPECT_EQ(found[i].x, plain[i].x);
+      EXPECT_EQ(found[i].y, plain[i].y);
+      EXPECT_EQ(found[i].frame, plain[i].frame);
+      EXPECT_EQ(found[i].descriptor, plain[i].descriptor);
+    }
+  }
 }

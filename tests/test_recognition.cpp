@@ -88,6 +88,19 @@ TEST(Codebook, QuantizationAndHistograms) {
   EXPECT_FLOAT_EQ(h[2], 0.5f);
   EXPECT_EQ(wordHistogram({}, 4), std::vector<float>(4, 0.0f));
   EXPECT_THROW(wordHistogram(std::vector<int>{4}, 4), InvalidArgument);
+  // Channels (DLMC-STIP's depth layers): channel c's words in bins
+  // [4 c, 4 c + 4), one sum over all of them.
+  const std::vector<int> c{0, 3, 3, 1};
+  const auto layered = wordHistogram(w, c, 4, 4);
+  ASSERT_EQ(layered.size(), 16u);
+  std::vector<float> expected(16, 0.0f);
+  expected[0] = 0.25f, expected[14] = 0.5f, expected[7] = 0.25f;
+  EXPECT_EQ(layered, expected);
+  EXPECT_EQ(wordHistogram(w, std::vector<int>(4, 0), 4, 1), h);  // one channel: the plain one
+  EXPECT_THROW(wordHistogram(w, std::vector<int>{0, 4, 0, 0}, 4, 4), InvalidArgument);
+  EXPECT_THROW(wordHistogram(w, std::vector<int>{0, -1, 0, 0}, 4, 4), InvalidArgument);
+  EXPECT_THROW(wordHistogram(w, std::vector<int>{0, 0}, 4, 4), InvalidArgument);
+  EXPECT_THROW(wordHistogram(w, c, 4, 0), InvalidArgument);
   DescriptorMatrix m(3);
   EXPECT_THROW(m.add(std::vector<float>{1, 2}), InvalidArgument);
 }
@@ -226,6 +239,34 @@ TEST(ActivityModelFile, RoundTripAndClearErrors) {
   const ActivityModel cuboidBack = ActivityModel::load(dir.path / "cuboid.json");
   EXPECT_EQ(cuboidBack.representation, features::Representation::DepthCuboid);
   EXPECT_EQ(cuboidBack.localizer, localization::LocalizerKind::Baseline);
+  // DLMC-STIP's histograms have a bag of words per depth layer: 8 x 12 bins.
+  ActivityModel dlmc = m;
+  dlmc.representation = features::Representation::DlmcStip;
+  EXPECT_EQ(dlmc.histogramChannels(), 8);
+  EXPECT_EQ(dlmc.histogramBins(), 96);
+  {
+    std::vector<int> l;
+    const Image<float> narrow = toyHistograms(20, 3, l, 5);
+    Image<float> wide(96, narrow.height(), 0.0f);  // the words spread over layers 0 and 5
+    for (int i = 0; i < narrow.height(); ++i)
+      for (int b = 0; b < 12; ++b) wide.at(b + (b % 2 ? 60 : 0), i) = narrow.at(b, i);
+    SvmParameters sp;
+    sp.cGrid = {1.0};
+    sp.gammaScales = {1.0};
+    trainSvms(*backend, dlmc, wide, l, sp);
+  }
+  dlmc.save(dir.path / "dlmc.json");
+  const ActivityModel dlmcBack = ActivityModel::load(dir.path / "dlmc.json");
+  EXPECT_EQ(dlmcBack.representation, features::Representation::DlmcStip);
+  EXPECT_EQ(dlmcBack.trainingHistograms.width(), 96);
+  EXPECT_TRUE(
+      std::ranges::equal(dlmcBack.trainingHistograms.pixels(), dlmc.trainingHistograms.pixels()));
+  // Its histograms read as another representation's would not fill the rows.
+  std::ifstream dlmcIn(dir.path / "dlmc.json");
+  std::string dlmcText((std::istreambuf_iterator<char>(dlmcIn)), std::istreambuf_iterator<char>());
+  dlmcText.replace(dlmcText.find("\"representation\":\"dlmc-stip\""), 28,
+                   "\"representation\":\"dstip\"");
+  expectError(dlmcText, "svm.training_histograms_f32_zlib_base64: inflates to");
   // Files written before the localizer was recorded: the engine's found them.
   nlohmann::json old = nlohmann::json::parse(text);
   old["features"].erase("localizer");
@@ -242,7 +283,8 @@ TEST(Representation, WholeFrameRepresentationsGetThePapersBaselineLocalizer) {
     const bool wholeFrame = r == Representation::DepthCuboid || r == Representation::ColorCuboid ||
                             r == Representation::DepthHarris3D ||
                             r == Representation::ColorHarris3D ||
-                            r == Representation::ColorDepth4dLst || r == Representation::Dstip;
+                            r == Representation::ColorDepth4dLst || r == Representation::Dstip ||
+                            r == Representation::DlmcStip;
     EXPECT_EQ(features::representationIsWholeFrame(r), wholeFrame)
         << features::representationName(r);
     EXPECT_EQ(features::paperLocalizer(r), wholeFrame ? localization::LocalizerKind::Baseline

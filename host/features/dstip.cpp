@@ -46,18 +46,16 @@ std::vector<Feature> DstipFeatures::process(Backend& backend, const RgbdFrame& f
     heldM_.data()[i] = c.depthM.data()[i];
   }
   history_.push(std::move(c));
-  if (frame.index != previous + 1) regions_.clear();
-  regions_.emplace_back(frame.index, std::vector(regions.begin(), regions.end()));
-  while (regions_.front().first < frame.index - latency_) regions_.pop_front();
+  regions_.push(frame.index, regions, latency_);
   const std::int64_t t = frame.index - latency_;
   const int rt = temporal_.radius, half = supportFrames_ / 2;
-  if (!history_.holds(std::min(t - rt, t - half - 1), frame.index) || regions_.front().first != t)
-    return {};
+  const auto* people = regions_.at(t);
+  if (!history_.holds(std::min(t - rt, t - half - 1), frame.index) || !people) return {};
   const auto& d = parameters_.detection;
 
   std::vector<Feature> features;
   for (auto& f : wholeFrameMaxima(backend, history_, t, d, spatial_, temporal_)) {
-    const tracking::AffiliationRegion* owner = ownerByBox(regions_.front().second, f);
+    const tracking::AffiliationRegion* owner = ownerByBox(*people, f);
     if (!owner) {
       ++unaffiliated_;
       continue;

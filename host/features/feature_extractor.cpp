@@ -225,20 +225,16 @@ WholeFrameCuboidFeatures::WholeFrameCuboidFeatures(Parameters p)
 std::vector<Feature> WholeFrameCuboidFeatures::process(
     Backend& backend, const RgbdFrame& frame,
     std::span<const tracking::AffiliationRegion> regions) {
-  const std::int64_t previous = history_.empty() ? frame.index - 1 : history_.newest();
   history_.push(saliency::makeChannelFrame(frame));
-  if (frame.index != previous + 1) regions_.clear();
-  regions_.emplace_back(frame.index, std::vector(regions.begin(), regions.end()));
-  while (regions_.front().first < frame.index - latency_) regions_.pop_front();
+  regions_.push(frame.index, regions, latency_);
   const std::int64_t t = frame.index - latency_;
   const int half = frames_ / 2;
-  if (!history_.holds(std::min(t - temporal_.radius, t - half - 1), frame.index) ||
-      regions_.front().first != t)
+  const auto* people = regions_.at(t);
+  if (!history_.holds(std::min(t - temporal_.radius, t - half - 1), frame.index) || !people)
     return {};
-  const auto& people = regions_.front().second;
   std::vector<Feature> features = affiliateFixedSupports(
-      wholeFrameMaxima(backend, history_, t, parameters_.detection, spatial_, temporal_), people, t,
-      side_, frames_, unaffiliated_);
+      wholeFrameMaxima(backend, history_, t, parameters_.detection, spatial_, temporal_), *people,
+      t, side_, frames_, unaffiliated_);
   if (parameters_.describe) describeAll(backend, history_, features);
   return features;
 }

@@ -184,21 +184,18 @@ Harris3dFeatures::Harris3dFeatures(Parameters p)
 std::vector<Feature> Harris3dFeatures::process(
     Backend& backend, const RgbdFrame& frame,
     std::span<const tracking::AffiliationRegion> regions) {
-  const std::int64_t previous = history_.empty() ? frame.index - 1 : history_.newest();
   saliency::ChannelFrame channels = saliency::makeChannelFrame(frame);
   std::vector<Feature> found = detector_.process(channels);
   history_.push(std::move(channels));
-  if (frame.index != previous + 1) regions_.clear();
-  regions_.emplace_back(frame.index, std::vector(regions.begin(), regions.end()));
-  while (regions_.front().first < frame.index - latency_) regions_.pop_front();
-  const std::int64_t t = frame.index - latency_;
+  regions_.push(frame.index, regions, latency_);
+  const std::int64_t t = featureFrame_ = frame.index - latency_;
   const int half = frames_ / 2;
-  if (found.empty() || regions_.front().first != t || !history_.holds(t - half - 1, frame.index))
-    return {};
+  const auto* people = regions_.at(t);
+  if (found.empty() || !people || !history_.holds(t - half - 1, frame.index)) return {};
   const saliency::ChannelFrame& at = history_.at(t);
   for (auto& f : found) f.zM = at.depthM.at(f.x, f.y);
-  std::vector<Feature> features = affiliateFixedSupports(std::move(found), regions_.front().second,
-                                                         t, side_, frames_, unaffiliated_);
+  std::vector<Feature> features =
+      affiliateFixedSupports(std::move(found), *people, t, side_, frames_, unaffiliated_);
   if (parameters_.describe) describeAll(backend, history_, features);
   return features;
 }

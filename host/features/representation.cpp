@@ -18,6 +18,7 @@ constexpr std::pair<Representation, const char*> kNames[] = {
     {Representation::ColorHarris3D, "color-harris3d"},
     {Representation::ColorDepth4dLst, "4d-lst"},
     {Representation::Dstip, "dstip"},
+    {Representation::DlmcStip, "dlmc-stip"},
 };
 
 bool isCuboid(Representation r) {
@@ -31,8 +32,14 @@ double cuboidAlpha(Representation r) {
   return r == Representation::DepthCuboid ? 1.0 : r == Representation::ColorCuboid ? 0.0 : 0.5;
 }
 
-std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures, DstipFeatures>
+std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures, DstipFeatures,
+             DlmcStipFeatures>
 makeStage(Representation r, const HumanCenteredFeatures::Parameters& p) {
+  if (r == Representation::DlmcStip) {
+    DlmcStipFeatures::Parameters d;
+    d.harris.describe = p.describe;
+    return DlmcStipFeatures(d);
+  }
   if (r == Representation::Dstip) {
     DstipFeatures::Parameters d;
     d.detection = p.detection;
@@ -64,12 +71,17 @@ std::string representationName(Representation r) {
 
 bool representationNeedsColor(Representation r) noexcept {
   return r == Representation::ColorCuboid || r == Representation::AdHuCIntensity ||
-         r == Representation::ColorHarris3D || r == Representation::ColorDepth4dLst;
+         r == Representation::ColorHarris3D || r == Representation::ColorDepth4dLst ||
+         r == Representation::DlmcStip;
 }
 
 bool representationIsWholeFrame(Representation r) noexcept {
   return isCuboid(r) || r == Representation::DepthHarris3D || r == Representation::ColorHarris3D ||
-         r == Representation::Dstip;
+         r == Representation::Dstip || r == Representation::DlmcStip;
+}
+
+int histogramChannels(Representation r) noexcept {
+  return r == Representation::DlmcStip ? DlmcStipFeatures::Parameters{}.layers : 1;
 }
 
 localization::LocalizerKind paperLocalizer(Representation r) noexcept {

@@ -17,6 +17,19 @@ const tracking::AffiliationRegion* ownerByBox(std::span<const tracking::Affiliat
   return owner;
 }
 
+void DelayedRegions::push(std::int64_t frame, std::span<const tracking::AffiliationRegion> regions,
+                          int latency) {
+  if (!held_.empty() && frame != held_.back().first + 1) held_.clear();
+  held_.emplace_back(frame, std::vector(regions.begin(), regions.end()));
+  while (held_.front().first < frame - latency) held_.pop_front();
+}
+
+const std::vector<tracking::AffiliationRegion>* DelayedRegions::at(std::int64_t t) const noexcept {
+  for (const auto& [frame, regions] : held_)
+    if (frame == t) return &regions;
+  return nullptr;
+}
+
 std::vector<Feature> affiliateFixedSupports(std::vector<Feature> found,
                                             std::span<const tracking::AffiliationRegion> people,
                                             std::int64_t t, int side, int frames,

@@ -197,6 +197,11 @@ std::vector<unsigned char> inflated(const std::string& text, std::size_t bytes,
 
 }  // namespace
 
+std::vector<float> ActivityModel::histogram(std::span<const int> words,
+                                            std::span<const int> channels) const {
+  return wordHistogram(words, channels, codebook.words.rows(), histogramChannels());
+}
+
 Image<double> ActivityModel::decisions(Backend& backend, const Image<float>& histograms) const {
   const Image<float> d = backend.chiSquaredDistances({histograms, trainingHistograms});
   const Image<float> k = chiSquaredKernel(d, gamma);  // M x N, row = histogram
@@ -424,9 +429,11 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
     if (n < 1 || n > 10'000'000)
       throw DataError(where + ": svm.training_instances " + std::to_string(n) +
                       " is not a count of instances");
+    // words x channels bins (DLMC-STIP's depth layers; one channel otherwise).
+    const int bins = m.histogramBins();
     const auto hist =
-        array(s, "svm.", "training_histograms_f32", std::size_t(n) * std::size_t(words) * 4);
-    m.trainingHistograms = Image<float>(words, n);
+        array(s, "svm.", "training_histograms_f32", std::size_t(n) * std::size_t(bins) * 4);
+    m.trainingHistograms = Image<float>(bins, n);
     std::memcpy(m.trainingHistograms.data(), hist.data(), hist.size());
     const json& ova = field(s, "one_vs_all", "svm.");
     if (!ova.is_array() || ova.size() != m.activities.size())

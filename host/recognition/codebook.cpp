@@ -206,4 +206,24 @@ std::vector<float> wordHistogram(std::span<const int> words, int wordCount) {
   return out;
 }
 
+std::vector<float> wordHistogram(std::span<const int> words, std::span<const int> channels,
+                                 int wordCount, int channelCount) {
+  if (channels.size() != words.size())
+    throw InvalidArgument("word histogram: " + std::to_string(channels.size()) + " channels for " +
+                          std::to_string(words.size()) + " words");
+  if (channelCount < 1 || wordCount < 0 || std::int64_t(wordCount) * channelCount > (1 << 30))
+    throw InvalidArgument("word histogram: " + std::to_string(channelCount) + " channels of " +
+                          std::to_string(wordCount) + " words");
+  std::vector<int> bins(words.size());
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    const int w = words[i], c = channels[i];
+    if (w < 0 || w >= wordCount || c < 0 || c >= channelCount)
+      throw InvalidArgument("word histogram: word " + std::to_string(w) + " of " +
+                            std::to_string(wordCount) + " in channel " + std::to_string(c) +
+                            " of " + std::to_string(channelCount));
+    bins[i] = c * wordCount + w;
+  }
+  return wordHistogram(bins, wordCount * channelCount);
+}
+
 }  // namespace adhuc::recognition

@@ -30,6 +30,7 @@ std::vector<Instance> collectInstances(
   struct TrackFeature {
     std::int64_t frame;
     std::vector<std::uint16_t> descriptor;
+    int channel;
   };
   std::map<int, std::vector<TrackFeature>> byTrack;
   // (person, frame) -> tracks matched in that frame; person -> frames in view.
@@ -55,7 +56,7 @@ std::vector<Instance> collectInstances(
     stats.features += std::int64_t(feats.size());
     for (const auto& ft : feats) {
       for (std::size_t k = 0; k < q.size(); ++k) q[k] = quantizeDescriptorValue(ft.descriptor[k]);
-      byTrack[ft.person].push_back({ft.frame, q});
+      byTrack[ft.person].push_back({ft.frame, q, ft.channel});
     }
     if (f->truth)
       for (const auto& p : *f->truth) {
@@ -98,8 +99,10 @@ std::vector<Instance> collectInstances(
       if (best >= 0 && 2 * bestVotes > frames) {
         in.track = best;
         for (const auto& tf : byTrack[best])
-          if (tf.frame >= seg.start && tf.frame <= seg.end)
+          if (tf.frame >= seg.start && tf.frame <= seg.end) {
             in.descriptors.addQuantized(tf.descriptor);
+            in.channels.push_back(tf.channel);
+          }
       }
       out.push_back(std::move(in));
     }

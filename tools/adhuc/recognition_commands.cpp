@@ -134,9 +134,9 @@ std::string localizerLine(localization::LocalizerKind k) {
 }
 
 std::vector<float> histogramOf(Backend& backend, const Instance& in,
-                               const recognition::Codebook& codebook) {
-  return recognition::wordHistogram(recognition::assignWords(backend, in.descriptors, codebook),
-                                    codebook.words.rows());
+                               const recognition::ActivityModel& model) {
+  return model.histogram(recognition::assignWords(backend, in.descriptors, model.codebook),
+                         in.channels);
 }
 
 struct TrainOptions {
@@ -207,13 +207,13 @@ recognition::ActivityModel trainModel(const DeviceSelection& device,
   std::vector<int> labels;
   for (const auto& in : c.instances) {
     if (in.track < 0 || in.descriptors.rows() == 0) continue;
-    histograms.push_back(histogramOf(*backend, in, model.codebook));
+    histograms.push_back(histogramOf(*backend, in, model));
     labels.push_back(int(std::find(model.activities.begin(), model.activities.end(), in.activity) -
                          model.activities.begin()));
   }
   recognition::trainSvms(*backend, model,
-                         recognition::histogramRows(histograms, model.codebook.words.rows()),
-                         labels, t.svm, [](const std::string& line) { std::cerr << line << "\n"; });
+                         recognition::histogramRows(histograms, model.histogramBins()), labels,
+                         t.svm, [](const std::string& line) { std::cerr << line << "\n"; });
   minutes =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() / 60.0;
   return model;
@@ -309,13 +309,13 @@ Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpe
   std::vector<std::size_t> which;
   for (std::size_t i = 0; i < c.instances.size(); ++i)
     if (c.instances[i].track >= 0) {
-      histograms.push_back(histogramOf(*backend, c.instances[i], model.codebook));
+      histograms.push_back(histogramOf(*backend, c.instances[i], model));
       which.push_back(i);
     }
   std::vector<int> predicted(c.instances.size(), -1);
   if (!histograms.empty()) {
-    const auto p = model.predict(
-        *backend, recognition::histogramRows(histograms, model.codebook.words.rows()));
+    const auto p =
+        model.predict(*backend, recognition::histogramRows(histograms, model.histogramBins()));
     for (std::size_t k = 0; k < which.size(); ++k) predicted[which[k]] = p[k];
   }
   Evaluation e;

@@ -66,7 +66,11 @@ struct RunOptions {
 };
 
 struct PersonState {
-  std::deque<std::pair<std::int64_t, int>> words;  // (frame, word) in the window
+  struct Word {
+    std::int64_t frame;
+    int word, channel;  // channel: Feature::channel
+  };
+  std::deque<Word> words;  // in the window
   std::string activity;
   std::vector<double> scores;
   std::int64_t lastSeen = 0;
@@ -239,19 +243,19 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
     const auto words = recognition::assignWords(*backend, d, model.codebook);
     auto& people = pipe->people;
     for (std::size_t i = 0; i < feats.size(); ++i)
-      people[feats[i].person].words.emplace_back(feats[i].frame, words[i]);
+      people[feats[i].person].words.push_back({feats[i].frame, words[i], feats[i].channel});
     // Decide for everyone in view from their window.
     std::vector<std::vector<float>> histograms;
     std::vector<int> ids;
     for (const auto& reg : regions) {
       auto& p = people[reg.id];
       p.lastSeen = frame.index;
-      while (!p.words.empty() && p.words.front().first <= frame.index - o.window)
+      while (!p.words.empty() && p.words.front().frame <= frame.index - o.window)
         p.words.pop_front();
       if (p.words.empty()) continue;
-      std::vector<int> w;
-      for (const auto& [t, word] : p.words) w.push_back(word);
-      histograms.push_back(recognition::wordHistogram(w, model.codebook.words.rows()));
+      std::vector<int> w, c;
+      for (const auto& x : p.words) w.push_back(x.word), c.push_back(x.channel);
+      histograms.push_back(model.histogram(w, c));
       ids.push_back(reg.id);
     }
     // A live stream forgets who has been out of view for a whole window: it
@@ -262,8 +266,8 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
                ? people.erase(it)
                : std::next(it);
     if (!histograms.empty()) {
-      const auto dec = model.decisions(
-          *backend, recognition::histogramRows(histograms, model.codebook.words.rows()));
+      const auto dec =
+          model.decisions(*backend, recognition::histogramRows(histograms, model.histogramBins()));
       for (std::size_t k = 0; k < ids.size(); ++k) {
         auto& p = people[ids[k]];
         p.scores.assign(std::size_t(dec.width()), 0.0);

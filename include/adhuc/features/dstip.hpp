@@ -46,7 +46,7 @@ class DstipFeatures {
   saliency::GaborTaps temporal_;
   int supportFrames_ = 0, latency_ = 0;
   saliency::FrameHistory history_;
-  std::deque<std::pair<std::int64_t, std::vector<tracking::AffiliationRegion>>> regions_;
+  DelayedRegions regions_;
   Image<std::uint16_t> held_;  // each pixel's last reading (cm), 0 = none yet
   Image<float> heldM_;
   std::int64_t unaffiliated_ = 0, corrected_ = 0;

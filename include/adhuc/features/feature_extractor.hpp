@@ -40,6 +40,9 @@ struct Feature {
   description::AdaptiveSupport support;  // eq. (11)
   description::SupportRegion region;     // the pixels and frames described
   std::vector<float> descriptor;         // eq. (12), kDescriptorLength; empty if not described
+  // The bag-of-words histogram it counts in: DLMC-STIP's depth layer, 0 for
+  // every single-channel representation (features::histogramChannels).
+  int channel = 0;
 };
 
 struct DetectionParameters {
@@ -132,6 +135,20 @@ class WholeFrameCuboidDetector {
 // can do ARMI at all". Features in no box belong to nobody and are dropped
 // (counted). HOG3D stands in for Dollar's PCA-reduced gradient descriptor so
 // that the comparison isolates detection and affiliation (docs/recognition.md).
+// The affiliation regions of the frames whose features a whole-frame stage
+// has still to give out: the features of frame t come out at t + latency and
+// belong to the people of frame t.
+class DelayedRegions {
+ public:
+  // Frames in order, keeping the last latency + 1; a gap forgets those before it.
+  void push(std::int64_t frame, std::span<const tracking::AffiliationRegion> regions, int latency);
+  // The regions of frame t; nullptr where it was not held (warm-up, gap).
+  const std::vector<tracking::AffiliationRegion>* at(std::int64_t t) const noexcept;
+
+ private:
+  std::deque<std::pair<std::int64_t, std::vector<tracking::AffiliationRegion>>> held_;
+};
+
 class WholeFrameCuboidFeatures {
  public:
   struct Parameters {
@@ -155,7 +172,7 @@ class WholeFrameCuboidFeatures {
   saliency::GaborTaps temporal_;
   int side_ = 0, frames_ = 0, latency_ = 0;
   saliency::FrameHistory history_;
-  std::deque<std::pair<std::int64_t, std::vector<tracking::AffiliationRegion>>> regions_;
+  DelayedRegions regions_;
   std::int64_t unaffiliated_ = 0;
 };
 

@@ -90,13 +90,21 @@ class Harris3dFeatures {
   std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
                                std::span<const tracking::AffiliationRegion> regions);
   std::int64_t unaffiliated() const noexcept { return unaffiliated_; }
+  // The affiliation regions of the frame the last process() returned
+  // features of (its people); empty before any frame.
+  std::span<const tracking::AffiliationRegion> regionsOfFeatureFrame() const noexcept {
+    const auto* people = regions_.at(featureFrame_);
+    if (!people) return {};
+    return *people;
+  }
 
  private:
   Parameters parameters_;
   Harris3dDetector detector_;
   int side_ = 0, frames_ = 0, latency_ = 0;
   saliency::FrameHistory history_;
-  std::deque<std::pair<std::int64_t, std::vector<tracking::AffiliationRegion>>> regions_;
+  DelayedRegions regions_;
+  std::int64_t featureFrame_ = -1;  // t of the last process()
   std::int64_t unaffiliated_ = 0;
 };
 

@@ -8,6 +8,7 @@
 #include <variant>
 #include <vector>
 
+#include "adhuc/features/dlmc_stip.hpp"
 #include "adhuc/features/dstip.hpp"
 #include "adhuc/features/feature_extractor.hpp"
 #include "adhuc/features/harris3d.hpp"
@@ -33,19 +34,25 @@ enum class Representation {
   // Xia and Aggarwal's DSTIP: depth cuboids with noise suppression, support
   // size from the depth at the point after detection (DstipFeatures)
   Dstip,
+  // Ni et al.'s DLMC-STIP: color Harris3D points, one bag of words per depth
+  // layer (DlmcStipFeatures); needs color
+  DlmcStip,
 };
 
 // "adhuc", "depth-cuboid", "color-cuboid", "adhuc-no-pass-through",
 // "adhuc-fixed-support", "adhuc-intensity", "adhuc-depth", "depth-harris3d",
-// "color-harris3d", "4d-lst", "dstip".
+// "color-harris3d", "4d-lst", "dstip", "dlmc-stip".
 std::string representationName(Representation r);
 // Throws InvalidArgument naming the known ones.
 Representation representationNamed(const std::string& name);
 // Whether it needs color frames (and so refuses depth-only input).
 bool representationNeedsColor(Representation r) noexcept;
-// The cuboids, 4D-LST, Harris3D and DSTIP: detectors over whole frames that do not
-// know where people are.
+// The cuboids, 4D-LST, Harris3D, DSTIP and DLMC-STIP: detectors over whole
+// frames that do not know where people are.
 bool representationIsWholeFrame(Representation r) noexcept;
+// How many bags of words a person's histogram concatenates (words x this
+// bins): DLMC-STIP's depth layers, 1 for every other representation.
+int histogramChannels(Representation r) noexcept;
 // Table I's protocol: the whole-frame representations get the paper's
 // baseline localizer (HOG sliding windows, "so that they can do ARMI at
 // all"), AdHuC and its ablations their own.
@@ -73,7 +80,8 @@ class PersonFeatures {
 
  private:
   Representation representation_;
-  std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures, DstipFeatures>
+  std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures, DstipFeatures,
+               DlmcStipFeatures>
       stage_;
 };
 

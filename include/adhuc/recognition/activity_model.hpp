@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -53,10 +54,17 @@ struct ActivityModel {
   features::HumanCenteredFeatures::Parameters features;
   CodebookParameters codebookParameters;
   Codebook codebook;
-  Image<float> trainingHistograms;  // N x words
+  Image<float> trainingHistograms;  // N x histogramBins()
   double gamma = 1.0, c = 1.0;
   double crossValidationAccuracy = 0.0;
   std::vector<BinarySvm> svms;  // one per activity
+
+  // A histogram's channels (features::histogramChannels of the representation)
+  // and its length, words x channels.
+  int histogramChannels() const noexcept { return features::histogramChannels(representation); }
+  int histogramBins() const noexcept { return codebook.words.rows() * histogramChannels(); }
+  // A person's histogram: their features' words (and histogram channels).
+  std::vector<float> histogram(std::span<const int> words, std::span<const int> channels) const;
 
   // Decision values, one row per histogram (M x activities).
   Image<double> decisions(Backend& backend, const Image<float>& histograms) const;

@@ -82,4 +82,13 @@ std::vector<int> assignWords(Backend& backend, const DescriptorMatrix& descripto
 // zeros for no descriptor).
 std::vector<float> wordHistogram(std::span<const int> words, int wordCount);
 
+// A multi-channel bag of words (DLMC-STIP's depth layers): channel c's counts
+// in bins [c wordCount, (c + 1) wordCount), all divided by their one sum, so
+// that how a person's features spread over the channels is kept (Ni et al.
+// concatenate the layers' histograms; the normalization is this engine's,
+// docs/recognition.md). `channels` holds one channel per word, in
+// [0, channelCount); one channel is wordHistogram.
+std::vector<float> wordHistogram(std::span<const int> words, std::span<const int> channels,
+                                 int wordCount, int channelCount);
+
 }  // namespace adhuc::recognition

@@ -34,6 +34,7 @@ struct Instance {
   std::int64_t start = 0, end = 0;  // inclusive frames
   int track = -1;                   // the matched system track; -1: never matched
   DescriptorMatrix descriptors{description::kDescriptorLength};  // the track's, in [start, end]
+  std::vector<int> channels;  // each descriptor's histogram channel (Feature::channel)
 };
 
 // The segments a source knows (ARMI datasets, the simulator), else null.
