@@ -55,9 +55,10 @@ commands:
       [--representation NAME] [--delta M]
                           learn the codebook and the one-vs-all chi-squared SVMs from
                           the instances of a labelled source (default split: train);
-                          --representation: adhuc (default), depth-cuboid, color-cuboid
-                          (whole-frame baselines), adhuc-no-pass-through,
-                          adhuc-fixed-support, adhuc-intensity, adhuc-depth (ablations);
+                          --representation: adhuc (default); the whole-frame baselines
+                          depth-cuboid, color-cuboid, depth-harris3d, color-harris3d,
+                          4d-lst, dstip, dlmc-stip; the ablations adhuc-no-pass-through,
+                          adhuc-fixed-support, adhuc-intensity, adhuc-depth;
                           the model remembers it for eval and run;
                           --delta: the pass-through half-width (paper: 0.25 m)
   eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S] [--workers N]
