@@ -8,7 +8,7 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
 endif()
 
 set(ADHUC_FUZZ_TARGETS armi_dataset armi_camera armi_labels armi_frame_png pcd utd_mat
-    activity_model hog_model)
+    oni oni_frame activity_model hog_model)
 foreach(t IN LISTS ADHUC_FUZZ_TARGETS)
   add_executable(adhuc_fuzz_${t} fuzz_main.cpp targets.cpp)
   target_compile_definitions(adhuc_fuzz_${t} PRIVATE ADHUC_FUZZ_TARGET="${t}")
@@ -19,7 +19,9 @@ foreach(t IN LISTS ADHUC_FUZZ_TARGETS)
 endforeach()
 
 add_executable(adhuc_fuzz_seeds seeds.cpp)
-target_link_libraries(adhuc_fuzz_seeds PRIVATE adhuc::adhuc PkgConfig::MATIO ${PCL_LIBRARIES})
+# pcl_io and pcl_common only: pcl_ml carries its own LIBSVM (tests/CMakeLists.txt).
+target_link_libraries(adhuc_fuzz_seeds PRIVATE adhuc::adhuc PkgConfig::MATIO pcl_io pcl_common
+                      opencv_core opencv_imgcodecs)
 target_include_directories(adhuc_fuzz_seeds SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(adhuc_fuzz_seeds PRIVATE ${PCL_DEFINITIONS})
 adhuc_project_options(adhuc_fuzz_seeds)

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 
 #include "adhuc/backend.hpp"
@@ -21,6 +22,7 @@
 #include "adhuc/recognition/chi_squared.hpp"
 #include "adhuc/recognition/codebook.hpp"
 #include "adhuc/sources/armi_dataset.hpp"
+#include "adhuc/sources/openni2.hpp"
 
 namespace fs = std::filesystem;
 using namespace adhuc;
@@ -111,6 +113,54 @@ void pcdSeeds(const fs::path& out, const fs::path& work) {
   put(out, "pcd", "xyz_compressed.pcd", slurp(f));
 }
 
+// Small recordings from OniWriter (depth uncompressed, 16z and 16zT, with
+// and without color), and one frame of each codec for oni_frame: a codec
+// byte (0 NONE, 1 16zP, 2 16zT, 3 Im8z, 4 JPEG), width - 1, height - 1,
+// then the payload.
+void oniSeeds(const fs::path& out, const fs::path& work) {
+  CameraIntrinsics cam;
+  cam.width = 8, cam.height = 6;
+  cam.fx = cam.fy = 7;
+  cam.cx = 3.5, cam.cy = 2.5;
+  const fs::path f = work / "seed.oni";
+  auto write = [&](const std::string& name, bool color, openni2::DepthCodec codec) {
+    openni2::OniWriter w(f, cam, color, codec);
+    for (int i = 0; i < 2; ++i) {
+      RgbdFrame fr;
+      fr.index = i;
+      fr.camera = cam;
+      fr.depthM = Image<float>(8, 6, 2.0f);
+      for (int x = 0; x < 8; ++x) fr.depthM.at(x, 2) = 1.0f + 0.003f * float(x * x + i);
+      fr.depthM.at(3, 3) = 0.0f;
+      fr.depthM.at(4, 4) = 7.5f;
+      if (color) fr.color = Image<Rgb8>(8, 6, Rgb8{std::uint8_t(40 * i), 90, 200});
+      w.write(fr);
+    }
+    w.close();
+    put(out, "oni", name, slurp(f));
+  };
+  write("depth_color_none.oni", true, openni2::DepthCodec::None);
+  write("depth_16z.oni", false, openni2::DepthCodec::Z16);
+  write("depth_color_16zt.oni", true, openni2::DepthCodec::Z16Table);
+  auto frame = [&](const std::string& name, int codec, int w, int h, const std::string& payload) {
+    std::string b;
+    b.push_back(char(codec)), b.push_back(char(w - 1)), b.push_back(char(h - 1));
+    put(out, "oni_frame", name, b + payload);
+  };
+  auto bytes = [](std::initializer_list<int> v) {
+    std::string s;
+    for (int x : v) s.push_back(char(x));
+    return s;
+  };
+  frame("none", 0, 4, 2, std::string(16, '\x07'));
+  frame("16z", 1, 4, 2, bytes({0xE8, 0x03, 0x66, 0x6F, 0xC0, 0xFF, 0x03, 0xE8, 0xE1}));
+  frame("16zt", 2, 5, 1, bytes({3, 0, 0xF4, 0x01, 0xE8, 0x03, 0xDC, 0x05, 0, 0, 0x5D, 0x5D, 0xE1}));
+  frame("8z", 3, 2, 1, bytes({100, 0xE1, 0xF6, 0x4F, 0x20, 0x6D}));
+  std::vector<unsigned char> jpg;
+  cv::imencode(".jpg", cv::Mat(8, 16, CV_8UC3, cv::Scalar(10, 200, 30)), jpg);
+  frame("jpeg", 4, 16, 8, std::string(jpg.begin(), jpg.end()));
+}
+
 // UTD-MHAD's layout: d_depth, 240 x 320 x N, uint16 millimetres (the real
 // files) or double, MAT 5, zlib-compressed or not.
 void matSeeds(const fs::path& out, const fs::path& work) {
@@ -190,6 +240,7 @@ int main(int argc, char** argv) {
     fs::create_directories(work);
     armiSeeds(out, work);
     pcdSeeds(out, work);
+    oniSeeds(out, work);
     matSeeds(out, work);
     modelSeeds(out, work);
     fs::remove_all(work);

@@ -10,6 +10,7 @@
 #include "adhuc/localization/hog_rejector.hpp"
 #include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/sources/armi_dataset.hpp"
+#include "adhuc/sources/openni2.hpp"
 #include "adhuc/sources/pcd_sequence.hpp"
 #include "adhuc/sources/utd_mhad.hpp"
 
@@ -128,6 +129,27 @@ bool utdMat(const std::uint8_t* d, std::size_t n) {
   return throughFile("a1_s1_t1_depth.mat", d, n, [](const fs::path& f) { utd::readDepthMat(f); });
 }
 
+bool oni(const std::uint8_t* d, std::size_t n) {
+  return throughFile("recording.oni", d, n,
+                     [](const fs::path& f) { openni2::checkOniRecording(f); });
+}
+
+// One frame of a stream: byte 0 picks the codec, bytes 1 and 2 the width and
+// height (1 to 256), the rest is the payload (fuzz/seeds.cpp writes them).
+bool oniFrame(const std::uint8_t* d, std::size_t n) {
+  if (n < 3) return false;
+  static const char* codecs[] = {"NONE", "16zP", "16zT", "Im8z", "JPEG"};
+  openni2::OniStreamLayout s;
+  s.codec = codecs[d[0] % 5];
+  s.width = int(d[1]) + 1, s.height = int(d[2]) + 1;
+  const std::uint64_t pixels = std::uint64_t(s.width) * std::uint64_t(s.height);
+  s.frameBytes = d[0] % 5 == 4 ? 0 : d[0] % 5 == 3 ? 3 * pixels : 2 * pixels;
+  return accepted([&] {
+    openni2::checkOniFrame(s, std::string_view(reinterpret_cast<const char*>(d) + 3, n - 3),
+                           "frame");
+  });
+}
+
 bool activityModel(const std::uint8_t* d, std::size_t n) {
   return throughFile("model.json", d, n,
                      [](const fs::path& f) { recognition::ActivityModel::load(f); });
@@ -149,6 +171,8 @@ const std::vector<Target>& targets() {
        armiFramePng},
       {"pcd", "organized PCD frames (readOrganizedPcd)", pcd},
       {"utd_mat", "UTD-MHAD depth .mat (utd::readDepthMat)", utdMat},
+      {"oni", "OpenNI recordings (openni2::checkOniRecording, before OpenNI2's player)", oni},
+      {"oni_frame", "an .oni stream's frames: NONE, 16z, 16zT, 8z, JPEG (checkOniFrame)", oniFrame},
       {"activity_model", "activity model file (ActivityModel::load)", activityModel},
       {"hog_model", "HOG rejector model file (HogModel::load)", hogModel},
   };

@@ -20,6 +20,7 @@ add_executable(adhuc_tests
   test_pcd_sources.cpp
   test_simulator.cpp
   test_openni2.cpp
+  test_oni_check.cpp
   test_localization.cpp
   test_tracking.cpp
   test_hog_rejector.cpp
@@ -40,6 +41,8 @@ target_include_directories(adhuc_tests PRIVATE ${PROJECT_SOURCE_DIR}/host)
 target_include_directories(adhuc_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(adhuc_tests PRIVATE pcl_io pcl_common)
 target_compile_definitions(adhuc_tests PRIVATE ${PCL_DEFINITIONS})
+# OpenCV's JPEG encoder makes the JPEG frames the .oni check walks (test_oni_check.cpp).
+target_link_libraries(adhuc_tests PRIVATE opencv_core opencv_imgcodecs)
 target_compile_definitions(adhuc_tests PRIVATE
   ADHUC_CLI_PATH="$<TARGET_FILE:adhuc_cli>"
   ADHUC_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

@@ -77,6 +77,49 @@ TEST(OpenNi2, WrittenRecordingPlaysBackIdenticallyThroughOpenNi2) {
   EXPECT_FALSE(src.next().has_value());
 }
 
+// Depth as the recorder stores it by default (16zT) and as 16z: what OpenNI2's
+// own decoders give back is every millimetre, and what checkOniRecording
+// walks is what they read. The depths mix smooth surfaces (4-bit deltas),
+// steps (delta bytes), jumps and holes (full values).
+TEST(OpenNi2, CompressedDepthPlaysBackIdenticallyThroughOpenNi2) {
+  TempDir tmp;
+  std::mt19937 rng(9);
+  std::vector<RgbdFrame> frames = makeFrames(3, false, 3);
+  for (auto& f : frames)
+    for (int y = 0; y < f.depthM.height(); ++y)
+      for (int x = 0; x < f.depthM.width(); ++x) {
+        const int r = int(rng() % 20);
+        const int mm = r == 0   ? 0
+                       : r == 1 ? 500 + int(rng() % 7500)
+                       : r == 2 ? 1500 + (3 * x + y) % 700 + int(rng() % 100)
+                                : 1500 + (3 * x + y) % 700 + int(rng() % 13) - 6;
+        f.depthM.at(x, y) = float(double(mm) * 0.001);
+      }
+  for (const auto codec : {openni2::DepthCodec::Z16Table, openni2::DepthCodec::Z16}) {
+    const bool table = codec == openni2::DepthCodec::Z16Table;
+    SCOPED_TRACE(table ? "16zT" : "16z");
+    const fs::path p = tmp.path / (table ? "t.oni" : "z.oni");
+    {
+      openni2::OniWriter w(p, smallCamera(), false, codec);
+      for (const auto& f : frames) w.write(f);
+      w.close();
+    }
+    const auto layout = openni2::checkOniRecording(p);
+    ASSERT_EQ(layout.size(), 1u);
+    EXPECT_EQ(layout[0].codec, table ? "16zT" : "16zP");
+    EXPECT_LT(fs::file_size(p), 640u * 480 * 2 * 3) << "compressed";
+    openni2::OpenNi2Source src(p.string());
+    ASSERT_EQ(src.frameCount(), 3);
+    for (int i = 0; i < 3; ++i) {
+      const auto f = src.next();
+      ASSERT_TRUE(f.has_value()) << i;
+      for (std::size_t k = 0; k < f->depthM.pixelCount(); ++k)
+        ASSERT_EQ(f->depthM.data()[k], frames[std::size_t(i)].depthM.data()[k])
+            << "frame " << i << " pixel " << k;
+    }
+  }
+}
+
 TEST(OpenNi2, DepthOnlyRecording) {
   TempDir tmp;
   const auto frames = makeFrames(3, false, 2);
@@ -119,8 +162,8 @@ TEST(OpenNi2, BadFilesAndMissingDevicesAreClearErrors) {
   }
 }
 
-// OpenNI2 reads the seek table at the end when it opens a file, so a cut file
-// is refused at once; either way: an error naming the file, never a hang.
+// The structure check (checkOniRecording) refuses a cut file before OpenNI2
+// sees it: an error naming the file, never a hang.
 TEST(OpenNi2, TruncatedRecordingIsAnErrorNamingTheFile) {
   TempDir tmp;
   const fs::path p = tmp.path / "cut.oni";
@@ -134,6 +177,7 @@ TEST(OpenNi2, TruncatedRecordingIsAnErrorNamingTheFile) {
   } catch (const DataError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find(p.string()), std::string::npos) << m;
-    EXPECT_NE(m.find("cannot play"), std::string::npos) << m;
+    EXPECT_NE(m.find("runs past the end of the file"), std::string::npos) << m;
+    EXPECT_NE(m.find("truncated?"), std::string::npos) << m;
   }
 }

@@ -16,7 +16,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=build-fuzz
-targets_all=(armi_dataset armi_camera armi_labels armi_frame_png pcd utd_mat activity_model hog_model)
+targets_all=(armi_dataset armi_camera armi_labels armi_frame_png pcd utd_mat oni oni_frame
+             activity_model hog_model)
 
 ADHUC_BUILD_DIR=$build CC=clang CXX=clang++ tools/setup.sh -DADHUC_FUZZ=ON \
   -DADHUC_BUILD_TESTS=OFF -DADHUC_BUILD_BENCH=OFF -DADHUC_BUILD_TOOLS=OFF \

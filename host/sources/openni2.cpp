@@ -6,6 +6,7 @@
 #include <OpenNI.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -32,6 +33,8 @@ enum : std::uint32_t {
   kSeekTable = 0x0E,
 };
 constexpr std::uint32_t kCodecUncompressed = 0x454E4F4E;  // "NONE"
+constexpr std::uint32_t kCodec16z = 0x507A3631;           // "16zP"
+constexpr std::uint32_t kCodec16zTable = 0x547A3631;      // "16zT"
 constexpr int kNodeTypeDepth = 2, kNodeTypeImage = 3;
 constexpr std::uint64_t kOniPixelDepth1mm = 100, kOniPixelRgb888 = 200;
 
@@ -51,10 +54,58 @@ struct Bytes {
   }
 };
 
+// OpenNI's 16z coding of u16 values (Source/Drivers/OniFile/Formats/
+// XnStreamCompression.cpp; checkOniRecording walks it): the first value
+// little-endian, then each value as a 4-bit delta (last - value + 6, two to a
+// byte; a byte's low nibble 0xD closes a lone one), or after 0xFF (0x?F when
+// a nibble is pending) a delta byte (last - value + 192, for |delta| <= 63) or
+// the value big-endian (it must be < 0x8000). Runs of zero deltas are not
+// folded into 0xE? bytes (the recorder does; a reader takes both).
+void encode16z(const std::vector<std::uint16_t>& v, std::string& out) {
+  if (v.empty()) return;
+  out.push_back(char(v[0] & 0xFF)), out.push_back(char(v[0] >> 8));
+  int pending = -1;
+  for (std::size_t i = 1; i < v.size(); ++i) {
+    const int d = int(v[i - 1]) - int(v[i]);
+    if (d >= -6 && d <= 6) {
+      if (pending < 0) {
+        pending = d + 6;
+      } else {
+        out.push_back(char(pending << 4 | (d + 6)));
+        pending = -1;
+      }
+      continue;
+    }
+    out.push_back(char(pending < 0 ? 0xFF : pending << 4 | 0x0F));
+    pending = -1;
+    if (d >= -63 && d <= 63) {
+      out.push_back(char(d + 192));
+    } else {
+      out.push_back(char(v[i] >> 8)), out.push_back(char(v[i] & 0xFF));
+    }
+  }
+  if (pending >= 0) out.push_back(char(pending << 4 | 0x0D));
+}
+
+// 16zT: a u16 count and the frame's distinct values in increasing order, then
+// the 16z coding of each value's index among them.
+void encode16zTable(const std::vector<std::uint16_t>& v, std::string& out) {
+  std::vector<std::uint16_t> table(v);
+  std::sort(table.begin(), table.end());
+  table.erase(std::unique(table.begin(), table.end()), table.end());
+  out.push_back(char(table.size() & 0xFF)), out.push_back(char(table.size() >> 8));
+  for (const std::uint16_t t : table) out.push_back(char(t & 0xFF)), out.push_back(char(t >> 8));
+  std::vector<std::uint16_t> index(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i)
+    index[i] = std::uint16_t(std::lower_bound(table.begin(), table.end(), v[i]) - table.begin());
+  encode16z(index, out);
+}
+
 struct Stream {
   std::uint32_t node = 0;
   std::string name;
   int type = 0;
+  std::uint32_t codec = kCodecUncompressed;
   std::uint64_t frameBytes = 0;
   std::uint64_t addedAt = 0;     // offset of NODE_ADDED (patched at close)
   std::uint64_t lastDataAt = 0;  // offset of the last NEW_DATA (undo chain)
@@ -92,7 +143,7 @@ struct OniWriter::Impl {
   Bytes nodeAdded(const Stream& s) const {
     Bytes f;
     f.str(s.name);
-    f.put(std::int32_t(s.type)), f.put(kCodecUncompressed), f.put(s.frames);
+    f.put(std::int32_t(s.type)), f.put(s.codec), f.put(s.frames);
     f.put(std::uint64_t(0)), f.put(s.lastTimestamp),
         f.put(std::uint64_t(0));  // seek table patched below
     Bytes r = header(kNodeAdded, s.node, std::uint32_t(f.b.size()), 0, 0);
@@ -114,7 +165,8 @@ struct OniWriter::Impl {
     property(s, kIntProperty, name, d);
   }
 
-  Impl(fs::path p, const CameraIntrinsics& cam, bool color) : path(std::move(p)), camera(cam) {
+  Impl(fs::path p, const CameraIntrinsics& cam, bool color, DepthCodec depthCodec)
+      : path(std::move(p)), camera(cam) {
     cam.validate("oni writer: camera");
     tmp = path.string() + ".tmp-" + std::to_string(::getpid());
     out.open(tmp, std::ios::binary | std::ios::trunc);
@@ -133,6 +185,9 @@ struct OniWriter::Impl {
       streams.push_back(s);
     };
     addStream(1, "Depth", kNodeTypeDepth, 2);
+    streams[0].codec = depthCodec == DepthCodec::Z16        ? kCodec16z
+                       : depthCodec == DepthCodec::Z16Table ? kCodec16zTable
+                                                            : kCodecUncompressed;
     if (color) addStream(2, "Image", kNodeTypeImage, 3);
     const double hfov = 2 * std::atan(cam.width / (2 * cam.fx)),
                  vfov = 2 * std::atan(cam.height / (2 * cam.fy));
@@ -221,8 +276,9 @@ struct OniWriter::Impl {
   }
 };
 
-OniWriter::OniWriter(fs::path path, const CameraIntrinsics& camera, bool color)
-    : impl_(std::make_unique<Impl>(std::move(path), camera, color)) {}
+OniWriter::OniWriter(fs::path path, const CameraIntrinsics& camera, bool color,
+                     DepthCodec depthCodec)
+    : impl_(std::make_unique<Impl>(std::move(path), camera, color, depthCodec)) {}
 
 OniWriter::~OniWriter() {
   if (impl_ && !impl_->closed) {
@@ -241,11 +297,20 @@ void OniWriter::write(const RgbdFrame& f) {
     throw InvalidArgument(where + ": depth is not " + std::to_string(c.width) + "x" +
                           std::to_string(c.height));
   const std::uint64_t ts = std::uint64_t(std::llround(double(w.streams[0].frames) * 1e6 / c.fps));
-  std::string depth(w.streams[0].frameBytes, '\0');
-  for (std::size_t i = 0; i < f.depthM.pixelCount(); ++i) {
-    const double mm = std::round(double(f.depthM.data()[i]) * 1000.0);
-    const std::uint16_t v = std::isfinite(mm) && mm > 0 && mm <= 65535 ? std::uint16_t(mm) : 0;
-    std::memcpy(depth.data() + 2 * i, &v, 2);
+  const bool coded = w.streams[0].codec != kCodecUncompressed;
+  std::vector<std::uint16_t> mm(f.depthM.pixelCount());
+  for (std::size_t i = 0; i < mm.size(); ++i) {
+    const double v = std::round(double(f.depthM.data()[i]) * 1000.0);
+    mm[i] = std::isfinite(v) && v > 0 && v <= (coded ? 32767 : 65535) ? std::uint16_t(v) : 0;
+  }
+  std::string depth;
+  if (w.streams[0].codec == kCodec16z) {
+    encode16z(mm, depth);
+  } else if (w.streams[0].codec == kCodec16zTable) {
+    encode16zTable(mm, depth);
+  } else {
+    depth.resize(w.streams[0].frameBytes);
+    std::memcpy(depth.data(), mm.data(), depth.size());  // little-endian u16
   }
   w.frame(w.streams[0], ts, depth);
   if (w.streams.size() > 1) {
@@ -307,6 +372,7 @@ struct OpenNi2Source::Impl {
       recording = true;
       std::error_code ec;
       if (!fs::is_regular_file(source, ec)) throw DataError(source + ": missing");
+      checkOniRecording(source);  // the player trusts the file: it is held to its layout first
       uri = source.c_str();
     }
     if (device.open(uri) != openni::STATUS_OK)

@@ -7,21 +7,30 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "adhuc/sources/frame_source.hpp"
 
 namespace adhuc::openni2 {
 
+// How the depth stream's frames are stored: OpenNI's uncompressed codec
+// ("NONE"), its 16z delta coding ("16zP"), or 16z over indices into a table of
+// the frame's distinct depths ("16zT", what OpenNI2's recorder writes for
+// depth by default).
+enum class DepthCodec { None, Z16, Z16Table };
+
 // Writes RGB-D frames as an OpenNI2 recording: file format 1.0.1.0, a depth
-// stream (DEPTH_1_MM) and, if `color`, an image stream (RGB888), both with
-// OpenNI's uncompressed codec. Depth is stored in millimetres (metres x 1000,
-// rounded; out of range or invalid: 0). The field of view is written from
-// fx and fy. Everything goes to a temporary file that close() renames into
-// place; a writer destroyed without close() leaves no file and replaces none.
+// stream (DEPTH_1_MM, `depthCodec`) and, if `color`, an image stream (RGB888,
+// uncompressed). Depth is stored in millimetres (metres x 1000, rounded; out
+// of range or invalid: 0; 16z codes depths up to 32767 mm, deeper ones are 0).
+// The field of view is written from fx and fy. Everything goes to a temporary
+// file that close() renames into place; a writer destroyed without close()
+// leaves no file and replaces none.
 class OniWriter {
  public:
-  OniWriter(std::filesystem::path path, const CameraIntrinsics& camera, bool color);
+  OniWriter(std::filesystem::path path, const CameraIntrinsics& camera, bool color,
+            DepthCodec depthCodec = DepthCodec::None);
   ~OniWriter();
   OniWriter(const OniWriter&) = delete;
   OniWriter& operator=(const OniWriter&) = delete;
@@ -34,11 +43,40 @@ class OniWriter {
   std::unique_ptr<Impl> impl_;
 };
 
+// A stream of a recording, as checkOniRecording found it.
+struct OniStreamLayout {
+  std::uint32_t node = 0;
+  int type = 0;       // 2 depth, 3 image, 5 IR
+  std::string name;   // "Depth", "Image", ...
+  std::string codec;  // "NONE", "16zP", "16zT", "Im8z", "JPEG"
+  int width = 0, height = 0;
+  std::uint64_t frameBytes = 0;  // decoded (0 for JPEG streams)
+  std::uint32_t frames = 0;
+};
+
+// Walks every record of an .oni recording and holds it to the layout
+// OpenNI2's player reads (docs/formats.md), which trusts the file: each
+// record's fields exactly their declared size, names bounded and
+// NUL-terminated, property sizes exact where the player reads a fixed size,
+// node ids inside the header's table (at most 64), undo positions pointing at
+// earlier records, frames only for ready streams of a known codec, every frame
+// decoding to exactly its stream's size (NONE by its size; 16z, 16zT, 8z and
+// JPEG streams walked token by token), seek tables pointing at their frames,
+// and an END. Throws DataError naming the file, the record's byte offset and
+// the field. OpenNi2Source runs it before the player sees a file.
+std::vector<OniStreamLayout> checkOniRecording(const std::filesystem::path& file);
+// The same over bytes in memory (`where` names them in errors).
+std::vector<OniStreamLayout> checkOniRecording(std::string_view bytes, const std::string& where);
+// One frame's payload held to its stream (codec, size): what
+// checkOniRecording does for every NEW_DATA record. Throws DataError.
+void checkOniFrame(const OniStreamLayout& stream, std::string_view payload,
+                   const std::string& where);
+
 // Frames from OpenNI2: `source` is an .oni file, or "device" (the first
 // device) or "device:URI". Recordings play with repeat off, one frame per
 // next(); live devices stream at 640x480 30 Hz with depth registered to color
-// where the device supports it. Throws DataError (file) or Error (device)
-// with OpenNI2's own message.
+// where the device supports it. A file is checked first (checkOniRecording).
+// Throws DataError (file) or Error (device) with OpenNI2's own message.
 class OpenNi2Source final : public FrameSource {
  public:
   explicit OpenNi2Source(const std::string& source);
