@@ -93,7 +93,7 @@ add_library(adhuc SHARED
   host/sources/simulator/body.cpp
   host/sources/simulator/render.cpp
   host/sources/simulator/simulator.cpp
-  host/sources/oni_check.cpp
+  host/sources/oni_file.cpp
   host/sources/openni2.cpp
   host/sources/open.cpp
   host/localization/plane_removal.cpp

@@ -1,7 +1,16 @@
 // Frame sources: the simulator streamed (the target is 30 frames/s
-// of 640x480 RGB-D on this 2-core machine). Run: build/bin/adhuc_bench_sources
+// of 640x480 RGB-D on this 2-core machine), and .oni recordings read by the
+// engine's reader (OniFileSource; OpenNI2's player paces them at 30 frames/s
+// by design). Run: build/bin/adhuc_bench_sources
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "adhuc/sources/openni2.hpp"
 #include "adhuc/sources/simulator.hpp"
 
 namespace {
@@ -23,8 +32,70 @@ void BM_SimulatorFrame(benchmark::State& state, const char* preset) {
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// 60 simulated 640x480 frames with color, written once per depth codec.
+const std::filesystem::path& recording(adhuc::openni2::DepthCodec codec) {
+  static std::map<int, std::filesystem::path> files;
+  auto& f = files[int(codec)];
+  if (f.empty()) {
+    f = std::filesystem::temp_directory_path() /
+        ("adhuc_bench_" + std::to_string(::getpid()) + "_" + std::to_string(int(codec)) + ".oni");
+    auto config = adhuc::sim::SimConfig::preset("paper");
+    adhuc::sim::SceneSimulator sim(config, 1);
+    adhuc::openni2::OniWriter w(f, sim.camera(), true, codec);
+    for (int i = 0; i < 60; ++i) w.write(*sim.next());
+    w.close();
+    static const auto cleanup = [] {
+      std::atexit([] {
+        for (const auto& [c, p] : files) std::filesystem::remove(p);
+      });
+      return 0;
+    }();
+    (void)cleanup;
+  }
+  return f;
+}
+
+void BM_OniFileFrame(benchmark::State& state, adhuc::openni2::DepthCodec codec) {
+  const auto& file = recording(codec);
+  auto src = std::make_unique<adhuc::openni2::OniFileSource>(file);
+  for (auto _ : state) {
+    auto f = src->next();
+    if (!f) {
+      state.PauseTiming();
+      src = std::make_unique<adhuc::openni2::OniFileSource>(file);
+      state.ResumeTiming();
+      f = src->next();
+    }
+    benchmark::DoNotOptimize(f->depthM.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["frames_per_second"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["file_MB_per_frame"] = double(std::filesystem::file_size(file)) / 60.0 / 1e6;
+}
+
+// The structure check of a whole 60-frame recording (run at every open).
+void BM_OniCheck(benchmark::State& state, adhuc::openni2::DepthCodec codec) {
+  const auto& file = recording(codec);
+  for (auto _ : state) benchmark::DoNotOptimize(adhuc::openni2::checkOniRecording(file).size());
+  state.counters["frames_per_second"] =
+      benchmark::Counter(60.0 * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
+BENCHMARK_CAPTURE(BM_OniFileFrame, none, adhuc::openni2::DepthCodec::None)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_OniFileFrame, z16_table, adhuc::openni2::DepthCodec::Z16Table)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_OniCheck, none, adhuc::openni2::DepthCodec::None)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_OniCheck, z16_table, adhuc::openni2::DepthCodec::Z16Table)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_SimulatorFrame, easy, "easy")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_SimulatorFrame, paper, "paper")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_SimulatorFrame, hard, "hard")->Unit(benchmark::kMillisecond)->UseRealTime();

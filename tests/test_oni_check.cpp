@@ -1,4 +1,4 @@
-// The .oni structure check (host/sources/oni_check.cpp): the recordings the
+// The .oni structure check (host/sources/oni_file.cpp): the recordings the
 // writer makes pass it with their streams; each way a file could mislead
 // OpenNI2's player is refused with the file, the record and the field named;
 // the frames of every codec the player decodes are walked token by token.
@@ -93,6 +93,13 @@ void expectRefused(const std::string& bytes, const std::string& needle) {
   }
 }
 
+OniStreamLayout stream(int type, const char* codec, int width, int height,
+                       std::uint64_t frameBytes) {
+  OniStreamLayout s;
+  s.type = type, s.codec = codec, s.width = width, s.height = height, s.frameBytes = frameBytes;
+  return s;
+}
+
 }  // namespace
 
 TEST(OniCheck, WrittenRecordingsPassWithTheirStreams) {
@@ -157,9 +164,21 @@ TEST(OniCheck, EachWayToMisleadThePlayerIsRefused) {
   const Record& frame1 = nth(rs, 0x0A, 1, 1);
   expectRefused(with(good, frame0.at + 28 + 8, std::uint32_t(0)), "frame id 0 of 3");
   expectRefused(with(good, frame0.at + 28 + 8, std::uint32_t(99)), "frame id 99 of 3");
-  expectRefused(with(good, frame1.at + 28 + 8, std::uint32_t(1)), "frame id 1 twice");
-  expectRefused(with(good, frame1.at + 20, std::uint64_t(frame1.at)), "its undo position");
-  expectRefused(with(good, frame1.at + 20, std::uint64_t(frame0.at + 5)), "its undo position");
+  expectRefused(with(good, frame1.at + 28 + 8, std::uint32_t(1)),
+                "frame id 1 after frame id 1 (they must increase)");
+  expectRefused(with(good, frame1.at + 20, std::uint64_t(frame1.at)),
+                "is not the stream's previous frame");
+  expectRefused(with(good, frame1.at + 20, std::uint64_t(frame0.at + 5)),
+                "is not the stream's previous frame");
+  expectRefused(with(good, frame0.at + 20, std::uint64_t(24)),
+                "is not the stream's previous frame");
+  // Other undo positions, as the recorder writes them: a property's points at
+  // the same property's last record, NODE_REMOVED's at its NODE_ADDED.
+  expectRefused(with(good, rs[1].at + 20, std::uint64_t(24)),
+                "its undo position 24 is not 0 or the last record of the same property");
+  expectRefused(with(good, nth(rs, 0x07, 0, 1).at + 20, std::uint64_t(rs[1].at)),
+                "is not its NODE_ADDED");
+  expectRefused(with(good, nth(rs, 0x09, 0, 1).at + 20, std::uint64_t(24)), "is not 0");
   expectRefused(with(good, added.at + added.fieldsSize - 8 - 8 - 8 - 4, std::uint32_t(2)),
                 "frame id 3 of 2");
   // Node 1 never made ready (its NODE_STATE_READY given to node 2): its
@@ -169,6 +188,10 @@ TEST(OniCheck, EachWayToMisleadThePlayerIsRefused) {
   // Seek tables: where NODE_ADDED points, and what their entries point at.
   const Record& table = nth(rs, 0x0E, 0, 1);
   expectRefused(with(good, table.at + 28 + 20 + 12, std::uint64_t(24)), "seek table entry 1");
+  expectRefused(with(good, table.at + 28 + 12, std::uint64_t(24)),
+                "seek table entry 0 is not empty");
+  expectRefused(with(good, table.at + 28 + 3 * 20, std::uint64_t(1)),
+                "seek table entry 3: its timestamp goes back");
   expectRefused(with(good, added.at + added.fieldsSize - 8, std::uint64_t(24)),
                 "is not its seek table");
   // Cut anywhere: the END record, a frame, the header.
@@ -196,7 +219,7 @@ TEST(OniCheck, CodecsFramesAreWalkedTokenByToken) {
   };
   // 16z, 8 pixels: a first value (1000), two 4-bit deltas, a delta then a
   // delta byte, a full big-endian value, a repeat of 2.
-  OniStreamLayout z{1, 2, "Depth", "16zP", 4, 2, 16, 0};
+  const OniStreamLayout z = stream(2, "16zP", 4, 2, 16);
   const std::string z8 = bytes({0xE8, 0x03, 0x66, 0x6F, 0xC0, 0xFF, 0x03, 0xE8, 0xE1});
   EXPECT_NO_THROW(checkOniFrame(z, z8, "f"));
   expectBad(z, z8 + bytes({0xE1}), "more than the 8 pixels");
@@ -206,19 +229,19 @@ TEST(OniCheck, CodecsFramesAreWalkedTokenByToken) {
   EXPECT_NO_THROW(
       checkOniFrame(z, bytes({0xE8, 0x03, 0x6D, 0x66, 0x66, 0xE0, 0xFF, 0x80, 0x6D}), "f"));
   // 16zT: a table of 3 depths, values that index it.
-  OniStreamLayout t{1, 2, "Depth", "16zT", 5, 1, 10, 0};
+  const OniStreamLayout t = stream(2, "16zT", 5, 1, 10);
   const std::string table = bytes({3, 0, 0xF4, 0x01, 0xE8, 0x03, 0xDC, 0x05, 0, 0});
   EXPECT_NO_THROW(checkOniFrame(t, table + bytes({0x5D, 0x5D, 0xE1}), "f"));
   expectBad(t, table + bytes({0x5D, 0x5D, 0x5D, 0x6D}), "indexes entry 3 of a table of 3");
   expectBad(t, bytes({200, 0, 1, 2}), "a table of 200 entries");
   // 8z: a first byte, a repeat of 6, a delta.
-  OniStreamLayout e{2, 3, "Image", "Im8z", 8, 1, 8, 0};
+  const OniStreamLayout e = stream(3, "Im8z", 8, 1, 8);
   EXPECT_NO_THROW(checkOniFrame(e, bytes({100, 0xE3, 0x6D}), "f"));
   expectBad(e, bytes({100, 0xE3, 0x6D, 0xEF}), "more than the 8 bytes");
   expectBad(e, bytes({100, 0xF1}), "cut short");
   expectBad(e, bytes({100, 0xE1}), "8z frame: 3 bytes, the frame has 8");
   // Uncompressed: its size.
-  OniStreamLayout n{1, 2, "Depth", "NONE", 4, 2, 16, 0};
+  const OniStreamLayout n = stream(2, "NONE", 4, 2, 16);
   EXPECT_NO_THROW(checkOniFrame(n, std::string(16, '\0'), "f"));
   expectBad(n, std::string(15, '\0'), "an uncompressed frame of 15 bytes; 4x2 has 16");
   // JPEG: a real one (OpenCV's encoder) of the stream's size passes; another
@@ -226,7 +249,7 @@ TEST(OniCheck, CodecsFramesAreWalkedTokenByToken) {
   std::vector<unsigned char> jpg;
   cv::imencode(".jpg", cv::Mat(8, 16, CV_8UC3, cv::Scalar(10, 200, 30)), jpg);
   const std::string j(jpg.begin(), jpg.end());
-  OniStreamLayout g{2, 3, "Image", "JPEG", 16, 8, 0, 0};
+  const OniStreamLayout g = stream(3, "JPEG", 16, 8, 0);
   EXPECT_NO_THROW(checkOniFrame(g, j, "f"));
   OniStreamLayout g9 = g;
   g9.height = 9;
@@ -235,4 +258,51 @@ TEST(OniCheck, CodecsFramesAreWalkedTokenByToken) {
   expectBad(g, with(j, 4, std::uint16_t(0xFFFF)), "past its end");
   expectBad(g, "\x12\x34" + j.substr(2), "no SOI marker");
   expectBad(g, j.substr(0, j.size() - 2), "no EOI");
+}
+
+// The same walks decode: the values the tokens say, in order.
+TEST(OniCheck, FramesDecodeToTheValuesTheirTokensSay) {
+  auto bytes = [](std::initializer_list<int> v) {
+    std::string s;
+    for (int b : v) s.push_back(char(b));
+    return s;
+  };
+  auto u16 = [](const std::vector<std::uint8_t>& b) {
+    std::vector<int> v;
+    for (std::size_t i = 0; i + 1 < b.size(); i += 2) v.push_back(b[i] | b[i + 1] << 8);
+    return v;
+  };
+  // 1000; 4-bit deltas 0, 0; delta +1 (1000 - 1 = 999) then delta byte 192 + 3
+  // (999 - 3 = 996); full 0x03E8; repeat twice.
+  EXPECT_EQ(u16(openni2::decodeOniFrame(
+                stream(2, "16zP", 4, 2, 16),
+                bytes({0xE8, 0x03, 0x66, 0x7F, 0xC3, 0xFF, 0x03, 0xE8, 0xE1}), "f")),
+            (std::vector<int>{1000, 1000, 1000, 999, 996, 1000, 1000, 1000}));
+  // Indices 0, 1, 2, 2, 2 into the table 500, 1000, 1500.
+  EXPECT_EQ(u16(openni2::decodeOniFrame(
+                stream(2, "16zT", 5, 1, 10),
+                bytes({3, 0, 0xF4, 0x01, 0xE8, 0x03, 0xDC, 0x05, 0, 0, 0x5D, 0x5D, 0xE1}), "f")),
+            (std::vector<int>{500, 1000, 1500, 1500, 1500}));
+  // 8z: 100, repeated twice; 0xF6 0x4F: full 0x64 (100), then a full byte
+  // 0x20; delta -1 (0x20 + 1).
+  EXPECT_EQ(openni2::decodeOniFrame(stream(3, "Im8z", 2, 1, 6),
+                                    bytes({100, 0xE1, 0xF6, 0x4F, 0x20, 0x7D}), "f"),
+            (std::vector<std::uint8_t>{100, 100, 100, 100, 0x20, 0x20 - 1}));
+  // JPEG: OpenCV's decoding of it, as R, G, B.
+  std::vector<unsigned char> jpg;
+  cv::Mat bgr(8, 16, CV_8UC3);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 16; ++x)
+      bgr.at<cv::Vec3b>(y, x) = {std::uint8_t(10 * x), 90, std::uint8_t(30 * y)};
+  cv::imencode(".jpg", bgr, jpg);
+  const auto rgb = openni2::decodeOniFrame(stream(3, "JPEG", 16, 8, 0),
+                                           std::string(jpg.begin(), jpg.end()), "f");
+  const cv::Mat back = cv::imdecode(jpg, cv::IMREAD_COLOR);
+  ASSERT_EQ(rgb.size(), 16u * 8 * 3);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 16; ++x)
+      for (int k = 0; k < 3; ++k)
+        ASSERT_EQ(rgb[std::size_t((y * 16 + x) * 3 + k)], back.at<cv::Vec3b>(y, x)[2 - k]);
+  EXPECT_THROW(openni2::decodeOniFrame(stream(3, "Im8z", 2, 1, 6), bytes({100, 0xEF}), "f"),
+               DataError);
 }

@@ -2,11 +2,13 @@
 // OpenNI2's own player come back pixel for pixel.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
 
+#include "adhuc/sources/open.hpp"
 #include "adhuc/sources/openni2.hpp"
 #include "temp_dir.hpp"
 
@@ -48,13 +50,49 @@ void writeOni(const fs::path& p, const std::vector<RgbdFrame>& frames, bool colo
   w.close();
 }
 
+// Our reader (OniFileSource, what adhuc opens .oni files with) against
+// OpenNI2's player on the same file: the same camera, frames, timestamps,
+// depth and color, to the bit. (One player session per file: the player
+// crashes now and then when it is closed under load, docs/formats.md.)
+void expectOurReaderIsThePlayer(const fs::path& p) {
+  openni2::OpenNi2Source player(p.string());
+  openni2::OniFileSource ours(p);
+  EXPECT_EQ(ours.frameCount(), player.frameCount());
+  const CameraIntrinsics a = ours.camera(), b = player.camera();
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_EQ(a.fps, b.fps);
+  EXPECT_EQ(a.fx, b.fx);
+  EXPECT_EQ(a.fy, b.fy);
+  EXPECT_EQ(a.cx, b.cx);
+  EXPECT_EQ(a.cy, b.cy);
+  EXPECT_EQ(a.depthScale, b.depthScale);
+  int n = 0;
+  while (auto x = player.next()) {
+    const auto y = ours.next();
+    ASSERT_TRUE(y.has_value()) << "frame " << n;
+    EXPECT_EQ(y->index, x->index);
+    EXPECT_EQ(y->timestampS, x->timestampS);
+    ASSERT_EQ(y->hasColor(), x->hasColor());
+    ASSERT_TRUE(std::ranges::equal(y->depthM.pixels(), x->depthM.pixels())) << "frame " << n;
+    if (x->hasColor()) {
+      ASSERT_TRUE(std::ranges::equal(y->color.pixels(), x->color.pixels())) << "frame " << n;
+    }
+    ++n;
+  }
+  EXPECT_FALSE(ours.next().has_value());
+  EXPECT_EQ(n, player.frameCount());
+}
+
 }  // namespace
 
 TEST(OpenNi2, WrittenRecordingPlaysBackIdenticallyThroughOpenNi2) {
   TempDir tmp;
   const auto frames = makeFrames(6, true, 1);
   writeOni(tmp.path / "a.oni", frames, true);
-  openni2::OpenNi2Source src((tmp.path / "a.oni").string());
+  expectOurReaderIsThePlayer(tmp.path / "a.oni");
+  // What they both give is what was written.
+  openni2::OniFileSource src(tmp.path / "a.oni");
   EXPECT_EQ(src.frameCount(), 6);
   EXPECT_EQ(src.camera().width, 640);
   EXPECT_EQ(src.camera().height, 480);
@@ -77,14 +115,15 @@ TEST(OpenNi2, WrittenRecordingPlaysBackIdenticallyThroughOpenNi2) {
   EXPECT_FALSE(src.next().has_value());
 }
 
-// Depth as the recorder stores it by default (16zT) and as 16z: what OpenNI2's
-// own decoders give back is every millimetre, and what checkOniRecording
-// walks is what they read. The depths mix smooth surfaces (4-bit deltas),
-// steps (delta bytes), jumps and holes (full values).
+// Depth as the recorder stores it by default (16zT) and as 16z: OpenNI2's own
+// decoder gives back every millimetre of 16zT, and so does our reader, for
+// both (they share the 16z walk that checkOniRecording makes). The depths
+// mix smooth surfaces (4-bit deltas), steps (delta bytes), jumps and holes
+// (full values).
 TEST(OpenNi2, CompressedDepthPlaysBackIdenticallyThroughOpenNi2) {
   TempDir tmp;
   std::mt19937 rng(9);
-  std::vector<RgbdFrame> frames = makeFrames(3, false, 3);
+  std::vector<RgbdFrame> frames = makeFrames(3, true, 3);
   for (auto& f : frames)
     for (int y = 0; y < f.depthM.height(); ++y)
       for (int x = 0; x < f.depthM.width(); ++x) {
@@ -100,15 +139,16 @@ TEST(OpenNi2, CompressedDepthPlaysBackIdenticallyThroughOpenNi2) {
     SCOPED_TRACE(table ? "16zT" : "16z");
     const fs::path p = tmp.path / (table ? "t.oni" : "z.oni");
     {
-      openni2::OniWriter w(p, smallCamera(), false, codec);
+      openni2::OniWriter w(p, smallCamera(), table, codec);
       for (const auto& f : frames) w.write(f);
       w.close();
     }
     const auto layout = openni2::checkOniRecording(p);
-    ASSERT_EQ(layout.size(), 1u);
+    ASSERT_EQ(layout.size(), table ? 2u : 1u);
     EXPECT_EQ(layout[0].codec, table ? "16zT" : "16zP");
-    EXPECT_LT(fs::file_size(p), 640u * 480 * 2 * 3) << "compressed";
-    openni2::OpenNi2Source src(p.string());
+    EXPECT_LT(fs::file_size(p), 640u * 480 * (table ? 5 : 2) * 3) << "compressed";
+    if (table) expectOurReaderIsThePlayer(p);
+    openni2::OniFileSource src(p);
     ASSERT_EQ(src.frameCount(), 3);
     for (int i = 0; i < 3; ++i) {
       const auto f = src.next();
@@ -124,13 +164,34 @@ TEST(OpenNi2, DepthOnlyRecording) {
   TempDir tmp;
   const auto frames = makeFrames(3, false, 2);
   writeOni(tmp.path / "d.oni", frames, false);
-  openni2::OpenNi2Source src((tmp.path / "d.oni").string());
+  openni2::OniFileSource src(tmp.path / "d.oni");
   EXPECT_EQ(src.frameCount(), 3);
   const auto f = src.next();
   ASSERT_TRUE(f.has_value());
   EXPECT_FALSE(f->hasColor());
   for (std::size_t k = 0; k < f->depthM.pixelCount(); ++k)
     ASSERT_EQ(f->depthM.data()[k], frames[0].depthM.data()[k]);
+}
+
+// A .oni named on the command line is read by our reader, every frame; a
+// file the check refuses is refused by it too, naming the file.
+TEST(OpenNi2, OurReaderIsWhatAdhucOpensAndRefusesWhatTheCheckRefuses) {
+  TempDir tmp;
+  writeOni(tmp.path / "r.oni", makeFrames(30, true, 8), true);
+  const auto sequences = openSequences((tmp.path / "r.oni").string());
+  ASSERT_EQ(sequences.size(), 1u);
+  const auto src = sequences[0].open();
+  EXPECT_NE(dynamic_cast<openni2::OniFileSource*>(src.get()), nullptr);
+  int n = 0;
+  while (src->next()) ++n;
+  EXPECT_EQ(n, 30);
+  { std::ofstream(tmp.path / "bad.oni") << "NI10 but nothing else"; }
+  try {
+    openni2::OniFileSource bad(tmp.path / "bad.oni");
+    FAIL() << "read a file that is not a recording";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.oni"), std::string::npos) << e.what();
+  }
 }
 
 TEST(OpenNi2, AnUnclosedWriterLeavesNoFileAndReplacesNone) {

@@ -111,8 +111,10 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
       out.push_back({spec, std::nullopt, 1,
                      [p]() { return std::unique_ptr<FrameSource>(new SingleCloudSource(p)); }});
     } else if (ext == ".oni") {
-      out.push_back({spec, std::nullopt, std::nullopt, [spec]() {
-                       return std::unique_ptr<FrameSource>(new openni2::OpenNi2Source(spec));
+      // Read by the engine (checked, then decoded frame by frame), not by
+      // OpenNI2's player: no real-time pacing, no seeks (docs/formats.md).
+      out.push_back({spec, std::nullopt, std::nullopt, [p]() {
+                       return std::unique_ptr<FrameSource>(new openni2::OniFileSource(p));
                      }});
     } else {
       throw InvalidArgument("source '" + spec + "': not a .pcd or .oni file");

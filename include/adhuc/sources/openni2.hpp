@@ -52,6 +52,18 @@ struct OniStreamLayout {
   int width = 0, height = 0;
   std::uint64_t frameBytes = 0;  // decoded (0 for JPEG streams)
   std::uint32_t frames = 0;
+  // OniPixelFormat (100 DEPTH_1_MM, 101 DEPTH_100_UM, 200 RGB888, ...; an
+  // older file's xnPixelFormat mapped to it), -1 if none.
+  std::int64_t pixelFormat = -1;
+  int fps = 0;                          // xnMapOutputMode's
+  double hfovRad = 0.0, vfovRad = 0.0;  // xnFOV (0: none)
+  struct Frame {                        // a NEW_DATA record
+    std::uint64_t payloadAt = 0;
+    std::uint32_t payloadSize = 0;
+    std::uint64_t timestampUs = 0;
+    int width = 0, height = 0;  // the stream's mode when it was written
+  };
+  std::vector<Frame> records;  // in frame-id order
 };
 
 // Walks every record of an .oni recording and holds it to the layout
@@ -71,6 +83,37 @@ std::vector<OniStreamLayout> checkOniRecording(std::string_view bytes, const std
 // checkOniRecording does for every NEW_DATA record. Throws DataError.
 void checkOniFrame(const OniStreamLayout& stream, std::string_view payload,
                    const std::string& where);
+
+// One frame decoded: NONE as it is, 16z / 16zT to little-endian u16 values,
+// 8z to its bytes, JPEG to R, G, B (OpenCV's decoder, after the check's walk).
+// Throws DataError for a frame checkOniFrame refuses.
+std::vector<std::uint8_t> decodeOniFrame(const OniStreamLayout& stream, std::string_view payload,
+                                         const std::string& where);
+
+// .oni recordings read by this engine rather than OpenNI2's player: the file
+// is checked (checkOniRecording), then each frame is read from its record
+// and decoded here (depth NONE, 16z or 16zT; color NONE, 8z or JPEG) when it
+// is asked for, as fast as it is asked for: no real-time pacing and no
+// seeking in a playing player (OpenNI2's crashes on it, docs/formats.md).
+// The frames are those OpenNi2Source gives for the same file (the tests hold
+// them equal): depth DEPTH_1_MM or DEPTH_100_UM, color RGB888 at the depth's
+// size (else no color is read), intrinsics from the fields of view, frame i
+// being each stream's frame id i + 1. What `adhuc` opens .oni files with.
+class OniFileSource final : public FrameSource {
+ public:
+  explicit OniFileSource(const std::filesystem::path& file);
+  ~OniFileSource() override;
+  std::string name() const override;
+  const CameraIntrinsics& camera() const override;
+  std::int64_t frameCount() const;
+
+ protected:
+  std::optional<RgbdFrame> read() override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Frames from OpenNI2: `source` is an .oni file, or "device" (the first
 // device) or "device:URI". Recordings play with repeat off, one frame per

@@ -9,9 +9,11 @@
 // each of those is checked here, exactly; what fails is a DataError naming the
 // file, the record's offset and the field. docs/formats.md has the rules.
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 
 #include "adhuc/error.hpp"
@@ -150,9 +152,15 @@ struct Node {
   int width = 0, height = 0;
   bool cropping = false;
   std::int64_t oniPixelFormat = -1, xnPixelFormat = -1, requiredFrameSize = -1;
-  std::uint32_t newData = 0;                       // NEW_DATA records seen
-  std::map<std::uint32_t, std::uint64_t> frameAt;  // frame id -> NEW_DATA offset
-  std::set<std::uint64_t> seekTables;              // offsets of its checked SEEK_TABLEs
+  std::uint32_t newData = 0;                                // NEW_DATA records seen
+  std::map<std::uint32_t, std::uint64_t> frameAt;           // frame id -> NEW_DATA offset
+  std::map<std::uint32_t, OniStreamLayout::Frame> records;  // frame id -> its payload
+  std::uint64_t addedAt = 0, lastDataAt = 0;
+  std::uint32_t lastFrameId = 0;
+  std::map<std::string, std::uint64_t> propertyAt;  // name -> its last record's offset
+  int fps = 0;
+  double hfov = 0, vfov = 0;
+  std::set<std::uint64_t> seekTables;  // offsets of its checked SEEK_TABLEs
 };
 
 bool isGenerator(int type) { return type == 2 || type == 3 || type == 5; }  // depth, image, IR
@@ -193,6 +201,23 @@ int bytesPerPixel(const Node& n) {
   }
 }
 
+// The stream's OniPixelFormat; older files' xn formats mapped to theirs.
+std::int64_t pixelFormatOf(const Node& n) {
+  if (n.oniPixelFormat >= 0) return n.oniPixelFormat;
+  switch (n.xnPixelFormat) {
+    case 1:
+      return 200;  // RGB24
+    case 2:
+      return 201;  // YUV422
+    case 3:
+      return 202;  // GRAY8
+    case 4:
+      return n.type == 2 ? 100 : 203;  // GRAY16: depth in mm
+    default:
+      return -1;
+  }
+}
+
 std::string codecName(std::uint32_t c) {
   std::string s(4, ' ');
   for (int i = 0; i < 4; ++i) {
@@ -202,7 +227,9 @@ std::string codecName(std::uint32_t c) {
   return s;
 }
 
-// ---- the codecs' streams (XnStreamCompression.cpp), walked without decoding ----
+// ---- the codecs' streams (XnStreamCompression.cpp) ----------------------------
+// Each is walked token by token; the same walk decodes when given an output
+// (the reader) and only counts when not (the check).
 
 // 16z: a first u16, then tokens: a byte < 0xE0 holds two 4-bit deltas (0x?D:
 // only the first; 0x?F: the first, then a 7-bit delta byte or a big-endian
@@ -211,7 +238,8 @@ std::string codecName(std::uint32_t c) {
 // indices into a table of u16 that comes first (a u16 count, then the
 // entries), each of which must be inside it. Exactly `values` values, and the
 // stream must end on a token boundary.
-void walk16z(const std::string& p, std::uint64_t values, bool table, Fields& f) {
+void walk16z(const std::string& p, std::uint64_t values, bool table, Fields& f,
+             std::vector<std::uint16_t>* decoded = nullptr) {
   std::size_t at = 0;
   std::uint32_t entries = 0;
   if (table) {
@@ -225,6 +253,7 @@ void walk16z(const std::string& p, std::uint64_t values, bool table, Fields& f) 
   if (p.size() - at < 2) f.fail("16z frame: no first value");
   std::uint16_t v = std::uint16_t(std::uint8_t(p[at]) | std::uint8_t(p[at + 1]) << 8);
   at += 2;
+  if (decoded) decoded->clear();
   std::uint64_t out = 0;
   auto emit = [&](std::uint64_t n) {
     if (table && v >= entries)
@@ -233,6 +262,13 @@ void walk16z(const std::string& p, std::uint64_t values, bool table, Fields& f) 
     out += n;
     if (out > values)
       f.fail("16z frame: more than the " + std::to_string(values) + " pixels of the frame");
+    if (decoded) {
+      const std::uint16_t value = table
+                                      ? std::uint16_t(std::uint8_t(p[2 + 2 * std::size_t(v)]) |
+                                                      std::uint8_t(p[3 + 2 * std::size_t(v)]) << 8)
+                                      : v;
+      decoded->insert(decoded->end(), std::size_t(n), value);
+    }
   };
   emit(1);
   auto need = [&](std::size_t n) {
@@ -279,41 +315,57 @@ void walk16z(const std::string& p, std::uint64_t values, bool table, Fields& f) 
 // two nibbles, then as the low nibble says (0xF: another full byte, 0xD:
 // nothing, else a delta); 0xE0-0xEF repeats the last 2 (byte - 0xE0) times.
 // OpenNI2's decoder has no output bound at all: exactly `values` here.
-void walk8z(const std::string& p, std::uint64_t values, Fields& f) {
+void walk8z(const std::string& p, std::uint64_t values, Fields& f,
+            std::vector<std::uint8_t>* decoded = nullptr) {
   if (p.empty()) f.fail("8z frame: empty");
+  if (decoded) decoded->clear();
+  std::uint8_t v = std::uint8_t(p[0]);
   std::size_t at = 1;
-  std::uint64_t out = 1;
+  std::uint64_t out = 0;
   auto emit = [&](std::uint64_t n) {
     out += n;
     if (out > values)
       f.fail("8z frame: more than the " + std::to_string(values) + " bytes of the frame");
+    if (decoded) decoded->insert(decoded->end(), std::size_t(n), v);
   };
+  emit(1);
   auto need = [&](std::size_t n) {
     if (p.size() - at < n) f.fail("8z frame: its last token is cut short");
   };
+  auto byte = [&](std::size_t i) { return std::uint8_t(p[i]); };
   while (at < p.size()) {
-    const std::uint8_t c = std::uint8_t(p[at]);
+    const std::uint8_t c = byte(at);
     if (c < 0xE0) {
+      v = std::uint8_t(v - ((c >> 4) - 6));
       emit(1);
       const int low = c & 0x0F;
       if (low == 0x0F) {
         need(2);
+        v = byte(at + 1);
         emit(1);
         at += 2;
       } else {
-        if (low != 0x0D) emit(1);
+        if (low != 0x0D) {
+          v = std::uint8_t(v - (low - 6));
+          emit(1);
+        }
         at += 1;
       }
     } else if (c >= 0xF0) {
       need(2);
+      v = std::uint8_t((c & 0x0F) << 4 | byte(at + 1) >> 4);
       emit(1);
-      const int low = std::uint8_t(p[at + 1]) & 0x0F;
+      const int low = byte(at + 1) & 0x0F;
       if (low == 0x0F) {
         need(3);
+        v = byte(at + 2);
         emit(1);
         at += 3;
       } else {
-        if (low != 0x0D) emit(1);
+        if (low != 0x0D) {
+          v = std::uint8_t(v - (low - 6));
+          emit(1);
+        }
         at += 2;
       }
     } else {
@@ -395,6 +447,23 @@ std::uint64_t frameBytesOf(const Node& n) {
   return std::uint64_t(n.width) * std::uint64_t(n.height) * std::uint64_t(bytesPerPixel(n));
 }
 
+// What the player sizes a stream's frames by, checked when it becomes ready
+// and again whenever one of them changes after that.
+void checkStreamSizes(const Node& n, Fields& f) {
+  if (!isGenerator(n.type)) return;
+  if (n.width == 0) f.fail("stream " + n.name + " is ready without xnMapOutputMode");
+  if (n.codec != fourCc("JPEG") && bytesPerPixel(n) == 0)
+    f.fail("stream " + n.name + ": pixel format " +
+           std::to_string(n.oniPixelFormat >= 0 ? n.oniPixelFormat : n.xnPixelFormat) +
+           " (none or unknown)");
+  const std::uint64_t bytes = frameBytesOf(n);
+  if (bytes > kDataMaxSize) f.fail("stream " + n.name + ": frames larger than the player's buffer");
+  if (n.requiredFrameSize > 0 && n.codec != fourCc("JPEG") &&
+      std::uint64_t(n.requiredFrameSize) != bytes)
+    f.fail("stream " + n.name + ": oniRequiredFrameSize " + std::to_string(n.requiredFrameSize) +
+           ", its mode and format give " + std::to_string(bytes));
+}
+
 std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
   auto failAt = [&](std::uint64_t at, const std::string& m) -> DataError {
     return DataError(where + ": record at byte " + std::to_string(at) + ": " + m);
@@ -427,7 +496,6 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
   const std::uint32_t positionSize = v1010 ? 8 : 4;
 
   std::map<std::uint32_t, Node> nodes;
-  std::set<std::uint64_t> records;
   std::uint64_t at = 24;
   bool ended = false;
   while (!ended) {
@@ -463,9 +531,14 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
       f.fail("node " + std::to_string(nodeId) + " past the header's max node id " +
              std::to_string(maxNodeId));
     // The player follows undo positions back (and loops on one that does
-    // not go back): each must be an earlier record's start.
-    if (undo != 0 && (undo >= at || !records.contains(undo)))
-      f.fail("its undo position " + std::to_string(undo) + " is not an earlier record");
+    // not go back, or handles whatever record it lands on): each must be
+    // what OpenNI2's recorder writes (OniFileRecorder.cpp), checked per
+    // record type below; 0 for the records that have none.
+    auto undoMustBe = [&](std::uint64_t want, const char* what) {
+      if (undo != want)
+        f.fail("its undo position " + std::to_string(undo) + " is not " + what + " (" +
+               std::to_string(want) + ")");
+    };
     auto nodeOf = [&]() -> Node& {
       auto it = nodes.find(nodeId);
       if (it == nodes.end() || it->second.removed)
@@ -507,6 +580,8 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
           if (n.codec == fourCc("16zT") && n.type != 2)
             f.fail("16zT codec on a stream that is not depth");
         }
+        undoMustBe(0, "0");
+        n.addedAt = at;
         nodes[nodeId] = std::move(n);
         break;
       }
@@ -516,6 +591,12 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
       case kGeneralProperty: {
         Node& n = nodeOf();
         const std::string name = f.string("property name");
+        {
+          const auto last = n.propertyAt.find(name);
+          undoMustBe(last == n.propertyAt.end() ? 0 : last->second,
+                     "0 or the last record of the same property");
+          n.propertyAt[name] = at;
+        }
         const auto size = f.get<std::uint32_t>("property size");
         if (size > kMaxPropertyBytes)
           f.fail("property " + name + " of " + std::to_string(size) + " bytes");
@@ -541,8 +622,12 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
             f.fail("xnMapOutputMode: " + std::to_string(w) + "x" + std::to_string(hgt) +
                    " (1x1 to 1600x1200)");
           n.width = int(w), n.height = int(hgt);
+          std::uint32_t fps;
+          std::memcpy(&fps, data.data() + 8, 4);
+          n.fps = fps <= 1000 ? int(fps) : 0;
         } else if (type == kGeneralProperty && name == "xnFOV") {
           exact(16);
+          std::memcpy(&n.hfov, data.data(), 8), std::memcpy(&n.vfov, data.data() + 8, 8);
         } else if (type == kGeneralProperty && name == "xnCropping") {
           exact(12);
           std::int32_t enabled;
@@ -559,32 +644,21 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
                    std::to_string(kDataMaxSize) + ")");
           n.requiredFrameSize = value;
         }
+        if (n.ready) checkStreamSizes(n, f);  // a mode or format changed while it plays
         break;
       }
       case kNodeStateReady: {
         Node& n = nodeOf();
+        undoMustBe(0, "0");
         f.end("NODE_STATE_READY");
         noPayload("NODE_STATE_READY");
-        if (isGenerator(n.type)) {
-          if (n.width == 0) f.fail("stream " + n.name + " is ready without xnMapOutputMode");
-          if (n.codec != fourCc("JPEG") && bytesPerPixel(n) == 0)
-            f.fail("stream " + n.name + ": pixel format " +
-                   std::to_string(n.oniPixelFormat >= 0 ? n.oniPixelFormat : n.xnPixelFormat) +
-                   " (none or unknown)");
-          const std::uint64_t bytes = frameBytesOf(n);
-          if (bytes > kDataMaxSize)
-            f.fail("stream " + n.name + ": frames larger than the player's buffer");
-          if (n.requiredFrameSize > 0 && n.codec != fourCc("JPEG") &&
-              std::uint64_t(n.requiredFrameSize) != bytes)
-            f.fail("stream " + n.name + ": oniRequiredFrameSize " +
-                   std::to_string(n.requiredFrameSize) + ", its mode and format give " +
-                   std::to_string(bytes));
-        }
+        checkStreamSizes(n, f);
         n.ready = true;
         break;
       }
       case kNodeDataBegin: {
         nodeOf();
+        undoMustBe(0, "0");
         f.get<std::uint32_t>("frame count");
         f.get<std::uint64_t>("last timestamp");
         f.end("NODE_DATA_BEGIN");
@@ -603,7 +677,10 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
         if (timestamp > maxTimestamp) f.fail("a timestamp past the header's last");
         if (frameId < 1 || (n.frames != ~0u && frameId > n.frames))
           f.fail("frame id " + std::to_string(frameId) + " of " + std::to_string(n.frames));
-        if (n.frameAt.contains(frameId)) f.fail("frame id " + std::to_string(frameId) + " twice");
+        if (frameId <= n.lastFrameId)
+          f.fail("frame id " + std::to_string(frameId) + " after frame id " +
+                 std::to_string(n.lastFrameId) + " (they must increase)");
+        undoMustBe(n.lastDataAt, "the stream's previous frame");
         std::string payload;
         if (n.codec != fourCc("NONE")) {  // an uncompressed frame's size is all there is
           payload.resize(payloadSize);
@@ -611,11 +688,15 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
         }
         checkFrame(n.codec, n.width, n.height, frameBytesOf(n), payload, payloadSize, f);
         n.frameAt[frameId] = at;
+        n.records[frameId] = {at + fieldsSize, payloadSize, timestamp, n.width, n.height};
+        n.lastDataAt = at;
+        n.lastFrameId = frameId;
         ++n.newData;
         break;
       }
       case kNodeRemoved: {
         Node& n = nodeOf();
+        undoMustBe(n.addedAt, "its NODE_ADDED");
         f.end("NODE_REMOVED");
         noPayload("NODE_REMOVED");
         n.removed = true;
@@ -626,6 +707,7 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
         if (it == nodes.end())
           f.fail("a seek table for node " + std::to_string(nodeId) + ", never added");
         Node& n = it->second;
+        undoMustBe(0, "0");
         f.end("SEEK_TABLE");
         // Read only where NODE_ADDED points (the player skips others), but
         // each one is held to the frames it indexes.
@@ -635,18 +717,29 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
                  std::to_string(n.frames) + " frames");
         std::string table(payloadSize, '\0');
         file.read(at + fieldsSize, table.data(), table.size());
+        // Entry 0 is empty, as the recorder writes it (frames count from 1):
+        // the player can land on it, so it must not point anywhere.
+        if (std::any_of(table.begin(), table.begin() + std::ptrdiff_t(entry),
+                        [](char c) { return c != 0; }))
+          f.fail("seek table entry 0 is not empty");
+        std::uint64_t lastTimestamp = 0;
         for (std::uint32_t k = 1; k <= n.frames; ++k) {
-          std::uint64_t pos = 0;
+          std::uint64_t pos = 0, timestamp = 0;
+          std::memcpy(&timestamp, table.data() + k * entry, 8);
           std::memcpy(&pos, table.data() + k * entry + 12, positionSize);
           const auto found = n.frameAt.find(k);
           if (found == n.frameAt.end() || found->second != pos)
             f.fail("seek table entry " + std::to_string(k) + " is not frame " + std::to_string(k) +
                    "'s record");
+          if (timestamp < lastTimestamp)
+            f.fail("seek table entry " + std::to_string(k) + ": its timestamp goes back");
+          lastTimestamp = timestamp;
         }
         n.seekTables.insert(at);
         break;
       }
       case kEnd:
+        undoMustBe(0, "0");
         f.end("END");
         noPayload("END");
         ended = true;
@@ -654,23 +747,32 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
       default:
         f.fail("record type " + std::to_string(type) + " (not one the player reads)");
     }
-    records.insert(at);
     at = next;
   }
 
   std::vector<OniStreamLayout> out;
   for (const auto& [id, n] : nodes) {
+    // The player reads on at open until every node is ready (and, repeating,
+    // would do so for ever).
+    if (!n.ready)
+      throw DataError(where + ": node " + std::to_string(id) + " (" + n.name + ") is never ready");
     if (!isGenerator(n.type)) continue;
     const std::string w = where + ": stream " + n.name + " (node " + std::to_string(id) + ")";
-    if (!n.ready) throw DataError(w + ": never ready");
     if (n.seekTableAt != 0 && !n.seekTables.contains(n.seekTableAt))
       throw DataError(w + ": its seek table position " + std::to_string(n.seekTableAt) +
                       " is not its seek table");
     if (n.frames != ~0u && n.newData != n.frames)
       throw DataError(w + ": " + std::to_string(n.newData) + " frames, its NODE_ADDED says " +
                       std::to_string(n.frames));
-    out.push_back(
-        {id, n.type, n.name, codecName(n.codec), n.width, n.height, frameBytesOf(n), n.newData});
+    OniStreamLayout l;
+    l.node = id, l.type = n.type, l.name = n.name, l.codec = codecName(n.codec);
+    l.width = n.width, l.height = n.height, l.frameBytes = frameBytesOf(n), l.frames = n.newData;
+    l.pixelFormat = pixelFormatOf(n);
+    l.fps = n.fps;
+    l.hfovRad = std::isfinite(n.hfov) ? n.hfov : 0.0;
+    l.vfovRad = std::isfinite(n.vfov) ? n.vfov : 0.0;
+    for (const auto& [frameId, r] : n.records) l.records.push_back(r);
+    out.push_back(std::move(l));
   }
   if (std::none_of(out.begin(), out.end(), [](const OniStreamLayout& s) { return s.type == 2; }))
     throw DataError(where + ": no depth stream");
@@ -690,6 +792,40 @@ void checkOniFrame(const OniStreamLayout& stream, std::string_view payload,
              std::string(payload), payload.size(), f);
 }
 
+std::vector<std::uint8_t> decodeOniFrame(const OniStreamLayout& stream, std::string_view payload,
+                                         const std::string& where) {
+  checkOniFrame(stream, payload, where);
+  Fields f({}, where);
+  const std::string p(payload);
+  std::vector<std::uint8_t> out;
+  if (stream.codec == "NONE") {
+    out.assign(p.begin(), p.end());
+  } else if (stream.codec == "16zP" || stream.codec == "16zT") {
+    std::vector<std::uint16_t> v;
+    walk16z(p, std::uint64_t(stream.width) * std::uint64_t(stream.height), stream.codec == "16zT",
+            f, &v);
+    out.resize(v.size() * 2);
+    std::memcpy(out.data(), v.data(), out.size());  // x86 and ARM Linux are little-endian
+  } else if (stream.codec == "Im8z") {
+    walk8z(p, stream.frameBytes, f, &out);
+  } else {  // JPEG
+    const cv::Mat bgr = cv::imdecode(
+        cv::Mat(1, int(p.size()), CV_8UC1, const_cast<char*>(p.data())), cv::IMREAD_COLOR);
+    if (bgr.empty() || bgr.cols != stream.width || bgr.rows != stream.height)
+      throw DataError(where + ": JPEG frame: not decodable at " + std::to_string(stream.width) +
+                      "x" + std::to_string(stream.height));
+    out.resize(std::size_t(stream.width) * std::size_t(stream.height) * 3);
+    for (int y = 0; y < bgr.rows; ++y)
+      for (int x = 0; x < bgr.cols; ++x) {
+        const cv::Vec3b c = bgr.at<cv::Vec3b>(y, x);
+        std::uint8_t* o =
+            out.data() + (std::size_t(y) * std::size_t(bgr.cols) + std::size_t(x)) * 3;
+        o[0] = c[2], o[1] = c[1], o[2] = c[0];
+      }
+  }
+  return out;
+}
+
 std::vector<OniStreamLayout> checkOniRecording(std::string_view bytes, const std::string& where) {
   MemoryBytes b(bytes);
   return check(b, where);
@@ -700,6 +836,111 @@ std::vector<OniStreamLayout> checkOniRecording(const fs::path& file) {
   if (!fs::is_regular_file(file, ec)) throw DataError(file.string() + ": missing");
   FileBytes b(file);
   return check(b, file.string());
+}
+
+// ---- the reader ----------------------------------------------------------------
+
+struct OniFileSource::Impl {
+  std::string where;
+  std::ifstream in;
+  OniStreamLayout depth, color;
+  bool hasColor = false;
+  double depthScale = 0.001;
+  CameraIntrinsics camera;
+  std::size_t index = 0;
+
+  std::string payload(const OniStreamLayout::Frame& r) {
+    std::string p(r.payloadSize, '\0');
+    in.seekg(std::streamoff(r.payloadAt));
+    in.read(p.data(), std::streamsize(p.size()));
+    if (!in) throw DataError(where + ": frame " + std::to_string(index) + ": read failed");
+    return p;
+  }
+  // The stream as it was when frame r was written (its mode may change).
+  static OniStreamLayout at(OniStreamLayout s, const OniStreamLayout::Frame& r, int bytesPerPixel) {
+    s.width = r.width, s.height = r.height;
+    s.frameBytes = std::uint64_t(r.width) * std::uint64_t(r.height) * std::uint64_t(bytesPerPixel);
+    return s;
+  }
+};
+
+OniFileSource::OniFileSource(const fs::path& file) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.where = file.string();
+  const auto streams = checkOniRecording(file);
+  const OniStreamLayout* d = nullptr;
+  const OniStreamLayout* c = nullptr;
+  for (const auto& s : streams) {
+    if (s.type == 2 && !d) d = &s;
+    if (s.type == 3 && !c) c = &s;
+  }
+  m.depth = *d;  // the check refuses a file without one
+  if (m.depth.pixelFormat != 100 && m.depth.pixelFormat != 101)
+    throw DataError(m.where + ": depth pixel format " + std::to_string(m.depth.pixelFormat) +
+                    " is not DEPTH_1_MM or DEPTH_100_UM");
+  m.depthScale = m.depth.pixelFormat == 100 ? 0.001 : 0.0001;
+  if (c) {
+    if (c->pixelFormat != 200 || c->width != m.depth.width || c->height != m.depth.height)
+      throw DataError(m.where + ": color stream is not RGB888 at the depth's size");
+    m.color = *c;
+    m.hasColor = true;
+  }
+  CameraIntrinsics& cam = m.camera;
+  cam.width = m.depth.width;
+  cam.height = m.depth.height;
+  cam.fps = m.depth.fps > 0 ? m.depth.fps : 30.0;
+  // As OpenNi2Source: OpenNI2 gives the fields of view as floats, the
+  // principal point is the centre.
+  const float hfov = float(m.depth.hfovRad), vfov = float(m.depth.vfovRad);
+  cam.fx = cam.width / (2.0 * std::tan(double(hfov) / 2.0));
+  cam.fy = cam.height / (2.0 * std::tan(double(vfov) / 2.0));
+  cam.cx = (cam.width - 1) / 2.0;
+  cam.cy = (cam.height - 1) / 2.0;
+  cam.depthScale = m.depthScale;
+  if (!(cam.fx > 0) || !std::isfinite(cam.fx) || !(cam.fy > 0) || !std::isfinite(cam.fy))
+    cam.fx = cam.fy = 525.0;
+  m.in.open(file, std::ios::binary);
+  if (!m.in) throw DataError(m.where + ": cannot be read");
+}
+
+OniFileSource::~OniFileSource() = default;
+std::string OniFileSource::name() const { return impl_->where; }
+const CameraIntrinsics& OniFileSource::camera() const { return impl_->camera; }
+std::int64_t OniFileSource::frameCount() const { return std::int64_t(impl_->depth.records.size()); }
+
+std::optional<RgbdFrame> OniFileSource::read() {
+  Impl& m = *impl_;
+  if (m.index >= m.depth.records.size()) return std::nullopt;
+  const std::string frame = "frame " + std::to_string(m.index);
+  const auto& dr = m.depth.records[m.index];
+  if (dr.width != m.camera.width || dr.height != m.camera.height)
+    throw DataError(m.where + ": " + frame + ": depth frame size changed");
+  const auto depth =
+      decodeOniFrame(Impl::at(m.depth, dr, 2), m.payload(dr), m.where + ": " + frame);
+  RgbdFrame f;
+  f.index = std::int64_t(m.index);
+  f.timestampS = double(dr.timestampUs) * 1e-6;
+  f.camera = m.camera;
+  f.depthM = Image<float>(m.camera.width, m.camera.height);
+  for (std::size_t i = 0; i < f.depthM.pixelCount(); ++i) {
+    std::uint16_t v;
+    std::memcpy(&v, depth.data() + 2 * i, 2);
+    f.depthM.data()[i] = float(double(v) * m.depthScale);
+  }
+  if (m.hasColor) {
+    if (m.index >= m.color.records.size())
+      throw DataError(m.where + ": " + frame + ": the color stream has only " +
+                      std::to_string(m.color.records.size()) + " frames");
+    const auto& cr = m.color.records[m.index];
+    if (cr.width != m.camera.width || cr.height != m.camera.height)
+      throw DataError(m.where + ": " + frame + ": color frame size changed");
+    const auto rgb =
+        decodeOniFrame(Impl::at(m.color, cr, 3), m.payload(cr), m.where + ": " + frame);
+    f.color = Image<Rgb8>(m.camera.width, m.camera.height);
+    std::memcpy(f.color.data(), rgb.data(), rgb.size());  // Rgb8 is packed R, G, B
+  }
+  ++m.index;
+  return f;
 }
 
 }  // namespace adhuc::openni2
