@@ -27,9 +27,10 @@ CameraIntrinsics tinyCamera() {
   return c;
 }
 
-std::string writtenRecording(const fs::path& dir, bool color, int frames) {
+std::string writtenRecording(const fs::path& dir, bool color, int frames,
+                             openni2::DepthCodec codec = openni2::DepthCodec::None) {
   const fs::path p = dir / "written.oni";
-  openni2::OniWriter w(p, tinyCamera(), color);
+  openni2::OniWriter w(p, tinyCamera(), color, codec);
   for (int i = 0; i < frames; ++i) {
     RgbdFrame f;
     f.index = i;
@@ -305,4 +306,27 @@ TEST(OniCheck, FramesDecodeToTheValuesTheirTokensSay) {
         ASSERT_EQ(rgb[std::size_t((y * 16 + x) * 3 + k)], back.at<cv::Vec3b>(y, x)[2 - k]);
   EXPECT_THROW(openni2::decodeOniFrame(stream(3, "Im8z", 2, 1, 6), bytes({100, 0xEF}), "f"),
                DataError);
+}
+
+// A damaged compressed frame: the check refuses the file when it walks the
+// frames (what the player needs); our reader, which walks each frame as it
+// decodes it, opens the file and refuses that frame when it is read.
+TEST(OniCheck, ADamagedCompressedFrameIsRefusedWhenWalkedOrRead) {
+  TempDir tmp;
+  std::string b = writtenRecording(tmp.path, false, 3, openni2::DepthCodec::Z16Table);
+  const Record& frame1 = nth(records(b), 0x0A, 1, 1);
+  b[frame1.at + frame1.fieldsSize + frame1.payloadSize - 1] = char(0xEF);  // 30 pixels too many
+  expectRefused(b, "16z frame: more than the 768 pixels of the frame");
+  { std::ofstream(tmp.path / "bad.oni", std::ios::binary) << b; }
+  EXPECT_THROW(checkOniRecording(tmp.path / "bad.oni"), DataError);
+  EXPECT_EQ(checkOniRecording(tmp.path / "bad.oni", openni2::OniFrames::WhenRead).size(), 1u);
+  openni2::OniFileSource src(tmp.path / "bad.oni");
+  EXPECT_TRUE(src.next().has_value());
+  try {
+    src.next();
+    ADD_FAILURE() << "read a damaged frame";
+  } catch (const DataError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bad.oni: frame 1: 16z frame: more than"), std::string::npos) << what;
+  }
 }

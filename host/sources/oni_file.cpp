@@ -464,7 +464,7 @@ void checkStreamSizes(const Node& n, Fields& f) {
            ", its mode and format give " + std::to_string(bytes));
 }
 
-std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
+std::vector<OniStreamLayout> check(Bytes& file, const std::string& where, OniFrames frames) {
   auto failAt = [&](std::uint64_t at, const std::string& m) -> DataError {
     return DataError(where + ": record at byte " + std::to_string(at) + ": " + m);
   };
@@ -682,11 +682,13 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where) {
                  std::to_string(n.lastFrameId) + " (they must increase)");
         undoMustBe(n.lastDataAt, "the stream's previous frame");
         std::string payload;
-        if (n.codec != fourCc("NONE")) {  // an uncompressed frame's size is all there is
-          payload.resize(payloadSize);
+        if (n.codec != fourCc("NONE") && frames == OniFrames::Walked) {
+          payload.resize(payloadSize);  // an uncompressed frame's size is all there is
           file.read(at + fieldsSize, payload.data(), payload.size());
+          checkFrame(n.codec, n.width, n.height, frameBytesOf(n), payload, payloadSize, f);
+        } else if (n.codec == fourCc("NONE")) {
+          checkFrame(n.codec, n.width, n.height, frameBytesOf(n), payload, payloadSize, f);
         }
-        checkFrame(n.codec, n.width, n.height, frameBytesOf(n), payload, payloadSize, f);
         n.frameAt[frameId] = at;
         n.records[frameId] = {at + fieldsSize, payloadSize, timestamp, n.width, n.height};
         n.lastDataAt = at;
@@ -828,14 +830,14 @@ std::vector<std::uint8_t> decodeOniFrame(const OniStreamLayout& stream, std::str
 
 std::vector<OniStreamLayout> checkOniRecording(std::string_view bytes, const std::string& where) {
   MemoryBytes b(bytes);
-  return check(b, where);
+  return check(b, where, OniFrames::Walked);
 }
 
-std::vector<OniStreamLayout> checkOniRecording(const fs::path& file) {
+std::vector<OniStreamLayout> checkOniRecording(const fs::path& file, OniFrames frames) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) throw DataError(file.string() + ": missing");
   FileBytes b(file);
-  return check(b, file.string());
+  return check(b, file.string(), frames);
 }
 
 // ---- the reader ----------------------------------------------------------------
@@ -867,7 +869,9 @@ struct OniFileSource::Impl {
 OniFileSource::OniFileSource(const fs::path& file) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.where = file.string();
-  const auto streams = checkOniRecording(file);
+  // Each compressed frame is walked when it is decoded (decodeOniFrame), so
+  // opening needs only the records: a long 16zT recording opens at once.
+  const auto streams = checkOniRecording(file, OniFrames::WhenRead);
   const OniStreamLayout* d = nullptr;
   const OniStreamLayout* c = nullptr;
   for (const auto& s : streams) {

@@ -76,7 +76,14 @@ struct OniStreamLayout {
 // JPEG streams walked token by token), seek tables pointing at their frames,
 // and an END. Throws DataError naming the file, the record's byte offset and
 // the field. OpenNi2Source runs it before the player sees a file.
-std::vector<OniStreamLayout> checkOniRecording(const std::filesystem::path& file);
+// `frames`: Walked checks every compressed frame's payload too (what
+// OpenNI2's player needs: it decodes whatever it finds); WhenRead leaves
+// them to the reader, which checks each frame as it decodes it (a damaged
+// frame is then an error when it is read; uncompressed frames are always
+// checked, by their size).
+enum class OniFrames { Walked, WhenRead };
+std::vector<OniStreamLayout> checkOniRecording(const std::filesystem::path& file,
+                                               OniFrames frames = OniFrames::Walked);
 // The same over bytes in memory (`where` names them in errors).
 std::vector<OniStreamLayout> checkOniRecording(std::string_view bytes, const std::string& where);
 // One frame's payload held to its stream (codec, size): what
