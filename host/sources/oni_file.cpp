@@ -771,8 +771,11 @@ std::vector<OniStreamLayout> check(Bytes& file, const std::string& where, OniFra
     l.width = n.width, l.height = n.height, l.frameBytes = frameBytesOf(n), l.frames = n.newData;
     l.pixelFormat = pixelFormatOf(n);
     l.fps = n.fps;
-    l.hfovRad = std::isfinite(n.hfov) ? n.hfov : 0.0;
-    l.vfovRad = std::isfinite(n.vfov) ? n.vfov : 0.0;
+    // A field of view is an angle in (0, pi); anything else is none (and
+    // would not even convert to the float OpenNI2 reports it as).
+    auto angle = [](double a) { return a > 0.0 && a < 3.14159 ? a : 0.0; };
+    l.hfovRad = angle(n.hfov);
+    l.vfovRad = angle(n.vfov);
     for (const auto& [frameId, r] : n.records) l.records.push_back(r);
     out.push_back(std::move(l));
   }
@@ -896,8 +899,9 @@ OniFileSource::OniFileSource(const fs::path& file) : impl_(std::make_unique<Impl
   // As OpenNi2Source: OpenNI2 gives the fields of view as floats, the
   // principal point is the centre.
   const float hfov = float(m.depth.hfovRad), vfov = float(m.depth.vfovRad);
-  cam.fx = cam.width / (2.0 * std::tan(double(hfov) / 2.0));
-  cam.fy = cam.height / (2.0 * std::tan(double(vfov) / 2.0));
+  // No field of view (0): 525, as OpenNi2Source falls back to.
+  cam.fx = hfov > 0 ? cam.width / (2.0 * std::tan(double(hfov) / 2.0)) : 0.0;
+  cam.fy = vfov > 0 ? cam.height / (2.0 * std::tan(double(vfov) / 2.0)) : 0.0;
   cam.cx = (cam.width - 1) / 2.0;
   cam.cy = (cam.height - 1) / 2.0;
   cam.depthScale = m.depthScale;
