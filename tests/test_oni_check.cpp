@@ -314,7 +314,8 @@ TEST(OniCheck, FramesDecodeToTheValuesTheirTokensSay) {
 TEST(OniCheck, ADamagedCompressedFrameIsRefusedWhenWalkedOrRead) {
   TempDir tmp;
   std::string b = writtenRecording(tmp.path, false, 3, openni2::DepthCodec::Z16Table);
-  const Record& frame1 = nth(records(b), 0x0A, 1, 1);
+  const auto rs = records(b);
+  const Record& frame1 = nth(rs, 0x0A, 1, 1);
   b[frame1.at + frame1.fieldsSize + frame1.payloadSize - 1] = char(0xEF);  // 30 pixels too many
   expectRefused(b, "16z frame: more than the 768 pixels of the frame");
   { std::ofstream(tmp.path / "bad.oni", std::ios::binary) << b; }
