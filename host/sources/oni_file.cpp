@@ -18,6 +18,7 @@
 
 #include "adhuc/error.hpp"
 #include "adhuc/sources/openni2.hpp"
+#include "oni_format.hpp"
 
 namespace fs = std::filesystem;
 
@@ -25,22 +26,8 @@ namespace adhuc::openni2 {
 
 namespace {
 
-constexpr std::uint32_t kRecordMagic = 0x0052494E;  // "NIR\0"
-enum : std::uint32_t {
-  kNodeAdded1004 = 0x02,
-  kIntProperty = 0x03,
-  kRealProperty = 0x04,
-  kStringProperty = 0x05,
-  kGeneralProperty = 0x06,
-  kNodeRemoved = 0x07,
-  kNodeDataBegin = 0x08,
-  kNodeStateReady = 0x09,
-  kNewData = 0x0A,
-  kEnd = 0x0B,
-  kNodeAdded1005 = 0x0C,
-  kNodeAdded = 0x0D,
-  kSeekTable = 0x0E,
-};
+using namespace format;
+
 // The player's buffers (PlayerNode.cpp): one frame of at most 1600 x 1200 x 3
 // bytes, one record of at most that and its fields.
 constexpr std::uint64_t kDataMaxSize = 1600ull * 1200 * 3;
@@ -48,11 +35,6 @@ constexpr std::uint64_t kRecordMaxSize = kDataMaxSize + 121;
 constexpr std::uint32_t kMaxNameLength = 80;  // XN_MAX_NAME_LENGTH, with the NUL
 constexpr std::uint32_t kMaxNodes = 64;       // far above any recorder's
 constexpr std::uint32_t kMaxPropertyBytes = std::uint32_t(kDataMaxSize);
-
-std::uint32_t fourCc(const char* c) {
-  return std::uint32_t(std::uint8_t(c[0])) | std::uint32_t(std::uint8_t(c[1])) << 8 |
-         std::uint32_t(std::uint8_t(c[2])) << 16 | std::uint32_t(std::uint8_t(c[3])) << 24;
-}
 
 // Random access to the file's bytes (a recording can be gigabytes: only
 // headers, fields and what a check must see are read).

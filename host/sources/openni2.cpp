@@ -12,6 +12,8 @@
 #include <fstream>
 #include <mutex>
 
+#include "oni_format.hpp"
+
 namespace fs = std::filesystem;
 
 namespace adhuc::openni2 {
@@ -20,21 +22,8 @@ namespace {
 
 // ---- the .oni writer -----------------------------------------------------------
 
-constexpr std::uint32_t kRecordMagic = 0x0052494E;  // "NIR\0"
-enum : std::uint32_t {
-  kIntProperty = 0x03,
-  kGeneralProperty = 0x06,
-  kNodeRemoved = 0x07,
-  kNodeDataBegin = 0x08,
-  kNodeStateReady = 0x09,
-  kNewData = 0x0A,
-  kEnd = 0x0B,
-  kNodeAdded = 0x0D,
-  kSeekTable = 0x0E,
-};
-constexpr std::uint32_t kCodecUncompressed = 0x454E4F4E;  // "NONE"
-constexpr std::uint32_t kCodec16z = 0x507A3631;           // "16zP"
-constexpr std::uint32_t kCodec16zTable = 0x547A3631;      // "16zT"
+using namespace format;
+
 constexpr int kNodeTypeDepth = 2, kNodeTypeImage = 3;
 constexpr std::uint64_t kOniPixelDepth1mm = 100, kOniPixelRgb888 = 200;
 
