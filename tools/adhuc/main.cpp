@@ -52,7 +52,7 @@ commands:
                           --compare-whole-frame also runs a whole-frame cuboid detector
   train SOURCE -o MODEL [--split train|test|all] [--words N] [--samples N]
       [--iterations N] [--seed S] [--name NAME] [--workers N]
-      [--representation NAME] [--delta M]
+      [--representation NAME] [--delta M] [--sigma0 S]
                           learn the codebook and the one-vs-all chi-squared SVMs from
                           the instances of a labelled source (default split: train);
                           --representation: adhuc (default); the whole-frame baselines
@@ -60,7 +60,9 @@ commands:
                           4d-lst, dstip, dlmc-stip; the ablations adhuc-no-pass-through,
                           adhuc-fixed-support, adhuc-intensity, adhuc-depth;
                           the model remembers it for eval and run;
-                          --delta: the pass-through half-width (paper: 0.25 m)
+                          --delta: the pass-through half-width (paper: 0.25 m);
+                          --sigma0: eq. (11)'s description scale, the support's side
+                          sigma0 sigma / z_s (paper: 8)
   eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S] [--workers N]
                           the paper's Table I for a labelled source (default split:
                           test): per-activity and overall accuracy, frames/s

@@ -142,6 +142,7 @@ std::vector<float> histogramOf(Backend& backend, const Instance& in,
 struct TrainOptions {
   features::Representation representation = features::Representation::AdHuC;
   std::optional<double> delta;
+  std::optional<double> sigma0;
   recognition::CodebookParameters codebook;
   recognition::SvmParameters svm;
   unsigned workers = 0;  // 0: one per core
@@ -169,6 +170,10 @@ recognition::ActivityModel trainModel(const DeviceSelection& device,
   if (t.delta) {
     if (!(*t.delta > 0.0) || *t.delta > 8.0) usageError("train: --delta must be in (0, 8] metres");
     model.features.detection.deltaM = *t.delta;
+  }
+  if (t.sigma0) {
+    if (!(*t.sigma0 > 0.0) || *t.sigma0 > 64.0) usageError("train: --sigma0 must be in (0, 64]");
+    model.features.support.sigma0 = *t.sigma0;
   }
   Collected c =
       collect(device, sequences, o, localizer, model.representation, model.features, t.workers);
@@ -241,6 +246,8 @@ bool trainOption(const std::vector<std::string>& args, std::size_t& i, TrainOpti
     t.codebook.seed = t.svm.seed = parseNumber(a, value());
   else if (a == "--delta")  // the pass-through half-width, metres (paper: 0.25)
     t.delta = parseReal(cmd + ": " + a, value());
+  else if (a == "--sigma0")  // eq. (11)'s description scale (paper: 8)
+    t.sigma0 = parseReal(cmd + ": " + a, value());
   else
     return false;
   return true;
@@ -503,6 +510,7 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
   if (source.empty()) usageError("compare: needs a source");
   if (o.split) usageError("compare: trains on the training split and tests on the test split");
   if (t.delta) usageError("compare: --delta would change every AdHuC row; use train and eval");
+  if (t.sigma0) usageError("compare: --sigma0 would change every AdHuC row; use train and eval");
   std::vector<features::Representation> reps;
   if (list.empty()) reps = features::allRepresentations();
   for (std::size_t at = 0; !list.empty() && at <= list.size();) {
