@@ -112,3 +112,36 @@ TEST(UtdMhadLong, ImportOfTheSharedFilesGivesTheStandardDataset) {
     EXPECT_EQ(e.split, f->subject % 2 ? armi::Split::Train : armi::Split::Test) << e.id;
   }
 }
+
+// A validation split of training subjects only: the chosen subjects go where
+// they are told, the others are left out, and contradictory lists are refused.
+TEST(UtdMhad, SubjectListsMakeAValidationSplit) {
+  ADHUC_REQUIRE_SHARED_DATA(kDepth);
+  TempDir tmp;
+  const fs::path folder = tmp.path / "Depth";
+  fs::create_directories(folder);
+  for (const char* f : {"a1_s1_t1_depth.mat", "a1_s2_t1_depth.mat", "a1_s5_t1_depth.mat"})
+    fs::create_symlink(sharedData(kDepth) / f, folder / f);
+  const auto s = utd::importDataset(folder, tmp.path / "val", {}, {{1}, {5}});
+  EXPECT_EQ(s.sequences, 2u);
+  EXPECT_EQ(s.train, 1u);
+  EXPECT_EQ(s.test, 1u);
+  const auto index = armi::readIndex(tmp.path / "val");
+  ASSERT_EQ(index.sequences.size(), 2u);
+  EXPECT_EQ(index.sequences[0].id, "a01_s1_t1");
+  EXPECT_EQ(index.sequences[0].split, armi::Split::Train);
+  EXPECT_EQ(index.sequences[1].id, "a01_s5_t1");
+  EXPECT_EQ(index.sequences[1].split, armi::Split::Test);
+  for (const utd::SubjectSplit& bad :
+       {utd::SubjectSplit{{1, 3}, {3}}, utd::SubjectSplit{{9}, {2}}, utd::SubjectSplit{{}, {2}}}) {
+    EXPECT_THROW(utd::importDataset(folder, tmp.path / "bad", {}, bad), InvalidArgument);
+    EXPECT_FALSE(fs::exists(tmp.path / "bad"));
+  }
+  // Only subjects that are not in the folder: named as such.
+  try {
+    utd::importDataset(folder, tmp.path / "none", {}, {{3}, {7}});
+    ADD_FAILURE() << "accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("chosen subjects"), std::string::npos) << e.what();
+  }
+}

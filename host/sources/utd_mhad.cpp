@@ -333,7 +333,22 @@ std::optional<PersonTruth> personFromNonZero(const Image<std::uint16_t>& depthMm
 }
 
 ImportSummary importDataset(const fs::path& folder, const fs::path& out,
-                            const std::function<void(std::size_t, std::size_t)>& onFile) {
+                            const std::function<void(std::size_t, std::size_t)>& onFile,
+                            const SubjectSplit& subjects) {
+  if (subjects.train.empty() || subjects.test.empty())
+    throw InvalidArgument("UTD-MHAD import: the train and test subject lists must not be empty");
+  auto in = [](const std::vector<int>& list, int s) {
+    return std::find(list.begin(), list.end(), s) != list.end();
+  };
+  for (const auto* list : {&subjects.train, &subjects.test})
+    for (const int s : *list) {
+      if (s < 1 || s > 8)
+        throw InvalidArgument("UTD-MHAD import: subject " + std::to_string(s) +
+                              " is not one of the data set's subjects 1-8");
+      if (in(subjects.train, s) && in(subjects.test, s))
+        throw InvalidArgument("UTD-MHAD import: subject " + std::to_string(s) +
+                              " is in both the train and the test split");
+    }
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) throw DataError(folder.string() + ": not a folder");
   struct Entry {
@@ -347,9 +362,11 @@ ImportSummary importDataset(const fs::path& folder, const fs::path& out,
     const auto parsed = parseFileName(n);
     if (!parsed)
       throw DataError(e.path().string() + ": not a UTD-MHAD depth file name (aA_sS_tT_depth.mat)");
-    entries.push_back({e.path(), *parsed});
+    if (in(subjects.train, parsed->subject) || in(subjects.test, parsed->subject))
+      entries.push_back({e.path(), *parsed});
   }
-  if (entries.empty()) throw DataError(folder.string() + ": no *_depth.mat files");
+  if (entries.empty())
+    throw DataError(folder.string() + ": no *_depth.mat files of the chosen subjects");
   std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
     return std::tie(a.name.action, a.name.subject, a.name.trial) <
            std::tie(b.name.action, b.name.subject, b.name.trial);
@@ -369,8 +386,8 @@ ImportSummary importDataset(const fs::path& folder, const fs::path& out,
     const auto frames = readDepthMat(e.path);
     char id[32];
     std::snprintf(id, sizeof id, "a%02d_s%d_t%d", e.name.action, e.name.subject, e.name.trial);
-    // The data set's standard protocol: odd subjects train, even subjects test.
-    const armi::Split split = e.name.subject % 2 ? armi::Split::Train : armi::Split::Test;
+    const armi::Split split =
+        in(subjects.train, e.name.subject) ? armi::Split::Train : armi::Split::Test;
     writer.beginSequence(id, split, cam);
     armi::SequenceLabels labels;
     labels.people.push_back({1, {{actionName(e.name.action), 0, std::int64_t(frames.size()) - 1}}});

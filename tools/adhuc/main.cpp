@@ -26,9 +26,10 @@ commands:
                           difference, 2 when no OpenCL device can be used
   dataset check DIR       read a whole ARMI dataset (every frame decoded), print a
                           summary; exit 1 naming the file and field of the first defect
-  import utd-mhad DEPTH_FOLDER OUT
+  import utd-mhad DEPTH_FOLDER OUT [--train-subjects 1,3,5,7] [--test-subjects 2,4,6,8]
                           turn UTD-MHAD's aA_sS_tT_depth.mat files into a depth-only
-                          ARMI dataset (standard split: odd subjects train)
+                          ARMI dataset (standard split: odd subjects train); other
+                          subject lists make a validation split (docs/recognition.md)
   sim [--preset easy|paper|hard] [--seed N] [--out DIR | --preview PNG] [--benchmark]
       [--players N] [--rounds N] [--no-screens] [--no-robot] [--no-furniture]
       [--no-illumination-change] [--static-camera] [--no-sensor-noise] [--player-occlusion]
@@ -281,16 +282,49 @@ int cmdDataset(const Args& a) {
   return 0;
 }
 
+// "1,3" -> {1, 3}.
+std::vector<int> parseSubjects(const std::string& option, const std::string& value) {
+  std::vector<int> out;
+  std::size_t start = 0;
+  while (start <= value.size()) {
+    const std::size_t comma = std::min(value.find(',', start), value.size());
+    out.push_back(int(
+        std::min<std::uint64_t>(parseNumber(option, value.substr(start, comma - start)), 1000)));
+    start = comma + 1;
+  }
+  return out;
+}
+
 int cmdImport(const Args& a) {
-  if (a.rest.size() != 3 || a.rest[0] != "utd-mhad")
-    usageError("usage: adhuc import utd-mhad DEPTH_FOLDER OUT");
-  const auto s =
-      adhuc::utd::importDataset(a.rest[1], a.rest[2], [](std::size_t done, std::size_t total) {
+  const char* usage =
+      "usage: adhuc import utd-mhad DEPTH_FOLDER OUT [--train-subjects 1,3,5,7] "
+      "[--test-subjects 2,4,6,8]";
+  std::vector<std::string> positional;
+  adhuc::utd::SubjectSplit subjects;
+  for (std::size_t i = 0; i < a.rest.size(); ++i) {
+    const std::string& s = a.rest[i];
+    if (s == "--train-subjects" || s == "--test-subjects") {
+      if (i + 1 >= a.rest.size()) usageError("import: " + s + " needs a list such as 1,3");
+      (s == "--train-subjects" ? subjects.train : subjects.test) =
+          parseSubjects("import: " + s, a.rest[++i]);
+    } else if (s.starts_with("-")) {
+      usageError(std::string("import: unknown option ") + s + "\n" + usage);
+    } else {
+      positional.push_back(s);
+    }
+  }
+  if (positional.size() != 3 || positional[0] != "utd-mhad") usageError(usage);
+  // A subject outside 1-8 or in both lists: InvalidArgument, exit 64.
+  const auto s = adhuc::utd::importDataset(
+      positional[1], positional[2],
+      [](std::size_t done, std::size_t total) {
         std::cerr << "\rimporting " << done << "/" << total << std::flush;
         if (done == total) std::cerr << "\n";
-      });
-  std::cout << a.rest[2] << ": " << s.sequences << " sequences (" << s.train << " train, " << s.test
-            << " test), " << s.frames << " frames, " << s.activities.size() << " activities\n";
+      },
+      subjects);
+  std::cout << positional[2] << ": " << s.sequences << " sequences (" << s.train << " train, "
+            << s.test << " test), " << s.frames << " frames, " << s.activities.size()
+            << " activities\n";
   return 0;
 }
 

@@ -47,10 +47,23 @@ struct ImportSummary {
   std::int64_t frames = 0;
 };
 
-// Imports every *_depth.mat in `depthFolder` into a new ARMI dataset at `out`
-// (written atomically). onFile(done, total) reports progress.
+// Which subjects' sequences go to which split. The default is the data
+// set's standard cross-subject protocol; another choice (e.g. train 1, 3 and
+// test 5, 7) is a validation split made of training subjects only, for
+// choosing a parameter without looking at the test subjects. Subjects in
+// neither list are left out.
+struct SubjectSplit {
+  std::vector<int> train{1, 3, 5, 7};
+  std::vector<int> test{2, 4, 6, 8};
+};
+
+// Imports every *_depth.mat in `depthFolder` of a subject in `split` into a
+// new ARMI dataset at `out` (written atomically). onFile(done, total)
+// reports progress. Throws InvalidArgument if a subject is outside 1-8 or in
+// both lists, or a list is empty.
 ImportSummary importDataset(const std::filesystem::path& depthFolder,
                             const std::filesystem::path& out,
-                            const std::function<void(std::size_t, std::size_t)>& onFile = {});
+                            const std::function<void(std::size_t, std::size_t)>& onFile = {},
+                            const SubjectSplit& split = {});
 
 }  // namespace adhuc::utd
