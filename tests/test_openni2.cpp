@@ -1,9 +1,12 @@
 // OpenNI2: .oni files written in OpenNI2's format and played back through
 // OpenNI2's own player come back pixel for pixel.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -50,15 +53,103 @@ void writeOni(const fs::path& p, const std::vector<RgbdFrame>& frames, bool colo
   w.close();
 }
 
+// What OpenNI2's player gives for a file, read in a child process that ends
+// without closing the player: the player crashes now and then in its own
+// thread when it is closed under load (docs/formats.md), which is OpenNI2's
+// shutdown and not what is compared here. A crash or an error while it reads
+// still fails the test.
+struct PlayerRun {
+  CameraIntrinsics camera;
+  std::int64_t frameCount = 0;
+  std::vector<RgbdFrame> frames;
+};
+
+template <class T>
+void put(std::ostream& o, const T& v) {
+  o.write(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <class T>
+T get(std::istream& i) {
+  T v{};
+  i.read(reinterpret_cast<char*>(&v), sizeof v);
+  return v;
+}
+
+PlayerRun playInChildProcess(const fs::path& p, const fs::path& dump) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    int code = 0;
+    try {
+      // Never destroyed: the process ends with it open.
+      auto& player = *new openni2::OpenNi2Source(p.string());
+      std::ofstream o(dump, std::ios::binary);
+      const CameraIntrinsics& c = player.camera();
+      put(o, c.width), put(o, c.height), put(o, c.fps), put(o, c.fx), put(o, c.fy);
+      put(o, c.cx), put(o, c.cy), put(o, c.depthScale), put(o, player.frameCount());
+      while (auto f = player.next()) {
+        put(o, f->index), put(o, f->timestampS), put(o, f->depthM.width());
+        put(o, f->depthM.height()), put(o, f->color.width()), put(o, f->color.height());
+        o.write(reinterpret_cast<const char*>(f->depthM.data()),
+                std::streamsize(f->depthM.sizeBytes()));
+        o.write(reinterpret_cast<const char*>(f->color.data()),
+                std::streamsize(f->color.sizeBytes()));
+      }
+      o.close();
+      code = o ? 0 : 3;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "player: %s\n", e.what());
+      code = 2;
+    }
+    std::fflush(stderr);
+    ::_exit(code);  // no destructors, no exit handlers
+  }
+  PlayerRun run;
+  int status = 0;
+  if (pid < 0 || ::waitpid(pid, &status, 0) != pid) {
+    ADD_FAILURE() << "could not run the player in a child process";
+    return run;
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    ADD_FAILURE() << "the player's process "
+                  << (WIFSIGNALED(status) ? "was killed by signal " : "exited with ")
+                  << (WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status))
+                  << " while reading " << p;
+    return run;
+  }
+  std::ifstream i(dump, std::ios::binary);
+  CameraIntrinsics& c = run.camera;
+  c.width = get<int>(i), c.height = get<int>(i), c.fps = get<double>(i), c.fx = get<double>(i);
+  c.fy = get<double>(i), c.cx = get<double>(i), c.cy = get<double>(i),
+  c.depthScale = get<double>(i);
+  run.frameCount = get<std::int64_t>(i);
+  while (i.peek() != std::char_traits<char>::eof()) {
+    RgbdFrame f;
+    f.index = get<std::int64_t>(i);
+    f.timestampS = get<double>(i);
+    const int dw = get<int>(i), dh = get<int>(i), cw = get<int>(i), ch = get<int>(i);
+    f.depthM = Image<float>(dw, dh);
+    i.read(reinterpret_cast<char*>(f.depthM.data()), std::streamsize(f.depthM.sizeBytes()));
+    if (cw > 0 && ch > 0) {
+      f.color = Image<Rgb8>(cw, ch);
+      i.read(reinterpret_cast<char*>(f.color.data()), std::streamsize(f.color.sizeBytes()));
+    }
+    if (!i) {
+      ADD_FAILURE() << "the player's frames came back truncated";
+      break;
+    }
+    run.frames.push_back(std::move(f));
+  }
+  return run;
+}
+
 // Our reader (OniFileSource, what adhuc opens .oni files with) against
 // OpenNI2's player on the same file: the same camera, frames, timestamps,
-// depth and color, to the bit. (One player session per file: the player
-// crashes now and then when it is closed under load, docs/formats.md.)
+// depth and color, to the bit.
 void expectOurReaderIsThePlayer(const fs::path& p) {
-  openni2::OpenNi2Source player(p.string());
+  const PlayerRun player = playInChildProcess(p, p.string() + ".player");
   openni2::OniFileSource ours(p);
-  EXPECT_EQ(ours.frameCount(), player.frameCount());
-  const CameraIntrinsics a = ours.camera(), b = player.camera();
+  EXPECT_EQ(ours.frameCount(), player.frameCount);
+  const CameraIntrinsics a = ours.camera(), b = player.camera;
   EXPECT_EQ(a.width, b.width);
   EXPECT_EQ(a.height, b.height);
   EXPECT_EQ(a.fps, b.fps);
@@ -68,20 +159,20 @@ void expectOurReaderIsThePlayer(const fs::path& p) {
   EXPECT_EQ(a.cy, b.cy);
   EXPECT_EQ(a.depthScale, b.depthScale);
   int n = 0;
-  while (auto x = player.next()) {
+  for (const RgbdFrame& x : player.frames) {
     const auto y = ours.next();
     ASSERT_TRUE(y.has_value()) << "frame " << n;
-    EXPECT_EQ(y->index, x->index);
-    EXPECT_EQ(y->timestampS, x->timestampS);
-    ASSERT_EQ(y->hasColor(), x->hasColor());
-    ASSERT_TRUE(std::ranges::equal(y->depthM.pixels(), x->depthM.pixels())) << "frame " << n;
-    if (x->hasColor()) {
-      ASSERT_TRUE(std::ranges::equal(y->color.pixels(), x->color.pixels())) << "frame " << n;
+    EXPECT_EQ(y->index, x.index);
+    EXPECT_EQ(y->timestampS, x.timestampS);
+    ASSERT_EQ(y->hasColor(), x.hasColor());
+    ASSERT_TRUE(std::ranges::equal(y->depthM.pixels(), x.depthM.pixels())) << "frame " << n;
+    if (x.hasColor()) {
+      ASSERT_TRUE(std::ranges::equal(y->color.pixels(), x.color.pixels())) << "frame " << n;
     }
     ++n;
   }
   EXPECT_FALSE(ours.next().has_value());
-  EXPECT_EQ(n, player.frameCount());
+  EXPECT_EQ(n, player.frameCount);
 }
 
 }  // namespace
