@@ -235,10 +235,23 @@ TEST(ActivityModelFile, RoundTripAndClearErrors) {
   ActivityModel cuboid = m;
   cuboid.representation = features::Representation::DepthCuboid;
   cuboid.localizer = localization::LocalizerKind::Baseline;
+  cuboid.features.cuboidSideSigmas = 12.0;
   cuboid.save(dir.path / "cuboid.json");
   const ActivityModel cuboidBack = ActivityModel::load(dir.path / "cuboid.json");
   EXPECT_EQ(cuboidBack.representation, features::Representation::DepthCuboid);
   EXPECT_EQ(cuboidBack.localizer, localization::LocalizerKind::Baseline);
+  EXPECT_EQ(cuboidBack.features.cuboidSideSigmas, 12.0);
+  // The cuboids' side: Dollar's 6 where a file predates it, refused out of range.
+  EXPECT_EQ(back.features.cuboidSideSigmas, 6.0);
+  std::string noSide = text;
+  const auto side = noSide.find(",\"cuboid_side_sigmas\":6.0");
+  ASSERT_NE(side, std::string::npos) << text.substr(0, 600);
+  noSide.erase(side, 25);
+  std::ofstream(dir.path / "old.json") << noSide;
+  EXPECT_EQ(ActivityModel::load(dir.path / "old.json").features.cuboidSideSigmas, 6.0);
+  std::string badSide = text;
+  badSide.replace(badSide.find("\"cuboid_side_sigmas\":6.0"), 24, "\"cuboid_side_sigmas\":0.0");
+  expectError(badSide, "features.cuboid_side_sigmas must be in (0, 51]");
   // DLMC-STIP's histograms have a bag of words per depth layer: 8 x 12 bins.
   ActivityModel dlmc = m;
   dlmc.representation = features::Representation::DlmcStip;

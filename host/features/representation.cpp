@@ -58,6 +58,7 @@ makeStage(Representation r, const HumanCenteredFeatures::Parameters& p) {
   c.detection = p.detection;
   c.detection.alpha = cuboidAlpha(r);
   c.describe = p.describe;
+  c.sideSigmas = p.cuboidSideSigmas;
   return WholeFrameCuboidFeatures(c);
 }
 
@@ -68,6 +69,8 @@ std::string representationName(Representation r) {
     if (value == r) return name;
   throw InvalidArgument("unknown representation " + std::to_string(int(r)));
 }
+
+bool representationUsesCuboidSide(Representation r) noexcept { return isCuboid(r); }
 
 bool representationNeedsColor(Representation r) noexcept {
   return r == Representation::ColorCuboid || r == Representation::AdHuCIntensity ||

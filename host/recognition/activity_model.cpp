@@ -308,7 +308,8 @@ void ActivityModel::save(const std::filesystem::path& file) const {
                    {"suppression_radius_px", d.suppressionRadiusPx},
                    {"sigma0", features.support.sigma0},
                    {"tau0", features.support.tau0},
-                   {"fixed_support_depth_m", features.support.fixedSupportDepthM}}},
+                   {"fixed_support_depth_m", features.support.fixedSupportDepthM},
+                   {"cuboid_side_sigmas", features.cuboidSideSigmas}}},
                  {"codebook",
                   {{"words", codebook.words.rows()},
                    {"dims", codebook.words.dims()},
@@ -400,6 +401,13 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
     m.features.support.tau0 = field(f, "tau0", "features.").get<double>();
     m.features.support.fixedSupportDepthM =
         field(f, "fixed_support_depth_m", "features.").get<double>();
+    // Absent in files written before it could be chosen: Dollar's 6.
+    if (f.contains("cuboid_side_sigmas")) {
+      m.features.cuboidSideSigmas = field(f, "cuboid_side_sigmas", "features.").get<double>();
+      if (!(m.features.cuboidSideSigmas > 0.0) || !(m.features.cuboidSideSigmas <= 51.0))
+        throw DataError(where + ": features.cuboid_side_sigmas must be in (0, 51], got " +
+                        std::to_string(m.features.cuboidSideSigmas));
+    }
     const json& cb = field(doc, "codebook", "");
     const int words = field(cb, "words", "codebook.").get<int>();
     const int dims = field(cb, "dims", "codebook.").get<int>();

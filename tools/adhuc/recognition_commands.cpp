@@ -143,6 +143,7 @@ struct TrainOptions {
   features::Representation representation = features::Representation::AdHuC;
   std::optional<double> delta;
   std::optional<double> sigma0;
+  std::optional<double> cuboidSideSigmas;
   recognition::CodebookParameters codebook;
   recognition::SvmParameters svm;
   unsigned workers = 0;  // 0: one per core
@@ -174,6 +175,13 @@ recognition::ActivityModel trainModel(const DeviceSelection& device,
   if (t.sigma0) {
     if (!(*t.sigma0 > 0.0) || *t.sigma0 > 64.0) usageError("train: --sigma0 must be in (0, 64]");
     model.features.support.sigma0 = *t.sigma0;
+  }
+  if (t.cuboidSideSigmas) {
+    if (!features::representationUsesCuboidSide(t.representation))
+      usageError("train: --cuboid-side is for depth-cuboid, color-cuboid and 4d-lst");
+    if (!(*t.cuboidSideSigmas > 0.0) || *t.cuboidSideSigmas > 51.0)
+      usageError("train: --cuboid-side must be in (0, 51] sigmas");
+    model.features.cuboidSideSigmas = *t.cuboidSideSigmas;
   }
   Collected c =
       collect(device, sequences, o, localizer, model.representation, model.features, t.workers);
@@ -248,6 +256,8 @@ bool trainOption(const std::vector<std::string>& args, std::size_t& i, TrainOpti
     t.delta = parseReal(cmd + ": " + a, value());
   else if (a == "--sigma0")  // eq. (11)'s description scale (paper: 8)
     t.sigma0 = parseReal(cmd + ": " + a, value());
+  else if (a == "--cuboid-side")  // the whole-frame cuboids' side in sigmas (Dollar: 6)
+    t.cuboidSideSigmas = parseReal(cmd + ": " + a, value());
   else
     return false;
   return true;
@@ -511,6 +521,7 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
   if (o.split) usageError("compare: trains on the training split and tests on the test split");
   if (t.delta) usageError("compare: --delta would change every AdHuC row; use train and eval");
   if (t.sigma0) usageError("compare: --sigma0 would change every AdHuC row; use train and eval");
+  if (t.cuboidSideSigmas) usageError("compare: --cuboid-side: use train and eval");
   std::vector<features::Representation> reps;
   if (list.empty()) reps = features::allRepresentations();
   for (std::size_t at = 0; !list.empty() && at <= list.size();) {

@@ -70,6 +70,11 @@ class HumanCenteredFeatures {
     DetectionParameters detection;
     description::AdaptiveSupportParameters support;  // sigma_0 = 8, tau_0 = 5
     bool describe = true;                            // false: detection only (no HOG3D)
+    // Used by the whole-frame cuboid representations only (depth-cuboid,
+    // color-cuboid, 4d-lst: WholeFrameCuboidFeatures): their fixed support's
+    // side in detection sigmas (Dollar et al. 2005: 6, i.e. 30 px). Here so
+    // that a model remembers it; AdHuC's own support follows eq. (11).
+    double cuboidSideSigmas = 6.0;
   };
 
   HumanCenteredFeatures();

@@ -45,6 +45,9 @@ enum class Representation {
 std::string representationName(Representation r);
 // Throws InvalidArgument naming the known ones.
 Representation representationNamed(const std::string& name);
+// Whether its supports are whole-frame cuboids of a fixed side
+// (HumanCenteredFeatures::Parameters::cuboidSideSigmas): the cuboids, 4D-LST.
+bool representationUsesCuboidSide(Representation r) noexcept;
 // Whether it needs color frames (and so refuses depth-only input).
 bool representationNeedsColor(Representation r) noexcept;
 // The cuboids, 4D-LST, Harris3D, DSTIP and DLMC-STIP: detectors over whole
