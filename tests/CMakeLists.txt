@@ -54,11 +54,11 @@ endif()
 add_dependencies(adhuc_tests adhuc_cli)
 adhuc_project_options(adhuc_tests)
 gtest_discover_tests(adhuc_tests TEST_FILTER "-*Long.*:OpenNi2.*" DISCOVERY_TIMEOUT 60)
-# OpenNI2's file player (Debian's 2.2.0.33) crashes now and then when a
-# missed frame is fetched again by seeking while its thread plays (upstream
-# OpenNI/OpenNI2 issue 51; reproduced here about once in 30 runs with the
-# cores saturated, never with them idle): its tests run alone, so that a
-# loaded CI machine does not make it miss frames. docs/formats.md, OpenNI2.
+# OpenNI2's file player (Debian's 2.2.0.33) misses frames on a loaded
+# machine (then seeks, upstream OpenNI/OpenNI2 issue 51) and crashes now and
+# then in its thread when it is closed (the one test that plays a file reads
+# it in a child process that never closes it): its tests run alone, so that
+# a loaded CI machine does not make it miss frames. docs/formats.md, OpenNI2.
 gtest_discover_tests(adhuc_tests TEST_FILTER "OpenNi2.*" PROPERTIES RUN_SERIAL TRUE
                      DISCOVERY_TIMEOUT 60)
 # Tests named *Long.* take minutes: labelled so a quick run can leave them out
