@@ -11,6 +11,9 @@ namespace adhuc::cli {
 [[noreturn]] void usageError(const std::string& message);
 std::uint64_t parseNumber(const std::string& option, const std::string& value);
 double parseReal(const std::string& option, const std::string& value);  // finite
+// "a,b,,c" -> {"a", "b", "", "c"}; "" -> {""}: every piece, empty ones
+// included, so that the caller's parser names a missing item.
+std::vector<std::string> splitList(const std::string& value);
 
 int cmdSim(const std::vector<std::string>& args);
 int cmdTrack(const std::vector<std::string>& args);

@@ -135,6 +135,16 @@ std::uint64_t parseNumber(const std::string& option, const std::string& value) {
   usageError(option + " needs a non-negative integer, got '" + value + "'");
 }
 
+std::vector<std::string> splitList(const std::string& value) {
+  std::vector<std::string> out;
+  for (std::size_t at = 0; at <= value.size();) {
+    const std::size_t comma = std::min(value.find(',', at), value.size());
+    out.push_back(value.substr(at, comma - at));
+    at = comma + 1;
+  }
+  return out;
+}
+
 double parseReal(const std::string& option, const std::string& value) {
   try {
     std::size_t used = 0;
@@ -286,13 +296,8 @@ int cmdDataset(const Args& a) {
 // "1,3" -> {1, 3}.
 std::vector<int> parseSubjects(const std::string& option, const std::string& value) {
   std::vector<int> out;
-  std::size_t start = 0;
-  while (start <= value.size()) {
-    const std::size_t comma = std::min(value.find(',', start), value.size());
-    out.push_back(int(
-        std::min<std::uint64_t>(parseNumber(option, value.substr(start, comma - start)), 1000)));
-    start = comma + 1;
-  }
+  for (const std::string& s : adhuc::cli::splitList(value))
+    out.push_back(int(std::min<std::uint64_t>(parseNumber(option, s), 1000)));
   return out;
 }
 

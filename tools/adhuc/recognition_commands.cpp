@@ -179,9 +179,15 @@ recognition::ActivityModel trainModel(const DeviceSelection& device,
   if (t.cuboidSideSigmas) {
     if (!features::representationUsesCuboidSide(t.representation))
       usageError("train: --cuboid-side is for depth-cuboid, color-cuboid and 4d-lst");
-    if (!(*t.cuboidSideSigmas > 0.0) || *t.cuboidSideSigmas > 51.0)
-      usageError("train: --cuboid-side must be in (0, 51] sigmas");
+    if (!(*t.cuboidSideSigmas > 0.0)) usageError("train: --cuboid-side must be positive");
     model.features.cuboidSideSigmas = *t.cuboidSideSigmas;
+  }
+  // The stage's own checks (a cuboid wider than HOG3D describes, ...), before
+  // any sequence is read.
+  try {
+    features::PersonFeatures check(model.representation, model.features);
+  } catch (const InvalidArgument& e) {
+    usageError(std::string("train: ") + e.what());
   }
   Collected c =
       collect(device, sequences, o, localizer, model.representation, model.features, t.workers);
@@ -523,12 +529,11 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
   if (t.sigma0) usageError("compare: --sigma0 would change every AdHuC row; use train and eval");
   if (t.cuboidSideSigmas) usageError("compare: --cuboid-side: use train and eval");
   std::vector<features::Representation> reps;
-  if (list.empty()) reps = features::allRepresentations();
-  for (std::size_t at = 0; !list.empty() && at <= list.size();) {
-    const std::size_t comma = std::min(list.find(',', at), list.size());
-    reps.push_back(features::representationNamed(list.substr(at, comma - at)));
-    at = comma + 1;
-  }
+  if (list.empty())
+    reps = features::allRepresentations();
+  else
+    for (const std::string& name : splitList(list))
+      reps.push_back(features::representationNamed(name));
   const auto train = limit(openSequences(source, armi::Split::Train), o);
   const auto test = limit(openSequences(source, armi::Split::Test), o);
   if (train.empty() || test.empty())
