@@ -6,6 +6,7 @@
 #include <limits>
 #include <random>
 
+#include "adhuc/localization/baseline_localizer.hpp"
 #include "adhuc/localization/localizer.hpp"
 #include "adhuc/sources/simulator.hpp"
 #include "adhuc/tracking/tracker.hpp"
@@ -95,6 +96,38 @@ TEST(Localizer, APersonSizedObjectOnTheFloorIsACandidateWithItsActualHeight) {
   EXPECT_NEAR(r.people[0].topHeightM, 1.7f, 0.05f);
   EXPECT_NEAR(r.people[0].widthM, 0.5f, 0.05f);
   EXPECT_NEAR(r.people[0].centroid[2], 2.85f, 0.1f);  // the near surface of the cylinder
+}
+
+// The one rule for frames without color (SelectedLocalizer): recognition
+// sends a depth-only frame to the engine's localizer when the baseline (whose
+// HOG needs color) is chosen; the localization commands measure the baseline
+// as it is; a frame with color goes to the baseline either way.
+TEST(SelectedLocalizer, DepthOnlyFramesGoToTheEngineOnlyWhenAsked) {
+  const RgbdFrame depthOnly = floorScene(1.2f, 10.0f, true);
+  SelectedLocalizer recognition(LocalizerKind::Baseline, {}, /*engineOnDepthOnly=*/true);
+  SelectedLocalizer measured(LocalizerKind::Baseline, {}, /*engineOnDepthOnly=*/false);
+  SelectedLocalizer engine(LocalizerKind::AdHuC, {}, /*engineOnDepthOnly=*/false);
+  EXPECT_EQ(recognition.kind(), LocalizerKind::Baseline);
+  EXPECT_EQ(engine.kind(), LocalizerKind::AdHuC);
+  ASSERT_NE(measured.baseline(), nullptr);
+  EXPECT_EQ(measured.engine(), nullptr);
+  ASSERT_NE(recognition.engine(), nullptr);
+  EXPECT_EQ(engine.baseline(), nullptr);
+
+  EXPECT_EQ(engine.localize(depthOnly).people.size(), 1u);
+  EXPECT_EQ(recognition.localize(depthOnly).people.size(), 1u);
+  const auto asIs = measured.localize(depthOnly);
+  EXPECT_TRUE(asIs.people.empty());
+  EXPECT_EQ(asIs.hogSkipped, "depth only");
+  EXPECT_EQ(recognition.baseline()->windowsPerFrame(), 0);  // not asked yet
+
+  RgbdFrame colored = depthOnly;
+  colored.color = Image<Rgb8>(colored.camera.width, colored.camera.height, Rgb8{128, 128, 128});
+  const auto byBaseline = BaselineLocalizer().localize(colored);
+  const auto r = recognition.localize(colored);
+  EXPECT_GT(recognition.baseline()->windowsPerFrame(), 0);
+  EXPECT_EQ(r.people.size(), byBaseline.people.size());
+  EXPECT_EQ(r.hogSkipped, byBaseline.hogSkipped);
 }
 
 // Every person at least half visible in simulated frames (easy preset) has a

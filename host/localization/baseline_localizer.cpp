@@ -22,6 +22,17 @@ LocalizerKind localizerKindNamed(const std::string& name) {
   throw InvalidArgument("unknown localizer '" + name + "' (known: adhuc, baseline)");
 }
 
+SelectedLocalizer::SelectedLocalizer(LocalizerKind kind, const Localizer::Parameters& engine,
+                                     bool engineOnDepthOnly) {
+  if (kind == LocalizerKind::Baseline) baseline_.emplace();
+  if (kind == LocalizerKind::AdHuC || engineOnDepthOnly) engine_.emplace(engine);
+}
+
+LocalizationResult SelectedLocalizer::localize(const RgbdFrame& frame) {
+  if (baseline_ && (frame.hasColor() || !engine_)) return baseline_->localize(frame);
+  return engine_->localize(frame);
+}
+
 namespace {
 
 std::vector<double> scalesFor(int w, int h, double first, double step) {

@@ -22,9 +22,7 @@ std::vector<Instance> collectInstances(
     localization::LocalizerKind kind, const tracking::Tracker::Parameters& tp,
     features::Representation representation, const features::HumanCenteredFeatures::Parameters& fp,
     std::int64_t maxFrames, CollectionStats& stats, const std::function<void()>& onFrame) {
-  localization::Localizer localizer(lp);
-  std::optional<localization::BaselineLocalizer> baseline;
-  if (kind == localization::LocalizerKind::Baseline) baseline.emplace();
+  localization::SelectedLocalizer localizer(kind, lp, /*engineOnDepthOnly=*/true);
   tracking::Tracker tracker(tp);
   features::PersonFeatures extractor(representation, fp);
   struct TrackFeature {
@@ -47,8 +45,7 @@ std::vector<Instance> collectInstances(
     }
     lastFrame = f->index;
     const auto t0 = std::chrono::steady_clock::now();
-    const auto regions = tracker.update(
-        *f, baseline && f->hasColor() ? baseline->localize(*f) : localizer.localize(*f));
+    const auto regions = tracker.update(*f, localizer.localize(*f));
     const auto feats = extractor.process(backend, *f, regions);
     stats.pipelineMs +=
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

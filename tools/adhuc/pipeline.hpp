@@ -86,33 +86,24 @@ inline Tracker::Parameters trackerParameters(const PipelineOptions& o, const Seq
   return p;
 }
 
-// The AdHuC localizer or the sliding-window baseline, one interface.
-// `engineOnDepthOnly`: the baseline's HOG needs color, so depth-only frames
-// go to the engine's localizer, as recognition::collectInstances does for
-// training and eval (run finds people as they were found for its model);
-// the localization commands measure the baseline as it is.
-class AnyLocalizer {
- public:
-  AnyLocalizer(const PipelineOptions& o, const Localizer::Parameters& p,
-               bool engineOnDepthOnly = false) {
-    if (o.baseline) baseline_.emplace();
-    if (!o.baseline || engineOnDepthOnly) adhuc_.emplace(p);
-  }
-  localization::LocalizationResult localize(const RgbdFrame& f) {
-    return baseline_ && (f.hasColor() || !adhuc_) ? baseline_->localize(f) : adhuc_->localize(f);
-  }
-  std::string describe() const {
-    if (baseline_)
-      return "baseline HOG sliding windows (" + std::to_string(baseline_->windowsPerFrame()) +
-             " windows per frame, stride " + std::to_string(baseline_->stride()) + ")";
-    return std::string("AdHuC, HOG rejector: ") +
-           (adhuc_->hogModel() ? adhuc_->hogModel()->name : "none");
-  }
+// The localizer the options name (--localizer). `engineOnDepthOnly`: as
+// localization::SelectedLocalizer; run passes true (people found as for its
+// model's training), the localization commands false (the baseline as it is).
+inline localization::SelectedLocalizer selectedLocalizer(const PipelineOptions& o,
+                                                         const Localizer::Parameters& p,
+                                                         bool engineOnDepthOnly = false) {
+  return localization::SelectedLocalizer(
+      o.baseline ? localization::LocalizerKind::Baseline : localization::LocalizerKind::AdHuC, p,
+      engineOnDepthOnly);
+}
 
- private:
-  std::optional<Localizer> adhuc_;
-  std::optional<localization::BaselineLocalizer> baseline_;
-};
+inline std::string describe(const localization::SelectedLocalizer& l) {
+  if (const auto* b = l.baseline())
+    return "baseline HOG sliding windows (" + std::to_string(b->windowsPerFrame()) +
+           " windows per frame, stride " + std::to_string(b->stride()) + ")";
+  return std::string("AdHuC, HOG rejector: ") +
+         (l.engine()->hogModel() ? l.engine()->hogModel()->name : "none");
+}
 
 inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
   Localizer::Parameters p;
@@ -172,7 +163,7 @@ template <typename Check, typename Use>
 std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o,
                         const Localizer::Parameters& lp, Check&& check, Use&& use) {
   auto src = seq.open();
-  AnyLocalizer localizer(o, lp);
+  auto localizer = selectedLocalizer(o, lp);
   Tracker tracker(trackerParameters(o, seq));
   for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
     auto f = src->next();
@@ -187,7 +178,7 @@ std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o,
                  trackMs},
         *src);
   }
-  return localizer.describe();
+  return describe(localizer);
 }
 
 }  // namespace adhuc::cli

@@ -88,10 +88,10 @@ PipelineOptions withModelsLocalizer(PipelineOptions o, const recognition::Activi
 struct StreamPipeline {
   StreamPipeline(const RunOptions& o, const Localizer::Parameters& lp, const SequenceOpener& seq,
                  const recognition::ActivityModel& model)
-      : localizer(withModelsLocalizer(o.pipeline, model), lp, true),
+      : localizer(selectedLocalizer(withModelsLocalizer(o.pipeline, model), lp, true)),
         tracker(trackerParameters(o.pipeline, seq)),
         extractor(model.representation, model.features) {}
-  AnyLocalizer localizer;
+  localization::SelectedLocalizer localizer;
   Tracker tracker;
   features::PersonFeatures extractor;
   std::map<int, PersonState> people;

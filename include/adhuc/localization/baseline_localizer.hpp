@@ -6,6 +6,7 @@
 // localizer's: its depth pixels near the box's median depth, so that the
 // tracker and the later stages take either. Depth-only frames: no detections.
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "adhuc/frame.hpp"
@@ -44,6 +45,30 @@ class BaselineLocalizer {
   Parameters p_;
   int stride_ = 8, width_ = 0, height_ = 0;
   std::int64_t windowsPerFrame_ = 0;
+};
+
+// The localizer a kind names, with the one rule for frames without color:
+// the baseline's HOG needs color, so with `engineOnDepthOnly` a depth-only
+// frame goes to the engine's localizer (recognition: training, eval and run
+// find a model's people the same way, so a whole-frame representation can be
+// trained and tested on depth-only data such as UTD-MHAD); without it the
+// baseline answers as it is, with no detections (the localization commands,
+// which measure the baseline itself).
+class SelectedLocalizer {
+ public:
+  SelectedLocalizer(LocalizerKind kind, const Localizer::Parameters& engine,
+                    bool engineOnDepthOnly);
+  LocalizationResult localize(const RgbdFrame& frame);
+  LocalizerKind kind() const noexcept {
+    return baseline_ ? LocalizerKind::Baseline : LocalizerKind::AdHuC;
+  }
+  const BaselineLocalizer* baseline() const noexcept { return baseline_ ? &*baseline_ : nullptr; }
+  // The engine's localizer, if this one has it (null for the baseline alone).
+  const Localizer* engine() const noexcept { return engine_ ? &*engine_ : nullptr; }
+
+ private:
+  std::optional<BaselineLocalizer> baseline_;
+  std::optional<Localizer> engine_;
 };
 
 }  // namespace adhuc::localization
