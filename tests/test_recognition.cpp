@@ -251,7 +251,53 @@ TEST(ActivityModelFile, RoundTripAndClearErrors) {
   EXPECT_EQ(ActivityModel::load(dir.path / "old.json").features.cuboidSideSigmas, 6.0);
   std::string badSide = text;
   badSide.replace(badSide.find("\"cuboid_side_sigmas\":6.0"), 24, "\"cuboid_side_sigmas\":0.0");
-  expectError(badSide, "features.cuboid_side_sigmas must be in (0, 51]");
+  expectError(badSide, "features.cuboid_side_sigmas must be positive, got 0");
+  // A cuboid model whose side is wider than HOG3D describes: the feature
+  // stage's own limit, named with the file.
+  nlohmann::json wideCuboid;
+  std::ifstream(dir.path / "cuboid.json") >> wideCuboid;
+  wideCuboid["features"]["cuboid_side_sigmas"] = 60.0;  // 300 px at sigma 5
+  expectError(wideCuboid.dump(), "features: cuboid features: a cuboid of 300 pixels");
+  // Harris3D's scales, k, threshold and volume: saved, back as saved; a file
+  // from before they were recorded gets the values such models were trained with.
+  ActivityModel harris = m;
+  harris.representation = features::Representation::DepthHarris3D;
+  harris.localizer = localization::LocalizerKind::Baseline;
+  harris.features.harris3d.sigmaSq = 8.0;
+  harris.features.harris3d.tauSq = 4.0;
+  harris.features.harris3d.k = 0.004;
+  harris.features.harris3d.threshold = 2e-14;
+  harris.features.harris3dSideSigmas = 12.0;
+  harris.features.harris3dFramesTaus = 6.0;
+  harris.save(dir.path / "harris.json");
+  const ActivityModel harrisBack = ActivityModel::load(dir.path / "harris.json");
+  EXPECT_EQ(harrisBack.features.harris3d.sigmaSq, 8.0);
+  EXPECT_EQ(harrisBack.features.harris3d.tauSq, 4.0);
+  EXPECT_EQ(harrisBack.features.harris3d.s, 2.0);
+  EXPECT_EQ(harrisBack.features.harris3d.k, 0.004);
+  EXPECT_EQ(harrisBack.features.harris3d.threshold, 2e-14);
+  EXPECT_EQ(harrisBack.features.harris3dSideSigmas, 12.0);
+  EXPECT_EQ(harrisBack.features.harris3dFramesTaus, 6.0);
+  nlohmann::json noHarris = nlohmann::json::parse(text);
+  ASSERT_TRUE(noHarris["features"].contains("harris3d"));
+  noHarris["features"].erase("harris3d");
+  std::ofstream(dir.path / "no_harris.json") << noHarris.dump();
+  const ActivityModel noHarrisBack = ActivityModel::load(dir.path / "no_harris.json");
+  EXPECT_EQ(noHarrisBack.features.harris3d.sigmaSq, 4.0);
+  EXPECT_EQ(noHarrisBack.features.harris3d.k, 0.005);
+  EXPECT_EQ(noHarrisBack.features.harris3dSideSigmas, 18.0);
+  EXPECT_EQ(noHarrisBack.features.harris3dFramesTaus, 8.0);
+  nlohmann::json badHarris = nlohmann::json::parse(text);
+  badHarris["features"]["harris3d"]["tau_sq"] = -1.0;
+  expectError(badHarris.dump(), "features.harris3d.tau_sq must be positive, got -1");
+  badHarris = nlohmann::json::parse(text);
+  badHarris["features"]["harris3d"].erase("k");
+  expectError(badHarris.dump(), "missing field features.harris3d.k");
+  // A Harris3D model whose integration scale the detector refuses.
+  nlohmann::json wideHarris = nlohmann::json::parse(text);
+  wideHarris["features"]["representation"] = "depth-harris3d";
+  wideHarris["features"]["harris3d"]["sigma_sq"] = 64.0;
+  expectError(wideHarris.dump(), "features: harris3d: local or integration scales past 10 pixels");
   // DLMC-STIP's histograms have a bag of words per depth layer: 8 x 12 bins.
   ActivityModel dlmc = m;
   dlmc.representation = features::Representation::DlmcStip;

@@ -58,8 +58,9 @@ Harris3dDetector::Harris3dDetector(Harris3dParameters p) : p_(p) {
   if (!positive(p.sigmaSq) || !positive(p.tauSq) || !positive(p.s) || !(p.k >= 0) ||
       !std::isfinite(p.k) || !(p.threshold >= 0) || !std::isfinite(p.threshold))
     throw InvalidArgument("harris3d: scales and s must be positive, k and the threshold >= 0");
-  if (p.sigmaSq * p.s > 100.0 || p.tauSq * p.s > 100.0)
-    throw InvalidArgument("harris3d: integration scales past 10 pixels or frames");
+  // Bounded so that the filters' taps stay small (a model file gives these).
+  if (std::max(p.sigmaSq, p.tauSq) * std::max(p.s, 1.0) > 100.0)
+    throw InvalidArgument("harris3d: local or integration scales past 10 pixels or frames");
   localSpace_ = gaussianTaps(p.sigmaSq);
   localTime_ = gaussianTaps(p.tauSq);
   integSpace_ = gaussianTaps(p.s * p.sigmaSq);

@@ -32,12 +32,25 @@ double cuboidAlpha(Representation r) {
   return r == Representation::DepthCuboid ? 1.0 : r == Representation::ColorCuboid ? 0.0 : 0.5;
 }
 
+// Depth-Harris3D reads depth; Color-Harris3D and DLMC-STIP (its color
+// STIPs, include/adhuc/features/dlmc_stip.hpp) luma.
+Harris3dFeatures::Parameters harris3dParameters(Representation r,
+                                                const HumanCenteredFeatures::Parameters& p) {
+  Harris3dFeatures::Parameters h;
+  h.detection = p.harris3d;
+  h.detection.depth = r == Representation::DepthHarris3D;
+  h.sideSigmas = p.harris3dSideSigmas;
+  h.framesTaus = p.harris3dFramesTaus;
+  h.describe = p.describe;
+  return h;
+}
+
 std::variant<HumanCenteredFeatures, WholeFrameCuboidFeatures, Harris3dFeatures, DstipFeatures,
              DlmcStipFeatures>
 makeStage(Representation r, const HumanCenteredFeatures::Parameters& p) {
   if (r == Representation::DlmcStip) {
     DlmcStipFeatures::Parameters d;
-    d.harris.describe = p.describe;
+    d.harris = harris3dParameters(r, p);
     return DlmcStipFeatures(d);
   }
   if (r == Representation::Dstip) {
@@ -48,10 +61,7 @@ makeStage(Representation r, const HumanCenteredFeatures::Parameters& p) {
     return DstipFeatures(d);
   }
   if (r == Representation::DepthHarris3D || r == Representation::ColorHarris3D) {
-    Harris3dFeatures::Parameters h;
-    h.detection.depth = r == Representation::DepthHarris3D;
-    h.describe = p.describe;
-    return Harris3dFeatures(h);
+    return Harris3dFeatures(harris3dParameters(r, p));
   }
   if (!isCuboid(r)) return HumanCenteredFeatures(representationParameters(r, p));
   WholeFrameCuboidFeatures::Parameters c;

@@ -309,7 +309,15 @@ void ActivityModel::save(const std::filesystem::path& file) const {
                    {"sigma0", features.support.sigma0},
                    {"tau0", features.support.tau0},
                    {"fixed_support_depth_m", features.support.fixedSupportDepthM},
-                   {"cuboid_side_sigmas", features.cuboidSideSigmas}}},
+                   {"cuboid_side_sigmas", features.cuboidSideSigmas},
+                   {"harris3d",
+                    {{"sigma_sq", features.harris3d.sigmaSq},
+                     {"tau_sq", features.harris3d.tauSq},
+                     {"s", features.harris3d.s},
+                     {"k", features.harris3d.k},
+                     {"threshold", features.harris3d.threshold},
+                     {"side_sigmas", features.harris3dSideSigmas},
+                     {"frames_taus", features.harris3dFramesTaus}}}}},
                  {"codebook",
                   {{"words", codebook.words.rows()},
                    {"dims", codebook.words.dims()},
@@ -402,11 +410,37 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
     m.features.support.fixedSupportDepthM =
         field(f, "fixed_support_depth_m", "features.").get<double>();
     // Absent in files written before it could be chosen: Dollar's 6.
-    if (f.contains("cuboid_side_sigmas")) {
-      m.features.cuboidSideSigmas = field(f, "cuboid_side_sigmas", "features.").get<double>();
-      if (!(m.features.cuboidSideSigmas > 0.0) || !(m.features.cuboidSideSigmas <= 51.0))
-        throw DataError(where + ": features.cuboid_side_sigmas must be in (0, 51], got " +
-                        std::to_string(m.features.cuboidSideSigmas));
+    // Sizes and scales a representation other than the model's ignores: still
+    // positive in a sound file.
+    auto positive = [&](const json& parent, const char* key, const std::string& path) {
+      const double v = field(parent, key, path).get<double>();
+      if (!(v > 0.0) || !std::isfinite(v))
+        throw DataError(where + ": " + path + key + " must be positive, got " + std::to_string(v));
+      return v;
+    };
+    if (f.contains("cuboid_side_sigmas"))
+      m.features.cuboidSideSigmas = positive(f, "cuboid_side_sigmas", "features.");
+    // Absent in files written before it was recorded: the values every
+    // Harris3D model was trained with until then (this build's defaults).
+    if (f.contains("harris3d")) {
+      const json& h = field(f, "harris3d", "features.");
+      const std::string at = "features.harris3d.";
+      auto& p = m.features.harris3d;
+      p.sigmaSq = positive(h, "sigma_sq", at);
+      p.tauSq = positive(h, "tau_sq", at);
+      p.s = positive(h, "s", at);
+      p.k = field(h, "k", at).get<double>();  // >= 0: the stage's check below
+      p.threshold = field(h, "threshold", at).get<double>();
+      m.features.harris3dSideSigmas = positive(h, "side_sigmas", at);
+      m.features.harris3dFramesTaus = positive(h, "frames_taus", at);
+    }
+    // The feature stage's own checks (a support wider than HOG3D describes,
+    // a negative threshold, ...), here rather than at the first frame, so
+    // that a damaged file is named.
+    try {
+      features::PersonFeatures(m.representation, m.features);
+    } catch (const InvalidArgument& e) {
+      throw DataError(where + ": features: " + e.what());
     }
     const json& cb = field(doc, "codebook", "");
     const int words = field(cb, "words", "codebook.").get<int>();

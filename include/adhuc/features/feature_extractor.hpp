@@ -18,6 +18,7 @@
 
 #include "adhuc/description/hog3d.hpp"
 #include "adhuc/description/support_depth.hpp"
+#include "adhuc/features/harris3d_parameters.hpp"
 #include "adhuc/frame.hpp"
 #include "adhuc/saliency/frame_history.hpp"
 #include "adhuc/saliency/saliency_response.hpp"
@@ -75,6 +76,14 @@ class HumanCenteredFeatures {
     // side in detection sigmas (Dollar et al. 2005: 6, i.e. 30 px). Here so
     // that a model remembers it; AdHuC's own support follows eq. (11).
     double cuboidSideSigmas = 6.0;
+    // Used by the Harris3D representations only (depth-harris3d,
+    // color-harris3d, dlmc-stip: Harris3dFeatures): the detector's scales,
+    // k and threshold (`depth` is the representation's) and the described
+    // volume in sigma_l and tau_l. Here so that a model remembers what its
+    // words were learnt from.
+    Harris3dParameters harris3d;
+    double harris3dSideSigmas = kHarris3dSideSigmas;
+    double harris3dFramesTaus = kHarris3dFramesTaus;
   };
 
   HumanCenteredFeatures();

@@ -23,26 +23,10 @@
 #include <vector>
 
 #include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/features/harris3d_parameters.hpp"
 #include "adhuc/image.hpp"
 
 namespace adhuc::features {
-
-struct Harris3dParameters {
-  double sigmaSq = 4.0;  // sigma_l^2, pixels^2
-  double tauSq = 2.0;    // tau_l^2, frames^2
-  double s = 2.0;        // integration scale = s x local scale (Laptev 2005)
-  double k = 0.005;      // Laptev 2005, sec. 2
-  // H must exceed this, samples being luma / 255 (0 to 1) or depth in cm / 255
-  // (1 = 2.55 m; H depends on differences only)
-  // (the cuboid detector's sample scale). H grows with contrast^6; at these
-  // scales a 50 cm (or 50-level) step appearing gives H = 1.2e-11 at its
-  // corners (tests/test_harris3d.cpp), so 1e-14 keeps corners of steps from
-  // about 15 cm or 15 levels. Laptev's code thresholds its own image scaling
-  // (or keeps the N strongest), so its value does not carry over
-  // (docs/recognition.md).
-  double threshold = 1e-14;
-  bool depth = true;  // true: the depth channel (Depth-Harris3D); false: luma
-};
 
 // Interest points of frame t - latencyFrames() (person = -1, response = H in
 // units of 1e-12; depth and support not set).
@@ -79,8 +63,8 @@ class Harris3dFeatures {
  public:
   struct Parameters {
     Harris3dParameters detection;
-    double sideSigmas = 18.0;  // Laptev et al. 2008
-    double framesTaus = 8.0;
+    double sideSigmas = kHarris3dSideSigmas;
+    double framesTaus = kHarris3dFramesTaus;
     bool describe = true;
   };
   explicit Harris3dFeatures(Parameters parameters);
