@@ -161,6 +161,25 @@ TEST(Cli, EvalTrackingReportsTheScoresAsMarkdownAndJson) {
   for (const char* k : {"\"precision\"", "\"recall\"", "\"mota\"", "\"idf1\"", "\"id_switches\"",
                         "\"ms_per_frame\"", "\"rejections\""})
     EXPECT_NE(text.find(k), std::string::npos) << k;
+  // Without the HOG rejector, reporting at the first hit, some reports match
+  // nobody: --false-reports lists each of them, one line per false positive.
+  const Result f = run("eval-tracking sim:paper:2 --frames 30 --rejector none --confirm 1 --json " +
+                       (dir / "f.json").string() + " --false-reports " +
+                       (dir / "f.csv").string());
+  ASSERT_EQ(f.status, 0) << f.output;
+  nlohmann::json scores;
+  std::ifstream(dir / "f.json") >> scores;
+  std::ifstream csv(dir / "f.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  EXPECT_EQ(line.rfind("sequence,frame,id,shows,box_x", 0), 0u) << line;
+  std::int64_t lines = 0;
+  while (std::getline(csv, line)) {
+    ++lines;
+    EXPECT_EQ(line.rfind("sim:paper:2,", 0), 0u) << line;
+  }
+  EXPECT_GT(lines, 0);
+  EXPECT_EQ(lines, scores.at("fp").get<std::int64_t>());
   std::filesystem::remove_all(dir);
 }
 

@@ -55,6 +55,15 @@ void drawFrame(const RgbdFrame& f, const std::vector<AffiliationRegion>& regions
   if (!cv::imwrite(file.string(), img)) throw Error(file.string() + ": cannot write the picture");
 }
 
+// A CSV field (RFC 4180): quoted, inner quotes doubled, when it holds a
+// comma, a quote or a line break (a dataset's sequence names may).
+std::string csvField(const std::string& v) {
+  if (v.find_first_of(",\"\r\n") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
 // The majority of what a candidate's pixels show in a simulated frame.
 std::string whatItShows(const Image<std::int8_t>& objects,
                         const localization::LocalizationResult& loc,
@@ -130,12 +139,14 @@ int cmdTrack(const std::vector<std::string>& args) {
 
 int cmdEvalTracking(const std::vector<std::string>& args) {
   PipelineOptions o;
-  std::string source, jsonOut;
+  std::string source, jsonOut, falseOut;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (pipelineOption(args, i, o, "eval-tracking")) continue;
     const std::string& a = args[i];
     if (a == "--json" && i + 1 < args.size())
       jsonOut = args[++i];
+    else if (a == "--false-reports" && i + 1 < args.size())
+      falseOut = args[++i];
     else if (!a.starts_with("-") && source.empty())
       source = a;
     else
@@ -154,6 +165,10 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
   std::string hogName;
   // Simulated sources know what each pixel shows: false reports by what they are.
   std::map<std::string, std::int64_t> falseBy;
+  // --false-reports: one CSV line per report matched to nobody, to find them again.
+  std::ostringstream falseCsv;
+  falseCsv << "sequence,frame,id,shows,box_x,box_y,box_w,box_h,centroid_x_m,centroid_y_m,"
+              "centroid_z_m,height_m\n";
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     eval.beginSequence();
     auto needTruth = [&](const RgbdFrame& f, const FrameSource&) {
@@ -171,11 +186,20 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
           for (std::size_t k = 0; k < rejections.size(); ++k) rejections[k] += r.loc.rejections[k];
           hogSkipped += !r.loc.hogSkipped.empty() && r.loc.hogSkipped != "disabled";
           const std::vector<bool> wrong = eval.addFrame(*r.frame.truth, r.regions);
-          if (const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(&src))
-            for (std::size_t k = 0; k < r.regions.size(); ++k)
-              if (wrong[k])
-                ++falseBy[whatItShows(simSrc->objectLabels(), r.loc,
-                                      r.loc.people[std::size_t(r.regions[k].candidate)])];
+          const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(&src);
+          for (std::size_t k = 0; k < r.regions.size(); ++k) {
+            if (!wrong[k]) continue;
+            const auto& reg = r.regions[k];
+            std::string shows;
+            if (simSrc)
+              ++falseBy[shows = whatItShows(simSrc->objectLabels(), r.loc,
+                                            r.loc.people[std::size_t(reg.candidate)])];
+            if (!falseOut.empty())
+              falseCsv << csvField(sequences[s].name) << ',' << r.frame.index << ',' << reg.id
+                       << ',' << shows << ',' << reg.box.x << ',' << reg.box.y << ','
+                       << reg.box.width << ',' << reg.box.height << ',' << reg.centroid[0] << ','
+                       << reg.centroid[1] << ',' << reg.centroid[2] << ',' << reg.heightM << '\n';
+          }
           ++frames;
         });
     const auto m = eval.result();
@@ -235,6 +259,7 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
     for (const auto& [k, n] : falseBy) j["false_reports_on"][k] = n;
     writeFileAtomically(jsonOut, j.dump(1) + "\n");
   }
+  if (!falseOut.empty()) writeFileAtomically(falseOut, falseCsv.str());
   return 0;
 }
 
