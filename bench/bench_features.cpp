@@ -19,6 +19,7 @@
 
 #include "adhuc/backend.hpp"
 #include "adhuc/features/feature_extractor.hpp"
+#include "adhuc/features/representation.hpp"
 #include "adhuc/localization/localizer.hpp"
 #include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/sources/simulator.hpp"
@@ -86,17 +87,21 @@ const Recorded& recorded() {
   return r;
 }
 
-void runStage(benchmark::State& state, const char* device, bool describe) {
+// One representation's feature stage (features::PersonFeatures, as train,
+// eval and compare run it; AdHuC's is HumanCenteredFeatures).
+void runStage(benchmark::State& state, const char* device, bool describe,
+              features::Representation representation = features::Representation::AdHuC) {
   auto backend = backendOrSkip(state, device);
   if (!backend) return;
   const auto& rec = recorded();
   features::HumanCenteredFeatures::Parameters p;
   p.describe = describe;
-  auto extractor = std::make_unique<features::HumanCenteredFeatures>(p);
+  p = features::representationParameters(representation, p);
+  auto extractor = std::make_unique<features::PersonFeatures>(representation, p);
   // One untimed pass builds every kernel; then warm up past the filter's latency.
   for (std::size_t j = 0; j < rec.frames.size(); ++j)
     extractor->process(*backend, rec.frames[j], rec.regions[j]);
-  extractor = std::make_unique<features::HumanCenteredFeatures>(p);
+  extractor = std::make_unique<features::PersonFeatures>(representation, p);
   std::size_t i = 0;
   for (; i < std::size_t(extractor->latencyFrames() + 2); ++i)
     extractor->process(*backend, rec.frames[i], rec.regions[i]);
@@ -105,7 +110,7 @@ void runStage(benchmark::State& state, const char* device, bool describe) {
   for (auto _ : state) {
     if (i == rec.frames.size()) {  // start the sequence again, untimed warm-up
       state.PauseTiming();
-      extractor = std::make_unique<features::HumanCenteredFeatures>(p);
+      extractor = std::make_unique<features::PersonFeatures>(representation, p);
       for (i = 0; i < std::size_t(extractor->latencyFrames() + 2); ++i)
         extractor->process(*backend, rec.frames[i], rec.regions[i]);
       state.ResumeTiming();
@@ -126,12 +131,21 @@ void runStage(benchmark::State& state, const char* device, bool describe) {
   std::nth_element(perFrame.begin(), perFrame.begin() + long(perFrame.size() / 2), perFrame.end());
   if (!perFrame.empty()) state.counters["median_ms_per_frame"] = perFrame[perFrame.size() / 2];
   state.counters["seed"] = double(rec.seed);
-  state.SetLabel(backend->description().substr(0, 40));
+  state.SetLabel(representation == features::Representation::AdHuC
+                     ? backend->description().substr(0, 40)
+                     : features::representationName(representation));
 }
 
 void BM_Features_OpenCl(benchmark::State& s) { runStage(s, "opencl", true); }
 void BM_Features_CpuReference(benchmark::State& s) { runStage(s, "cpu", true); }
 void BM_DetectionOnly_OpenCl(benchmark::State& s) { runStage(s, "opencl", false); }
+// Every representation of Table I on the same frames and affiliation regions
+// (the engine's localizer), detection and description: what the feature
+// stage alone costs each one, without the localization, tracking, encoding
+// and classification they share (docs/recognition.md, the frame-rate target).
+void BM_Representation_OpenCl(benchmark::State& s) {
+  runStage(s, "opencl", true, features::allRepresentations().at(std::size_t(s.range(0))));
+}
 
 // ---- the whole pipeline, as `adhuc run` does it per frame --------------------------
 // Localization, tracking, features, descriptors, word assignment and the
@@ -299,6 +313,10 @@ void BM_MemoryCopy_Hog3dTraffic(benchmark::State& s) {
 BENCHMARK(BM_Features_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DetectionOnly_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_WholePipeline_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Representation_OpenCl)
+    ->DenseRange(0, int(adhuc::features::allRepresentations().size()) - 1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_Features_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MemoryCopy_ResponseTraffic)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_Response_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
