@@ -44,6 +44,48 @@ RgbdFrame floorScene(float height, float pitchDeg, bool withObject) {
   return f;
 }
 
+// An axis-aligned box in the level frame of `furnishedScene` (y down, the
+// floor at y = camera height, z ahead).
+struct LevelBox {
+  float x0, x1, y0, y1, z0, z1;
+};
+
+// The ray parameter where the ray (rx, ly, lz) from the camera first enters
+// the box, or a large value (slab method).
+float enterBox(float rx, float ly, float lz, const LevelBox& b) {
+  float t0 = 0, t1 = 1e9f;
+  const float d[3] = {rx, ly, lz}, lo[3] = {b.x0, b.y0, b.z0}, hi[3] = {b.x1, b.y1, b.z1};
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-9f) {
+      if (0 < lo[a] || 0 > hi[a]) return 1e9f;
+      continue;
+    }
+    float ta = lo[a] / d[a], tb = hi[a] / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+  }
+  return t0 <= t1 && t0 > 0 ? t0 : 1e9f;
+}
+
+// floorScene's camera (1.2 m up, pitched 10 degrees down) and person-sized
+// cylinder (0.25 m radius, 1.7 m tall, centre 3 m ahead), with boxes.
+RgbdFrame furnishedScene(const std::vector<LevelBox>& boxes) {
+  RgbdFrame f = floorScene(1.2f, 10.0f, true);
+  const float p = 10.0f * float(M_PI) / 180.0f;
+  for (int y = 0; y < f.camera.height; ++y)
+    for (int x = 0; x < f.camera.width; ++x) {
+      const float rx = float((x - f.camera.cx) / f.camera.fx),
+                  ry = float((y - f.camera.cy) / f.camera.fy);
+      const float ly = ry * std::cos(p) + std::sin(p), lz = -ry * std::sin(p) + std::cos(p);
+      float& t = f.depthM.at(x, y);
+      for (const auto& b : boxes) {
+        const float tb = enterBox(rx, ly, lz, b);
+        if (tb < (t > 0 ? t : 1e9f)) t = tb;
+      }
+    }
+  return f;
+}
+
 }  // namespace
 
 TEST(DepthOfInterest, EachDensityMaximumIsAMetreWideInterval) {
@@ -96,6 +138,69 @@ TEST(Localizer, APersonSizedObjectOnTheFloorIsACandidateWithItsActualHeight) {
   EXPECT_NEAR(r.people[0].topHeightM, 1.7f, 0.05f);
   EXPECT_NEAR(r.people[0].widthM, 0.5f, 0.05f);
   EXPECT_NEAR(r.people[0].centroid[2], 2.85f, 0.1f);  // the near surface of the cylinder
+}
+
+// A box whose far edge touches the person behind it (a player bending behind
+// the occluding box, docs/localization.md "Occluders a person touches"): its
+// top runs in depth without a jump up to the body, so box and person are one
+// blob. A localizer that found the person alone in the last frame cuts off
+// what lies more than bodyDepthM in depth from that person's centroid (the
+// box's front), which is then judged on its own; one that has seen nothing
+// before (or was reset) keeps the blob whole.
+TEST(Localizer, AnOccluderThePersonTouchesIsCutOffAtTheBodysDepth) {
+  const float h = 1.2f;  // the floor's level y
+  const LevelBox box{-0.35f, 0.35f, h - 0.55f, h, 2.05f, 2.75f};
+  const RgbdFrame alone = floorScene(h, 10.0f, true), touching = furnishedScene({box});
+  auto personIn = [](const LocalizationResult& r) -> const Candidate* {
+    for (const auto& c : r.people)
+      if (std::abs(c.topHeightM - 1.7f) < 0.05f) return &c;
+    return nullptr;
+  };
+  // One depth of interest around box and person (a wide Parzen window), so
+  // that only the cut can part them: at the paper's 1.0 m a box this deep
+  // has its own maximum.
+  Localizer::Parameters p;
+  p.depthOfInterest.bandwidthM = 0.5f;
+  p.depthOfInterest.widthM = 2.0f;
+  Localizer loc(p);
+  const auto first = loc.localize(alone);
+  ASSERT_EQ(first.people.size(), 1u);
+  const float centroidZ = first.people[0].centroid[2];
+  // Nothing beyond the body: the same person the next frame.
+  const auto again = loc.localize(alone);
+  ASSERT_EQ(again.people.size(), 1u);
+  EXPECT_EQ(again.people[0].points, first.people[0].points);
+
+  const auto cut = loc.localize(touching);
+  const Candidate* person = personIn(cut);
+  ASSERT_NE(person, nullptr);
+  EXPECT_GE(person->min[2], centroidZ - loc.parameters().bodyDepthM - 0.02f);
+  // The box's front is a candidate of its own, as tall as the box.
+  bool front = false;
+  for (const auto* list : {&cut.people, &cut.rejected})
+    for (const auto& c : *list)
+      if (&c != person && c.min[2] < 2.2f && c.points.size() >= 120u) {
+        front = true;
+        EXPECT_NEAR(c.topHeightM, 0.55f, 0.05f);
+        EXPECT_LE(c.max[2], centroidZ - loc.parameters().bodyDepthM + 0.02f);
+      }
+  EXPECT_TRUE(front);
+
+  // Without the last frame's person (a fresh or reset localizer, or the cut
+  // switched off): one blob, box and person together.
+  loc.reset();
+  const auto whole = loc.localize(touching);
+  const Candidate* joined = personIn(whole);
+  ASSERT_NE(joined, nullptr);
+  EXPECT_LT(joined->min[2], 2.2f);
+  Localizer::Parameters off = p;
+  off.bodyDepthM = 0;
+  Localizer noCut(off);
+  noCut.localize(alone);
+  const auto kept = noCut.localize(touching);
+  joined = personIn(kept);
+  ASSERT_NE(joined, nullptr);
+  EXPECT_LT(joined->min[2], 2.2f);
 }
 
 // The one rule for frames without color (SelectedLocalizer): recognition

@@ -161,6 +161,62 @@ using detail::lateralAxis;
 using detail::measure;
 using detail::sub;
 
+namespace {
+
+// Person-aware segmentation (docs/localization.md "Occluders a person
+// touches"). A person found in the last frame owns the candidate that holds
+// its centroid (within a margin for its motion), and a body reaches no
+// farther than bodyDepthM in depth from its centroid: what lies beyond, in
+// front or behind, is not that person (a box's front face, joined to the
+// body through a top the hands rest on) and is cut off, to be judged alone
+// and never merged back. Depth from the centroid alone, not the last
+// frame's extent: an extent would let the cut creep a margin a frame along
+// the occluder, and would cut off legs stepping out from behind one, which
+// lie at the body's depth.
+template <typename Reject>
+void cutAtBodyDepth(const Localizer::Parameters& p, const std::vector<Vec3>& lastPeople,
+                    std::vector<Candidate>& candidates, const OrganizedCloud& cloud,
+                    const LocalizationResult& res, const Vec3& lateral, Reject&& reject) {
+  if (!(p.bodyDepthM > 0) || lastPeople.empty()) return;
+  const float motion = 0.15f;  // 4.5 m/s at 30 Hz: how far a centroid moves in a frame
+  std::vector<Candidate> cutOff;
+  for (auto& c : candidates) {
+    std::vector<float> owners;  // depths of the last frame's people inside it
+    for (const Vec3& q : lastPeople) {
+      bool inside = true;
+      for (std::size_t k = 0; k < 3; ++k)
+        inside = inside && q[k] >= c.min[k] - motion && q[k] <= c.max[k] + motion;
+      if (inside) owners.push_back(q[2]);
+    }
+    if (owners.empty()) continue;
+    const float nearest = *std::min_element(owners.begin(), owners.end());
+    Candidate body, front, behind;
+    for (int i : c.points) {
+      const float z = cloud.points[std::size_t(i)][2];
+      bool own = false;
+      for (float o : owners) own = own || std::abs(z - o) <= p.bodyDepthM;
+      (own ? body : z < nearest ? front : behind).points.push_back(i);
+    }
+    // Nothing beyond, or too little left to be the person: leave it whole.
+    if (body.points.size() == c.points.size() || int(body.points.size()) < p.minPoints) continue;
+    for (Candidate* piece : {&front, &behind}) {
+      if (piece->points.empty()) continue;
+      piece->interval = c.interval;
+      if (int(piece->points.size()) < p.minPoints) {
+        reject(std::move(*piece), Rejector::TooFewPoints);
+        continue;
+      }
+      measure(*piece, cloud, res.ground, lateral);
+      cutOff.push_back(std::move(*piece));
+    }
+    c.points = std::move(body.points);
+    measure(c, cloud, res.ground, lateral);
+  }
+  for (auto& q : cutOff) candidates.push_back(std::move(q));
+}
+
+}  // namespace
+
 LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   LocalizationResult res;
   using Clock = std::chrono::steady_clock;
@@ -360,6 +416,7 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
     into->points.insert(into->points.end(), c.points.begin(), c.points.end());
     measure(*into, cloud, res.ground, lateral);
   }
+  cutAtBodyDepth(p_, lastPeople_, merged, cloud, res, lateral, reject);
   lap(2);
   // The rejector cascade, cheap first.
   if (!hog_)
@@ -394,6 +451,8 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   // Left to right, so that output order is stable.
   std::sort(res.people.begin(), res.people.end(),
             [](const Candidate& a, const Candidate& b) { return a.box.x < b.box.x; });
+  lastPeople_.clear();
+  for (const auto& c : res.people) lastPeople_.push_back(c.centroid);
   res.cloud = std::move(cloud);
   return res;
 }

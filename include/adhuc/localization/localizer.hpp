@@ -146,6 +146,12 @@ class Localizer {
     // Blobs whose centroids are closer than this on the ground are parts of
     // one body (an arm or a leg cut off by a depth jump or an interval edge).
     float mergeDistanceM = 0.3f;
+    // Person-aware segmentation (not in the paper; docs/localization.md
+    // "Occluders a person touches"): a candidate that holds the centroid of
+    // a person found in the last frame keeps only its points within this
+    // depth of that person; the rest (a box's front, which a person's hands
+    // on its top join to the body) is judged on its own. 0: off.
+    float bodyDepthM = 0.5f;
     // The HOG rejector: on by default with `hog` (null: the shipped model,
     // HogModel::simDefault()); useHog = false stops the cascade before it.
     bool useHog = true;
@@ -158,14 +164,16 @@ class Localizer {
   LocalizationResult localize(const RgbdFrame& frame);
   const Parameters& parameters() const { return p_; }
   const HogModel* hogModel() const { return hog_.get(); }  // null: no HOG stage
-  // Forgets the planes followed from earlier frames (a new sequence).
-  void reset() { planes_.reset(); }
+  // Forgets the planes and the people followed from earlier frames (a new
+  // sequence).
+  void reset() { planes_.reset(), lastPeople_.clear(); }
 
  private:
   Parameters p_;
   PlaneRemoval planes_;
   DepthOfInterest doi_;
   std::shared_ptr<const HogModel> hog_;
+  std::vector<Vec3> lastPeople_;  // centroids of the last frame's people
 };
 
 }  // namespace adhuc::localization
