@@ -31,15 +31,16 @@ const std::vector<adhuc::RgbdFrame>& frames() {
   return fs;
 }
 
-template <typename L>
-void run(benchmark::State& state, L& loc, bool track) {
+template <typename Make>
+void run(benchmark::State& state, Make make, bool track) {
   const auto& fs = frames();  // rendered before timing
+  auto loc = make();
   adhuc::tracking::Tracker tracker;
   std::size_t i = 0, people = 0, reported = 0;
   for (auto _ : state) {
     if (i % fs.size() == 0) {
       state.PauseTiming();
-      loc = L();
+      loc = make();
       tracker.reset();
       state.ResumeTiming();
     }
@@ -58,26 +59,38 @@ void run(benchmark::State& state, L& loc, bool track) {
   if (track) state.counters["reported_per_frame"] = double(reported) / double(state.iterations());
 }
 
+using adhuc::localization::Localizer;
+
 void BM_LocalizeAndTrack(benchmark::State& state) {
-  adhuc::localization::Localizer loc;
-  run(state, loc, true);
+  run(
+      state, [] { return Localizer(); }, true);
+}
+
+// The same without the person-aware cut at the body's depth
+// (Localizer::Parameters::bodyDepthM = 0), for what that cut costs.
+void BM_LocalizeAndTrack_NoBodyDepthCut(benchmark::State& state) {
+  Localizer::Parameters p;
+  p.bodyDepthM = 0;
+  run(
+      state, [p] { return Localizer(p); }, true);
 }
 
 void BM_LocalizeOnly(benchmark::State& state) {
-  adhuc::localization::Localizer loc;
-  run(state, loc, false);
+  run(
+      state, [] { return Localizer(); }, false);
 }
 
 // The sliding-window baseline (800 windows), for the ratio.
 void BM_BaselineHogSlidingWindows(benchmark::State& state) {
-  adhuc::localization::BaselineLocalizer loc;
-  run(state, loc, false);
+  run(
+      state, [] { return adhuc::localization::BaselineLocalizer(); }, false);
 }
 
 }  // namespace
 
 // One thread, wall and CPU time: the target is per core.
 BENCHMARK(BM_LocalizeAndTrack)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LocalizeAndTrack_NoBodyDepthCut)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeOnly)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BaselineHogSlidingWindows)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
