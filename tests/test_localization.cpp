@@ -17,19 +17,27 @@ using namespace adhuc::localization;
 
 namespace {
 
+// Pixel (x, y)'s camera ray (its camera z is 1, so the ray parameter is the
+// depth) in a level frame (y down) of a camera pitched down by `pitchDeg`.
+struct LevelRay {
+  float x, y, z;
+};
+LevelRay levelRay(const RgbdFrame& f, int x, int y, float pitchDeg) {
+  const float p = pitchDeg * float(M_PI) / 180.0f;
+  const float rx = float((x - f.camera.cx) / f.camera.fx),
+              ry = float((y - f.camera.cy) / f.camera.fy);
+  return {rx, ry * std::cos(p) + std::sin(p), -ry * std::sin(p) + std::cos(p)};
+}
+
 // A floor seen by a camera `height` m above it, pitched down by `pitchDeg`,
 // with an upright cylinder 0.5 m across and 1.7 m tall (person-sized, curved
 // like a body) standing 3 m ahead.
 RgbdFrame floorScene(float height, float pitchDeg, bool withObject) {
   RgbdFrame f;
   f.depthM = Image<float>(f.camera.width, f.camera.height, 0.0f);
-  const float p = pitchDeg * float(M_PI) / 180.0f;
   for (int y = 0; y < f.camera.height; ++y)
     for (int x = 0; x < f.camera.width; ++x) {
-      // Ray in the camera frame, then into a level frame (y down).
-      const float rx = float((x - f.camera.cx) / f.camera.fx),
-                  ry = float((y - f.camera.cy) / f.camera.fy);
-      const float ly = ry * std::cos(p) + std::sin(p), lz = -ry * std::sin(p) + std::cos(p);
+      const auto [rx, ly, lz] = levelRay(f, x, y, pitchDeg);
       float t = ly > 1e-4f ? height / ly : 1e9f;  // floor at level y = height
       if (withObject) {  // x^2 + (z - 3)^2 = 0.25^2 along the ray (rx, ly, lz) t
         const float a = rx * rx + lz * lz, b = -6.0f * lz, c = 9.0f - 0.0625f;
@@ -71,12 +79,9 @@ float enterBox(float rx, float ly, float lz, const LevelBox& b) {
 // cylinder (0.25 m radius, 1.7 m tall, centre 3 m ahead), with boxes.
 RgbdFrame furnishedScene(const std::vector<LevelBox>& boxes) {
   RgbdFrame f = floorScene(1.2f, 10.0f, true);
-  const float p = 10.0f * float(M_PI) / 180.0f;
   for (int y = 0; y < f.camera.height; ++y)
     for (int x = 0; x < f.camera.width; ++x) {
-      const float rx = float((x - f.camera.cx) / f.camera.fx),
-                  ry = float((y - f.camera.cy) / f.camera.fy);
-      const float ly = ry * std::cos(p) + std::sin(p), lz = -ry * std::sin(p) + std::cos(p);
+      const auto [rx, ly, lz] = levelRay(f, x, y, 10.0f);
       float& t = f.depthM.at(x, y);
       for (const auto& b : boxes) {
         const float tb = enterBox(rx, ly, lz, b);
@@ -165,16 +170,20 @@ TEST(Localizer, AnOccluderThePersonTouchesIsCutOffAtTheBodysDepth) {
   Localizer loc(p);
   const auto first = loc.localize(alone);
   ASSERT_EQ(first.people.size(), 1u);
-  const float centroidZ = first.people[0].centroid[2];
   // Nothing beyond the body: the same person the next frame.
   const auto again = loc.localize(alone);
   ASSERT_EQ(again.people.size(), 1u);
   EXPECT_EQ(again.people[0].points, first.people[0].points);
+  const float centroidZ = again.people[0].centroid[2];  // what the next frame's cut uses
 
   const auto cut = loc.localize(touching);
   const Candidate* person = personIn(cut);
   ASSERT_NE(person, nullptr);
-  EXPECT_GE(person->min[2], centroidZ - loc.parameters().bodyDepthM - 0.02f);
+  const float bodyDepth = loc.parameters().bodyDepthM;
+  auto withinBody = [&](int i) {
+    return std::abs(cut.cloud.points[std::size_t(i)][2] - centroidZ) <= bodyDepth;
+  };
+  for (int i : person->points) ASSERT_TRUE(withinBody(i));
   // The box's front is a candidate of its own, as tall as the box.
   bool front = false;
   for (const auto* list : {&cut.people, &cut.rejected})
@@ -182,7 +191,7 @@ TEST(Localizer, AnOccluderThePersonTouchesIsCutOffAtTheBodysDepth) {
       if (&c != person && c.min[2] < 2.2f && c.points.size() >= 120u) {
         front = true;
         EXPECT_NEAR(c.topHeightM, 0.55f, 0.05f);
-        EXPECT_LE(c.max[2], centroidZ - loc.parameters().bodyDepthM + 0.02f);
+        for (int i : c.points) ASSERT_FALSE(withinBody(i));
       }
   EXPECT_TRUE(front);
 

@@ -178,7 +178,7 @@ void cutAtBodyDepth(const Localizer::Parameters& p, const std::vector<Vec3>& las
                     std::vector<Candidate>& candidates, const OrganizedCloud& cloud,
                     const LocalizationResult& res, const Vec3& lateral, Reject&& reject) {
   if (!(p.bodyDepthM > 0) || lastPeople.empty()) return;
-  const float motion = 0.15f;  // 4.5 m/s at 30 Hz: how far a centroid moves in a frame
+  const float motion = p.bodyMotionM;
   std::vector<Candidate> cutOff;
   for (auto& c : candidates) {
     std::vector<float> owners;  // depths of the last frame's people inside it

@@ -152,6 +152,9 @@ class Localizer {
     // depth of that person; the rest (a box's front, which a person's hands
     // on its top join to the body) is judged on its own. 0: off.
     float bodyDepthM = 0.5f;
+    // How far a person's centroid may move between frames and still own the
+    // candidate that holds it (4.5 m/s at 30 Hz).
+    float bodyMotionM = 0.15f;
     // The HOG rejector: on by default with `hog` (null: the shipped model,
     // HogModel::simDefault()); useHog = false stops the cascade before it.
     bool useHog = true;
