@@ -75,6 +75,15 @@ void BM_LocalizeAndTrack_NoBodyDepthCut(benchmark::State& state) {
       state, [p] { return Localizer(p); }, true);
 }
 
+// The same without the person-aware merge of a body's parts
+// (Localizer::Parameters::lastPersonMergeM = 0), for what that merge costs.
+void BM_LocalizeAndTrack_NoLastPersonMerge(benchmark::State& state) {
+  Localizer::Parameters p;
+  p.lastPersonMergeM = 0;
+  run(
+      state, [p] { return Localizer(p); }, true);
+}
+
 void BM_LocalizeOnly(benchmark::State& state) {
   run(
       state, [] { return Localizer(); }, false);
@@ -91,6 +100,7 @@ void BM_BaselineHogSlidingWindows(benchmark::State& state) {
 // One thread, wall and CPU time: the target is per core.
 BENCHMARK(BM_LocalizeAndTrack)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeAndTrack_NoBodyDepthCut)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LocalizeAndTrack_NoLastPersonMerge)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeOnly)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BaselineHogSlidingWindows)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

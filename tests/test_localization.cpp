@@ -91,6 +91,35 @@ RgbdFrame furnishedScene(const std::vector<LevelBox>& boxes) {
   return f;
 }
 
+// The ray parameter where the ray (rx, ly, lz) from the camera first meets
+// the upright cylinder x^2 + (z - cz)^2 = r^2 between levels y0 < y1 (y
+// down), or a large value.
+float enterCylinder(float rx, float ly, float lz, float cz, float r, float y0, float y1) {
+  const float a = rx * rx + lz * lz, b = -2.0f * cz * lz, c = cz * cz - r * r;
+  const float disc = b * b - 4 * a * c;
+  if (disc < 0) return 1e9f;
+  const float t = (-b - std::sqrt(disc)) / (2 * a), y = ly * t;
+  return t > 0 && y > y0 && y < y1 ? t : 1e9f;
+}
+
+// floorScene's camera and floor with a person bending forward, made of two
+// cylinders: legs (0.15 m radius, up to 0.9 m, centre 3.1 m ahead) and a
+// torso brought forward over them (0.2 m radius, 0.9 to 1.45 m, centre
+// 2.75 m ahead). The torso's front lies 0.4 m before the legs': a depth jump.
+RgbdFrame bendingScene() {
+  const float h = 1.2f;
+  RgbdFrame f = floorScene(h, 10.0f, false);
+  for (int y = 0; y < f.camera.height; ++y)
+    for (int x = 0; x < f.camera.width; ++x) {
+      const auto [rx, ly, lz] = levelRay(f, x, y, 10.0f);
+      const float t = std::min(enterCylinder(rx, ly, lz, 3.1f, 0.15f, h - 0.9f, h),
+                               enterCylinder(rx, ly, lz, 2.75f, 0.2f, h - 1.45f, h - 0.9f));
+      float& d = f.depthM.at(x, y);
+      if (t < (d > 0 ? d : 1e9f)) d = t;
+    }
+  return f;
+}
+
 }  // namespace
 
 TEST(DepthOfInterest, EachDensityMaximumIsAMetreWideInterval) {
@@ -210,6 +239,50 @@ TEST(Localizer, AnOccluderThePersonTouchesIsCutOffAtTheBodysDepth) {
   joined = personIn(kept);
   ASSERT_NE(joined, nullptr);
   EXPECT_LT(joined->min[2], 2.2f);
+}
+
+TEST(Localizer, PartsOfABodyTheLastFrameSawWholeAreOneCandidate) {
+  const RgbdFrame standing = floorScene(1.2f, 10.0f, true), bending = bendingScene();
+  auto all = [](const LocalizationResult& r) {
+    std::vector<const Candidate*> out;
+    for (const auto* list : {&r.people, &r.rejected})
+      for (const auto& c : *list)
+        if (c.points.size() >= 120u) out.push_back(&c);
+    return out;
+  };
+  auto groundGap = [](const Candidate& a, const Candidate& b) {
+    return std::hypot(a.centroid[0] - b.centroid[0], a.centroid[2] - b.centroid[2]);
+  };
+  // Seen alone, the bent body is two pieces, torso and legs, whose centroids
+  // are too far apart for the generic merge.
+  Localizer fresh;
+  const auto alone = fresh.localize(bending);
+  const auto apart = all(alone);
+  ASSERT_EQ(apart.size(), 2u);
+  EXPECT_GT(groundGap(*apart[0], *apart[1]), fresh.parameters().mergeDistanceM);
+
+  // After a frame that saw the person whole, both pieces lie within 0.3 m of
+  // where the body was: one candidate, torso and legs, as tall as the torso.
+  Localizer loc;
+  ASSERT_EQ(loc.localize(standing).people.size(), 1u);
+  const auto withMemory = loc.localize(bending);
+  const auto joined = all(withMemory);
+  ASSERT_EQ(joined.size(), 1u);
+  EXPECT_EQ(joined[0]->points.size(), apart[0]->points.size() + apart[1]->points.size());
+  EXPECT_NEAR(joined[0]->topHeightM, 1.45f, 0.05f);
+  EXPECT_LT(joined[0]->min[2], 2.7f);  // the torso's front
+  EXPECT_GT(joined[0]->max[2], 3.0f);  // the legs
+
+  // Forgotten (reset) or switched off: two pieces again.
+  loc.reset();
+  const auto forgotten = loc.localize(bending);
+  EXPECT_EQ(all(forgotten).size(), 2u);
+  Localizer::Parameters off;
+  off.lastPersonMergeM = 0;
+  Localizer noMerge(off);
+  noMerge.localize(standing);
+  const auto unmerged = noMerge.localize(bending);
+  EXPECT_EQ(all(unmerged).size(), 2u);
 }
 
 // The one rule for frames without color (SelectedLocalizer): recognition

@@ -163,6 +163,72 @@ using detail::sub;
 
 namespace {
 
+// The squared distance of two points on the ground plane (the vertical
+// extent of a body changes with its pose); without a ground, on the
+// camera's horizontal.
+float groundDistanceSq(const Vec3& a, const Vec3& b, const std::optional<Plane>& ground) {
+  Vec3 d = sub(a, b);
+  if (ground) {
+    const float k = dot(d, ground->normal);
+    d = sub(d, {ground->normal[0] * k, ground->normal[1] * k, ground->normal[2] * k});
+  } else {
+    d[1] = 0;
+  }
+  return dot(d, d);
+}
+
+// Person-aware merge (docs/localization.md "Parts of a body the last frame
+// saw whole"). The generic merge joins pieces whose centroids nearly
+// coincide; a person bending forward puts the torso in front of the legs,
+// a depth jump at the hips splits them, and the two centroids (torso
+// forward, legs behind) lie farther apart than that, while each still lies
+// within it of where the whole body was one frame ago. Such pieces join the
+// largest of them, nearest first, as long as the body stays no wider than
+// one person: people who were one candidate last frame and have stepped
+// apart, or who were split at their heads this frame, are not joined back.
+// Each piece goes to its nearest last person only.
+void mergeAroundLastPeople(const Localizer::Parameters& p, const std::vector<Vec3>& lastPeople,
+                           std::vector<Candidate>& candidates, const OrganizedCloud& cloud,
+                           const std::optional<Plane>& ground, const Vec3& lateral) {
+  if (!(p.lastPersonMergeM > 0) || lastPeople.empty() || candidates.size() < 2) return;
+  const float radiusSq = p.lastPersonMergeM * p.lastPersonMergeM;
+  std::vector<int> ownerOf(candidates.size(), -1);
+  std::vector<float> distSq(candidates.size(), radiusSq);
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    for (std::size_t q = 0; q < lastPeople.size(); ++q) {
+      const float d = groundDistanceSq(candidates[c].centroid, lastPeople[q], ground);
+      if (d < distSq[c]) distSq[c] = d, ownerOf[c] = int(q);
+    }
+  std::vector<char> gone(candidates.size(), 0);
+  for (std::size_t q = 0; q < lastPeople.size(); ++q) {
+    std::vector<std::size_t> pieces;
+    for (std::size_t c = 0; c < candidates.size(); ++c)
+      if (ownerOf[c] == int(q)) pieces.push_back(c);
+    if (pieces.size() < 2) continue;
+    const auto body = *std::max_element(pieces.begin(), pieces.end(), [&](auto a, auto b) {
+      return candidates[a].points.size() < candidates[b].points.size();
+    });
+    std::sort(pieces.begin(), pieces.end(), [&](auto a, auto b) { return distSq[a] < distSq[b]; });
+    for (std::size_t c : pieces) {
+      if (c == body) continue;
+      Candidate joined = candidates[body];
+      joined.points.insert(joined.points.end(), candidates[c].points.begin(),
+                           candidates[c].points.end());
+      measure(joined, cloud, ground, lateral);
+      if (joined.widthM > p.maxPersonWidthM) continue;
+      candidates[body] = std::move(joined);
+      gone[c] = 1;
+    }
+  }
+  std::size_t kept = 0;
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    if (!gone[c]) {
+      if (kept != c) candidates[kept] = std::move(candidates[c]);
+      ++kept;
+    }
+  candidates.resize(kept);
+}
+
 // Person-aware segmentation (docs/localization.md "Occluders a person
 // touches"). A person found in the last frame owns the candidate that holds
 // its centroid (within a margin for its motion), and a body reaches no
@@ -396,15 +462,8 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   for (auto& c : split) {
     Candidate* into = nullptr;
     for (auto& m : merged) {
-      Vec3 d = sub(c.centroid, m.centroid);
-      if (res.ground) {
-        const float k = dot(d, res.ground->normal);
-        d = sub(d,
-                {res.ground->normal[0] * k, res.ground->normal[1] * k, res.ground->normal[2] * k});
-      } else {
-        d[1] = 0;
-      }
-      if (dot(d, d) < p_.mergeDistanceM * p_.mergeDistanceM) {
+      if (groundDistanceSq(c.centroid, m.centroid, res.ground) <
+          p_.mergeDistanceM * p_.mergeDistanceM) {
         into = &m;
         break;
       }
@@ -416,6 +475,7 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
     into->points.insert(into->points.end(), c.points.begin(), c.points.end());
     measure(*into, cloud, res.ground, lateral);
   }
+  mergeAroundLastPeople(p_, lastPeople_, merged, cloud, res.ground, lateral);
   cutAtBodyDepth(p_, lastPeople_, merged, cloud, res, lateral, reject);
   lap(2);
   // The rejector cascade, cheap first.

@@ -155,6 +155,13 @@ class Localizer {
     // How far a person's centroid may move between frames and still own the
     // candidate that holds it (4.5 m/s at 30 Hz).
     float bodyMotionM = 0.15f;
+    // Person-aware merge (not in the paper; docs/localization.md "Parts of a
+    // body the last frame saw whole"): pieces whose centroids lie within this
+    // distance on the ground of one person found in the last frame are that
+    // person's body, split by a new depth jump (a bending torso comes
+    // forward of the legs), and join, even where their centroids are farther
+    // apart than mergeDistanceM. 0: off.
+    float lastPersonMergeM = 0.3f;
     // The HOG rejector: on by default with `hog` (null: the shipped model,
     // HogModel::simDefault()); useHog = false stops the cascade before it.
     bool useHog = true;
