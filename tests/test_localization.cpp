@@ -92,10 +92,10 @@ RgbdFrame furnishedScene(const std::vector<LevelBox>& boxes) {
 }
 
 // The ray parameter where the ray (rx, ly, lz) from the camera first meets
-// the upright cylinder x^2 + (z - cz)^2 = r^2 between levels y0 < y1 (y
-// down), or a large value.
-float enterCylinder(float rx, float ly, float lz, float cz, float r, float y0, float y1) {
-  const float a = rx * rx + lz * lz, b = -2.0f * cz * lz, c = cz * cz - r * r;
+// the upright cylinder (x - cx)^2 + (z - cz)^2 = r^2 between levels y0 < y1
+// (y down), or a large value.
+float enterCylinder(float rx, float ly, float lz, float cx, float cz, float r, float y0, float y1) {
+  const float a = rx * rx + lz * lz, b = -2.0f * (cx * rx + cz * lz), c = cx * cx + cz * cz - r * r;
   const float disc = b * b - 4 * a * c;
   if (disc < 0) return 1e9f;
   const float t = (-b - std::sqrt(disc)) / (2 * a), y = ly * t;
@@ -112,8 +112,26 @@ RgbdFrame bendingScene() {
   for (int y = 0; y < f.camera.height; ++y)
     for (int x = 0; x < f.camera.width; ++x) {
       const auto [rx, ly, lz] = levelRay(f, x, y, 10.0f);
-      const float t = std::min(enterCylinder(rx, ly, lz, 3.1f, 0.15f, h - 0.9f, h),
-                               enterCylinder(rx, ly, lz, 2.75f, 0.2f, h - 1.45f, h - 0.9f));
+      const float t = std::min(enterCylinder(rx, ly, lz, 0, 3.1f, 0.15f, h - 0.9f, h),
+                               enterCylinder(rx, ly, lz, 0, 2.75f, 0.2f, h - 1.45f, h - 0.9f));
+      float& d = f.depthM.at(x, y);
+      if (t < (d > 0 ? d : 1e9f)) d = t;
+    }
+  return f;
+}
+
+// floorScene's camera and floor with two upright cylinders side by side
+// (0.15 m radius, 1.7 m tall, centres 3 m ahead at x = -halfGap and
+// +halfGap): two pieces around where floorScene's one person stands, apart
+// in the image, as wide together as 2 halfGap + 0.3 m.
+RgbdFrame sideBySideScene(float halfGap) {
+  const float h = 1.2f;
+  RgbdFrame f = floorScene(h, 10.0f, false);
+  for (int y = 0; y < f.camera.height; ++y)
+    for (int x = 0; x < f.camera.width; ++x) {
+      const auto [rx, ly, lz] = levelRay(f, x, y, 10.0f);
+      const float t = std::min(enterCylinder(rx, ly, lz, -halfGap, 3.0f, 0.15f, h - 1.7f, h),
+                               enterCylinder(rx, ly, lz, halfGap, 3.0f, 0.15f, h - 1.7f, h));
       float& d = f.depthM.at(x, y);
       if (t < (d > 0 ? d : 1e9f)) d = t;
     }
@@ -283,6 +301,54 @@ TEST(Localizer, PartsOfABodyTheLastFrameSawWholeAreOneCandidate) {
   noMerge.localize(standing);
   const auto unmerged = noMerge.localize(bending);
   EXPECT_EQ(all(unmerged).size(), 2u);
+}
+
+// The merge's width limit: pieces around where one person stood last frame
+// join only while the body stays no wider than one person
+// (maxPersonWidthM). Two pieces 0.34 m apart (wider apart than the generic
+// merge joins) make a 0.64 m body and join; 0.5 m apart they would make a
+// 0.8 m one (two people who stepped apart, or a pair split at their heads)
+// and stay two, though each lies within lastPersonMergeM of the last
+// person.
+TEST(Localizer, PiecesAroundALastPersonJoinOnlyAsWideAsOnePerson) {
+  const RgbdFrame standing = floorScene(1.2f, 10.0f, true);
+  auto pieces = [](const LocalizationResult& r) {
+    std::vector<const Candidate*> out;
+    for (const auto* list : {&r.people, &r.rejected})
+      for (const auto& c : *list)
+        if (c.points.size() >= 120u) out.push_back(&c);
+    return out;
+  };
+  for (const float halfGap : {0.17f, 0.25f}) {
+    SCOPED_TRACE(halfGap);
+    const RgbdFrame scene = sideBySideScene(halfGap);
+    Localizer fresh;
+    const auto alone = fresh.localize(scene);
+    const auto apart = pieces(alone);
+    ASSERT_EQ(apart.size(), 2u);
+    const float gap = std::hypot(apart[0]->centroid[0] - apart[1]->centroid[0],
+                                 apart[0]->centroid[2] - apart[1]->centroid[2]);
+    EXPECT_GT(gap, fresh.parameters().mergeDistanceM);
+
+    Localizer loc;
+    const auto first = loc.localize(standing);
+    ASSERT_EQ(first.people.size(), 1u);
+    const auto& last = first.people[0].centroid;
+    for (const Candidate* c : apart)
+      EXPECT_LT(std::hypot(c->centroid[0] - last[0], c->centroid[2] - last[2]),
+                loc.parameters().lastPersonMergeM);
+    const auto next = loc.localize(scene);
+    const auto after = pieces(next);
+    const float together = 2 * halfGap + 0.3f;
+    if (together <= loc.parameters().maxPersonWidthM) {
+      ASSERT_EQ(after.size(), 1u);
+      EXPECT_EQ(after[0]->points.size(), apart[0]->points.size() + apart[1]->points.size());
+      EXPECT_NEAR(after[0]->widthM, together, 0.05f);
+    } else {
+      ASSERT_EQ(after.size(), 2u);
+      for (const Candidate* c : after) EXPECT_NEAR(c->widthM, 0.3f, 0.05f);
+    }
+  }
 }
 
 // The one rule for frames without color (SelectedLocalizer): recognition
