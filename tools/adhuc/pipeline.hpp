@@ -6,6 +6,7 @@
 #include <chrono>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,10 @@ struct PipelineOptions {
   std::int64_t maxFrames = -1;   // per sequence
   std::size_t maxSequences = 0;  // 0: all
   int confirm = -1;              // Tracker::Parameters::confirmFrames; -1: its default
+  // The engine localizer's person-aware segmentation (not in the paper;
+  // docs/localization.md): Localizer::Parameters::bodyDepthM and
+  // lastPersonMergeM, 0 turns each off; unset: the defaults.
+  std::optional<float> bodyDepthM, lastPersonMergeM;
   std::optional<armi::Split> split;
 };
 
@@ -53,6 +58,10 @@ inline bool pipelineOption(const std::vector<std::string>& args, std::size_t& i,
     o.maxFrames = std::int64_t(parseNumber(a, value()));
   } else if (a == "--confirm") {
     o.confirm = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 1000));
+  } else if (a == "--body-depth" || a == "--last-person-merge") {
+    const double m = parseReal(cmd + ": " + a, value());
+    if (m < 0 || m > 10) usageError(cmd + ": " + a + " needs metres from 0 (off) to 10");
+    (a == "--body-depth" ? o.bodyDepthM : o.lastPersonMergeM) = float(m);
   } else if (a == "--sequences") {
     o.maxSequences = std::size_t(parseNumber(a, value()));
   } else if (a == "--split") {
@@ -101,8 +110,17 @@ inline std::string describe(const localization::SelectedLocalizer& l) {
   if (const auto* b = l.baseline())
     return "baseline HOG sliding windows (" + std::to_string(b->windowsPerFrame()) +
            " windows per frame, stride " + std::to_string(b->stride()) + ")";
+  const auto& p = l.engine()->parameters();
+  auto metres = [](float m) {
+    if (!(m > 0)) return std::string("off");
+    std::ostringstream s;
+    s << m << " m";
+    return s.str();
+  };
   return std::string("AdHuC, HOG rejector: ") +
-         (l.engine()->hogModel() ? l.engine()->hogModel()->name : "none");
+         (l.engine()->hogModel() ? l.engine()->hogModel()->name : "none") +
+         ", body depth cut: " + metres(p.bodyDepthM) +
+         ", last-person merge: " + metres(p.lastPersonMergeM);
 }
 
 inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
@@ -113,6 +131,8 @@ inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
     p.hog = std::make_shared<const localization::HogModel>(
         localization::HogModel::fromSpec(o.rejector));
   }
+  if (o.bodyDepthM) p.bodyDepthM = *o.bodyDepthM;
+  if (o.lastPersonMergeM) p.lastPersonMergeM = *o.lastPersonMergeM;
   return p;
 }
 

@@ -215,7 +215,7 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
   std::cout << std::fixed << std::setprecision(3);
   std::cout << "## Tracking: " << source << "\n\n"
             << sequences.size() << " sequences, " << frames << " frames, localizer: " << hogName
-            << (hogSkipped ? " (skipped on " + std::to_string(hogSkipped) + " frames)" : "")
+            << (hogSkipped ? " (HOG skipped on " + std::to_string(hogSkipped) + " frames)" : "")
             << "\n\n| precision | recall | MOTA | IDF1 | ID switches | TP | FP | FN |\n"
             << "|---|---|---|---|---|---|---|---|\n"
             << "| " << m.precision << " | " << m.recall << " | " << m.mota << " | " << m.idf1
