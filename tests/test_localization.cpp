@@ -138,6 +138,20 @@ RgbdFrame sideBySideScene(float halfGap) {
   return f;
 }
 
+// Every candidate of a frame big enough to be judged (at least minPoints),
+// accepted or rejected: the pieces segmentation made.
+std::vector<const Candidate*> piecesOf(const LocalizationResult& r) {
+  const auto minPoints = std::size_t(Localizer::Parameters{}.minPoints);
+  std::vector<const Candidate*> out;
+  for (const auto* list : {&r.people, &r.rejected})
+    for (const auto& c : *list)
+      if (c.points.size() >= minPoints) out.push_back(&c);
+  return out;
+}
+
+// The distance of two points on a level floor (floorScene's y is vertical).
+float groundGap(const Vec3& a, const Vec3& b) { return std::hypot(a[0] - b[0], a[2] - b[2]); }
+
 }  // namespace
 
 TEST(DepthOfInterest, EachDensityMaximumIsAMetreWideInterval) {
@@ -261,30 +275,20 @@ TEST(Localizer, AnOccluderThePersonTouchesIsCutOffAtTheBodysDepth) {
 
 TEST(Localizer, PartsOfABodyTheLastFrameSawWholeAreOneCandidate) {
   const RgbdFrame standing = floorScene(1.2f, 10.0f, true), bending = bendingScene();
-  auto all = [](const LocalizationResult& r) {
-    std::vector<const Candidate*> out;
-    for (const auto* list : {&r.people, &r.rejected})
-      for (const auto& c : *list)
-        if (c.points.size() >= 120u) out.push_back(&c);
-    return out;
-  };
-  auto groundGap = [](const Candidate& a, const Candidate& b) {
-    return std::hypot(a.centroid[0] - b.centroid[0], a.centroid[2] - b.centroid[2]);
-  };
   // Seen alone, the bent body is two pieces, torso and legs, whose centroids
   // are too far apart for the generic merge.
   Localizer fresh;
   const auto alone = fresh.localize(bending);
-  const auto apart = all(alone);
+  const auto apart = piecesOf(alone);
   ASSERT_EQ(apart.size(), 2u);
-  EXPECT_GT(groundGap(*apart[0], *apart[1]), fresh.parameters().mergeDistanceM);
+  EXPECT_GT(groundGap(apart[0]->centroid, apart[1]->centroid), fresh.parameters().mergeDistanceM);
 
   // After a frame that saw the person whole, both pieces lie within 0.3 m of
   // where the body was: one candidate, torso and legs, as tall as the torso.
   Localizer loc;
   ASSERT_EQ(loc.localize(standing).people.size(), 1u);
   const auto withMemory = loc.localize(bending);
-  const auto joined = all(withMemory);
+  const auto joined = piecesOf(withMemory);
   ASSERT_EQ(joined.size(), 1u);
   EXPECT_EQ(joined[0]->points.size(), apart[0]->points.size() + apart[1]->points.size());
   EXPECT_NEAR(joined[0]->topHeightM, 1.45f, 0.05f);
@@ -294,13 +298,13 @@ TEST(Localizer, PartsOfABodyTheLastFrameSawWholeAreOneCandidate) {
   // Forgotten (reset) or switched off: two pieces again.
   loc.reset();
   const auto forgotten = loc.localize(bending);
-  EXPECT_EQ(all(forgotten).size(), 2u);
+  EXPECT_EQ(piecesOf(forgotten).size(), 2u);
   Localizer::Parameters off;
   off.lastPersonMergeM = 0;
   Localizer noMerge(off);
   noMerge.localize(standing);
   const auto unmerged = noMerge.localize(bending);
-  EXPECT_EQ(all(unmerged).size(), 2u);
+  EXPECT_EQ(piecesOf(unmerged).size(), 2u);
 }
 
 // The merge's width limit: pieces around where one person stood last frame
@@ -312,33 +316,23 @@ TEST(Localizer, PartsOfABodyTheLastFrameSawWholeAreOneCandidate) {
 // person.
 TEST(Localizer, PiecesAroundALastPersonJoinOnlyAsWideAsOnePerson) {
   const RgbdFrame standing = floorScene(1.2f, 10.0f, true);
-  auto pieces = [](const LocalizationResult& r) {
-    std::vector<const Candidate*> out;
-    for (const auto* list : {&r.people, &r.rejected})
-      for (const auto& c : *list)
-        if (c.points.size() >= 120u) out.push_back(&c);
-    return out;
-  };
   for (const float halfGap : {0.17f, 0.25f}) {
     SCOPED_TRACE(halfGap);
     const RgbdFrame scene = sideBySideScene(halfGap);
     Localizer fresh;
     const auto alone = fresh.localize(scene);
-    const auto apart = pieces(alone);
+    const auto apart = piecesOf(alone);
     ASSERT_EQ(apart.size(), 2u);
-    const float gap = std::hypot(apart[0]->centroid[0] - apart[1]->centroid[0],
-                                 apart[0]->centroid[2] - apart[1]->centroid[2]);
-    EXPECT_GT(gap, fresh.parameters().mergeDistanceM);
+    EXPECT_GT(groundGap(apart[0]->centroid, apart[1]->centroid), fresh.parameters().mergeDistanceM);
 
     Localizer loc;
     const auto first = loc.localize(standing);
     ASSERT_EQ(first.people.size(), 1u);
     const auto& last = first.people[0].centroid;
     for (const Candidate* c : apart)
-      EXPECT_LT(std::hypot(c->centroid[0] - last[0], c->centroid[2] - last[2]),
-                loc.parameters().lastPersonMergeM);
+      EXPECT_LT(groundGap(c->centroid, last), loc.parameters().lastPersonMergeM);
     const auto next = loc.localize(scene);
-    const auto after = pieces(next);
+    const auto after = piecesOf(next);
     const float together = 2 * halfGap + 0.3f;
     if (together <= loc.parameters().maxPersonWidthM) {
       ASSERT_EQ(after.size(), 1u);
