@@ -51,6 +51,10 @@ adhuc_embed_text(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp
   INPUT ${CMAKE_CURRENT_SOURCE_DIR}/models/hog_rejector_sim.json
   FUNCTION embeddedSimRejectorModel)
+adhuc_embed_text(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_window_model.cpp
+  INPUT ${CMAKE_CURRENT_SOURCE_DIR}/models/baseline_windows_sim.json
+  FUNCTION embeddedSimWindowModel)
 
 # A shared library: its dependencies (OpenCL, OpenCV, PCL, ...) stay private,
 # so a user's project needs none of their packages to link against it.
@@ -100,11 +104,13 @@ add_library(adhuc SHARED
   host/localization/localizer.cpp
   host/localization/hog_rejector.cpp
   host/localization/rejector_training.cpp
+  host/localization/window_training.cpp
   host/localization/baseline_localizer.cpp
   host/tracking/online_boosting.cpp
   host/tracking/tracker.cpp
   host/evaluation/tracking_metrics.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp)
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_window_model.cpp)
 add_library(adhuc::adhuc ALIAS adhuc)
 target_include_directories(adhuc
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

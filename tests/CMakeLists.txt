@@ -24,6 +24,7 @@ add_executable(adhuc_tests
   test_localization.cpp
   test_tracking.cpp
   test_hog_rejector.cpp
+  test_window_training.cpp
   test_features.cpp
   test_recognition.cpp
   test_fuzz_regressions.cpp
@@ -47,6 +48,7 @@ target_compile_definitions(adhuc_tests PRIVATE
   ADHUC_CLI_PATH="$<TARGET_FILE:adhuc_cli>"
   ADHUC_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   ADHUC_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz"
+  ADHUC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   $<$<BOOL:${ADHUC_WITH_OPENCL}>:ADHUC_HAVE_OPENCL=1 CL_TARGET_OPENCL_VERSION=120>)
 if(ADHUC_WITH_OPENCL)
   target_link_libraries(adhuc_tests PRIVATE OpenCL::OpenCL)

@@ -228,6 +228,40 @@ TEST(Cli, TrainRejectorWritesAModelTheLocalizerTakes) {
   std::filesystem::remove_all(dir);
 }
 
+// The baseline's sliding-window model: trained from a labelled source, taken
+// by --baseline-model, named in what the run prints; a recognition model is
+// run only with the window model its people were found with.
+TEST(Cli, TrainBaselineWritesAModelTheBaselineTakes) {
+  const auto dir = cliTemp("trainbase");
+  const auto model = (dir / "windows.json").string();
+  Result r = run("train-baseline sim:paper:5 --split all --frames 60 --every 5 -o " + model);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("positives"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("hard"), std::string::npos) << r.output;
+  r = run("track sim:paper:5 --frames 3 --localizer baseline --baseline-model " + model);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("model: windows trained on sim:paper:5"), std::string::npos) << r.output;
+  r = run("track sim:paper:5 --frames 3 --localizer baseline");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("model: sim-windows"), std::string::npos) << r.output;
+  r = run("track sim:paper:5 --frames 1 --localizer baseline --baseline-model /nonexistent/w.json");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("/nonexistent/w.json"), std::string::npos) << r.output;
+  r = run("train-baseline sim:easy:1");
+  EXPECT_EQ(r.status, 64);  // no -o
+  // A recognition model whose people OpenCV's windows found, run with the
+  // default window model: refused, naming both.
+  nlohmann::json m;
+  std::ifstream(std::filesystem::path(ADHUC_SOURCE_DIR) / "models" / "activity_sim.json") >> m;
+  m["features"]["localizer"] = "baseline";
+  m["features"]["baseline_model"] = "opencv";
+  std::ofstream(dir / "baseline_model.json") << m.dump();
+  r = run("eval sim:easy:3 --frames 2 --model " + (dir / "baseline_model.json").string());
+  EXPECT_EQ(r.status, 64) << r.output;
+  EXPECT_NE(r.output.find("window model 'opencv'"), std::string::npos) << r.output;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, FeaturesWritesEachPersonsFeaturesAndPictures) {
   const auto dir = cliTemp("features");
   const Result r = run("features sim:easy:3 --frames 40 --out " + (dir / "f.txt").string() +

@@ -241,6 +241,22 @@ TEST(ActivityModelFile, RoundTripAndClearErrors) {
   EXPECT_EQ(cuboidBack.representation, features::Representation::DepthCuboid);
   EXPECT_EQ(cuboidBack.localizer, localization::LocalizerKind::Baseline);
   EXPECT_EQ(cuboidBack.features.cuboidSideSigmas, 12.0);
+  // The baseline's window model comes back by name; files from before it was
+  // recorded used OpenCV's; a damaged one is named.
+  EXPECT_EQ(cuboidBack.baselineModel, "opencv");  // none named: read as the older files
+  cuboid.baselineModel = "sim-windows";
+  cuboid.save(dir.path / "cuboid.json");
+  EXPECT_EQ(ActivityModel::load(dir.path / "cuboid.json").baselineModel, "sim-windows");
+  {
+    nlohmann::json j;
+    std::ifstream(dir.path / "cuboid.json") >> j;
+    j["features"].erase("baseline_model");
+    std::ofstream(dir.path / "old_baseline.json") << j.dump();
+    EXPECT_EQ(ActivityModel::load(dir.path / "old_baseline.json").baselineModel, "opencv");
+    j["features"]["baseline_model"] = 3;
+    expectError(j.dump(), "features.baseline_model: expected a model's name");
+  }
+  EXPECT_EQ(back.baselineModel, "");  // found by the engine's localizer: none
   // The cuboids' side: Dollar's 6 where a file predates it, refused out of range.
   EXPECT_EQ(back.features.cuboidSideSigmas, 6.0);
   std::string noSide = text;

@@ -8,7 +8,9 @@
 #include <opencv2/objdetect.hpp>
 
 #include "adhuc/error.hpp"
+#include "adhuc/sources/frame_source.hpp"  // DataError
 #include "localization/candidate_geometry.hpp"
+#include "localization/embedded_models.hpp"
 
 namespace adhuc::localization {
 
@@ -22,9 +24,37 @@ LocalizerKind localizerKindNamed(const std::string& name) {
   throw InvalidArgument("unknown localizer '" + name + "' (known: adhuc, baseline)");
 }
 
+std::shared_ptr<const HogModel> simWindowModel() {
+  static const std::shared_ptr<const HogModel> model = std::make_shared<const HogModel>(
+      HogModel::fromJsonText(embeddedSimWindowModel(), "models/baseline_windows_sim.json"));
+  return model;
+}
+
+std::shared_ptr<const HogModel> windowModelFromSpec(const std::string& spec) {
+  if (spec == "sim") return simWindowModel();
+  if (spec == "opencv") {
+    // The same weights as the rejector's "opencv", over whole windows.
+    HogModel m = HogModel::openCvPedestrian();
+    m.window.maskBackground = false;
+    return std::make_shared<const HogModel>(std::move(m));
+  }
+  if (spec.empty() || spec.starts_with("pcl"))
+    throw InvalidArgument(
+        "baseline window model: expected sim, opencv or a file from "
+        "train-baseline, got '" +
+        spec + "'");
+  auto m = std::make_shared<const HogModel>(HogModel::load(spec));
+  if (m->descriptor != HogDescriptor::DalalTriggs || m->window.maskBackground)
+    throw DataError(spec +
+                    ": window: not a sliding-window model (a masked or PCL-descriptor "
+                    "window is a HOG rejector; train one with train-baseline)");
+  return m;
+}
+
 SelectedLocalizer::SelectedLocalizer(LocalizerKind kind, const Localizer::Parameters& engine,
-                                     bool engineOnDepthOnly) {
-  if (kind == LocalizerKind::Baseline) baseline_.emplace();
+                                     bool engineOnDepthOnly,
+                                     const BaselineLocalizer::Parameters& baseline) {
+  if (kind == LocalizerKind::Baseline) baseline_.emplace(baseline);
   if (kind == LocalizerKind::AdHuC || engineOnDepthOnly) engine_.emplace(engine);
 }
 
@@ -35,32 +65,82 @@ LocalizationResult SelectedLocalizer::localize(const RgbdFrame& frame) {
 
 namespace {
 
-std::vector<double> scalesFor(int w, int h, double first, double step) {
+std::vector<double> scalesFor(int w, int h, int ww, int wh, double first, double step) {
   std::vector<double> s;
-  for (double k = first; w / k >= 64 && h / k >= 128; k *= step) s.push_back(k);
+  for (double k = first; w / k >= ww && h / k >= wh; k *= step) s.push_back(k);
   return s;
 }
 
-std::int64_t windowsAt(int w, int h, const std::vector<double>& scales, int stride) {
+std::int64_t windowsAt(int w, int h, int ww, int wh, const std::vector<double>& scales,
+                       int stride) {
   std::int64_t n = 0;
   for (double k : scales) {
     const int sw = int(std::lround(w / k)), sh = int(std::lround(h / k));
-    n += std::int64_t((sw - 64) / stride + 1) * ((sh - 128) / stride + 1);
+    n += std::int64_t((sw - ww) / stride + 1) * ((sh - wh) / stride + 1);
   }
   return n;
 }
 
-double iou(const cv::Rect& a, const cv::Rect& b) {
-  const double i = (a & b).area();
-  return i / (a.area() + b.area() - i);
+// The share of the weaker detection `a` that lies inside the stronger `b`.
+double overlapOfWeaker(const Rect& a, const Rect& b) {
+  const int x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
+  const int x1 = std::min(a.x + a.width, b.x + b.width),
+            y1 = std::min(a.y + a.height, b.y + b.height);
+  const double i = x1 > x0 && y1 > y0 ? double(x1 - x0) * double(y1 - y0) : 0.0;
+  return i / double(a.area());
 }
 
 }  // namespace
 
 BaselineLocalizer::BaselineLocalizer() : BaselineLocalizer(Parameters{}) {}
-BaselineLocalizer::BaselineLocalizer(Parameters p) : p_(p) {
-  if (p.windows < 1 || !(p.scaleStep > 1) || !(p.firstScale > 0))
+BaselineLocalizer::BaselineLocalizer(Parameters p) : p_(std::move(p)) {
+  if (p_.windows < 1 || !(p_.scaleStep > 1) || !(p_.firstScale > 0))
     throw InvalidArgument("BaselineLocalizer: needs windows >= 1, scaleStep > 1, firstScale > 0");
+  if (!p_.model) p_.model = simWindowModel();
+  const HogModel& m = *p_.model;
+  if (m.descriptor != HogDescriptor::DalalTriggs || m.window.maskBackground ||
+      m.weights.size() != m.featureCount())
+    throw InvalidArgument("BaselineLocalizer: model " + m.name +
+                          " is not an unmasked Dalal-Triggs window model");
+  detector_ = m.weights;
+  detector_.push_back(m.bias);  // cv::HOGDescriptor adds the last element to the sum
+}
+
+std::vector<ScoredWindow> BaselineLocalizer::scoredWindows(const Image<Rgb8>& color,
+                                                           double threshold) {
+  const int W = color.width(), H = color.height();
+  const int ww = p_.model->window.width, wh = p_.model->window.height;
+  const auto scales = scalesFor(W, H, ww, wh, p_.firstScale, p_.scaleStep);
+  if (W != width_ || H != height_) {
+    width_ = W, height_ = H;
+    stride_ = 8;
+    while (windowsAt(W, H, ww, wh, scales, stride_) > p_.windows && stride_ < 4096) stride_ += 8;
+    windowsPerFrame_ = windowsAt(W, H, ww, wh, scales, stride_);
+  }
+  cv::Mat img(H, W, CV_8UC3);
+  for (int y = 0; y < H; ++y) {
+    auto* r = img.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < W; ++x) {
+      const Rgb8& p = color.at(x, y);
+      r[x] = cv::Vec3b(p.b, p.g, p.r);
+    }
+  }
+  // Dalal and Triggs' parameters: 8x8 cells, 16x16 blocks, stride 8, 9 bins.
+  cv::HOGDescriptor hog(cv::Size(ww, wh), cv::Size(16, 16), cv::Size(8, 8), cv::Size(8, 8), 9);
+  hog.setSVMDetector(detector_);
+  std::vector<ScoredWindow> hits;
+  for (double k : scales) {
+    cv::Mat small;
+    cv::resize(img, small, cv::Size(int(std::lround(W / k)), int(std::lround(H / k))), 0, 0,
+               cv::INTER_AREA);
+    std::vector<cv::Point> found;
+    std::vector<double> weights;
+    hog.detect(small, found, weights, threshold, cv::Size(stride_, stride_));
+    for (std::size_t i = 0; i < found.size(); ++i)
+      hits.push_back(
+          {weights[i], Rect{int(found[i].x * k), int(found[i].y * k), int(ww * k), int(wh * k)}});
+  }
+  return hits;
 }
 
 LocalizationResult BaselineLocalizer::localize(const RgbdFrame& frame) {
@@ -70,51 +150,36 @@ LocalizationResult BaselineLocalizer::localize(const RgbdFrame& frame) {
   res.hogSkipped = frame.hasColor() ? "" : "depth only";
   if (!frame.hasColor()) return res;
   const int W = frame.color.width(), H = frame.color.height();
-  const auto scales = scalesFor(W, H, p_.firstScale, p_.scaleStep);
-  if (W != width_ || H != height_) {
-    width_ = W, height_ = H;
-    stride_ = 8;
-    while (windowsAt(W, H, scales, stride_) > p_.windows && stride_ < 4096) stride_ += 8;
-    windowsPerFrame_ = windowsAt(W, H, scales, stride_);
-  }
-  cv::Mat img(H, W, CV_8UC3);
-  for (int y = 0; y < H; ++y) {
-    auto* r = img.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < W; ++x) {
-      const Rgb8& p = frame.color.at(x, y);
-      r[x] = cv::Vec3b(p.b, p.g, p.r);
-    }
-  }
-  static const std::vector<float> detector = cv::HOGDescriptor::getDefaultPeopleDetector();
-  cv::HOGDescriptor hog;  // 64x128, Dalal and Triggs' parameters
-  hog.setSVMDetector(detector);
-  std::vector<std::pair<double, cv::Rect>> hits;
-  for (double k : scales) {
-    cv::Mat small;
-    cv::resize(img, small, cv::Size(int(std::lround(W / k)), int(std::lround(H / k))), 0, 0,
-               cv::INTER_AREA);
-    std::vector<cv::Point> found;
-    std::vector<double> weights;
-    hog.detect(small, found, weights, p_.hitThreshold, cv::Size(stride_, stride_));
-    for (std::size_t i = 0; i < found.size(); ++i)
-      hits.push_back({weights[i], cv::Rect(int(found[i].x * k), int(found[i].y * k), int(64 * k),
-                                           int(128 * k))});
-  }
-  // Greedy non-maximum suppression, strongest first.
-  std::sort(hits.begin(), hits.end(),
-            [](const auto& a, const auto& b) { return a.first > b.first; });
-  std::vector<std::pair<double, cv::Rect>> kept;
+  std::vector<ScoredWindow> hits = scoredWindows(frame.color, p_.model->threshold);
+  // Greedy non-maximum suppression, strongest first, by the share of the
+  // weaker box inside a stronger one (Felzenszwalb et al.'s rule, PAMI 2010,
+  // their released nms.m): intersection over union keeps a small window on
+  // a person's chest beside the large one on the whole person, each a
+  // report of its own (docs/localization.md).
+  std::stable_sort(hits.begin(), hits.end(),
+                   [](const auto& a, const auto& b) { return a.score > b.score; });
+  std::vector<ScoredWindow> kept;
   for (const auto& h : hits) {
     bool overlaps = false;
-    for (const auto& k : kept) overlaps = overlaps || iou(h.second, k.second) > p_.groupOverlap;
+    for (const auto& k : kept)
+      overlaps = overlaps || overlapOfWeaker(h.box, k.box) > p_.groupOverlap;
     if (!overlaps) kept.push_back(h);
   }
   // Each detection's points: its depth pixels near the median depth in the
-  // middle of the box (the person, not the background around them).
+  // middle of the box (the person, not the background around them). The
+  // box is the window's middle, personFraction of it each way: the share a
+  // person fills in the model's training windows (the rest is the context
+  // Dalal and Triggs keep around a person, floor and wall).
   const OrganizedCloud& cloud = res.cloud;
   const Vec3 lateral = detail::lateralAxis(std::nullopt);
-  for (const auto& [score, r] : kept) {
+  const double keep = std::clamp(double(p_.model->window.personFraction), 0.1, 1.0);
+  for (const auto& [score, window] : kept) {
+    const int pw = int(std::lround(window.width * keep)),
+              ph = int(std::lround(window.height * keep));
+    const cv::Rect r(window.x + (window.width - pw) / 2, window.y + (window.height - ph) / 2, pw,
+                     ph);
     const cv::Rect box = r & cv::Rect(0, 0, W, H);
+    if (box.empty()) continue;
     std::vector<float> zs;
     const int u0 = box.x / cloud.step, u1 = (box.x + box.width - 1) / cloud.step;
     const int v0 = box.y / cloud.step, v1 = (box.y + box.height - 1) / cloud.step;

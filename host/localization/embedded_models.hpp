@@ -5,4 +5,6 @@
 namespace adhuc {
 // models/hog_rejector_sim.json: the default HOG rejector (models/README.md).
 const std::string& embeddedSimRejectorModel();
+// models/baseline_windows_sim.json: the baseline localizer's default window model.
+const std::string& embeddedSimWindowModel();
 }  // namespace adhuc

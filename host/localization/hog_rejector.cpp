@@ -115,9 +115,12 @@ HogModel HogModel::load(const std::filesystem::path& path) {
 
 std::shared_ptr<const HogModel> HogModel::simDefault() {
   static const std::shared_ptr<const HogModel> model = std::make_shared<const HogModel>(
-      fromJson(files::parseJsonText(embeddedSimRejectorModel(), "models/hog_rejector_sim.json"),
-               "models/hog_rejector_sim.json"));
+      fromJsonText(embeddedSimRejectorModel(), "models/hog_rejector_sim.json"));
   return model;
+}
+
+HogModel HogModel::fromJsonText(const std::string& text, const std::string& where) {
+  return fromJson(files::parseJsonText(text, where), where);
 }
 
 HogModel HogModel::pcl(const std::filesystem::path& yaml) {

@@ -335,7 +335,10 @@ void ActivityModel::save(const std::filesystem::path& file) const {
                    {"training_histograms_f32_zlib_base64",
                     deflated(trainingHistograms.data(), trainingHistograms.sizeBytes())},
                    {"one_vs_all", svmJson}}}};
-  writeFileAtomically(file, doc.dump() + "\n");
+  json out = doc;
+  if (localizer == localization::LocalizerKind::Baseline && !baselineModel.empty())
+    out["features"]["baseline_model"] = baselineModel;
+  writeFileAtomically(file, out.dump() + "\n");
 }
 
 ActivityModel ActivityModel::load(const std::filesystem::path& file) {
@@ -395,6 +398,17 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
         m.localizer = localization::localizerKindNamed(f.at("localizer").get<std::string>());
       } catch (const InvalidArgument& e) {
         throw DataError(where + ": features.localizer: " + e.what());
+      }
+    }
+    // The baseline's window model; absent in files written before it was
+    // recorded, which all used OpenCV's pedestrian model.
+    if (m.localizer == localization::LocalizerKind::Baseline) {
+      m.baselineModel = "opencv";
+      if (f.contains("baseline_model")) {
+        if (!f.at("baseline_model").is_string() ||
+            f.at("baseline_model").get<std::string>().empty())
+          throw DataError(where + ": features.baseline_model: expected a model's name");
+        m.baselineModel = f.at("baseline_model").get<std::string>();
       }
     }
     auto& d = m.features.detection;

@@ -19,10 +19,11 @@ const armi::SequenceLabels* segmentsOf(const FrameSource& source) {
 std::vector<Instance> collectInstances(
     Backend& backend, FrameSource& source, const std::string& sequence,
     std::optional<armi::Split> split, const localization::Localizer::Parameters& lp,
-    localization::LocalizerKind kind, const tracking::Tracker::Parameters& tp,
-    features::Representation representation, const features::HumanCenteredFeatures::Parameters& fp,
-    std::int64_t maxFrames, CollectionStats& stats, const std::function<void()>& onFrame) {
-  localization::SelectedLocalizer localizer(kind, lp, /*engineOnDepthOnly=*/true);
+    localization::LocalizerKind kind, const localization::BaselineLocalizer::Parameters& bp,
+    const tracking::Tracker::Parameters& tp, features::Representation representation,
+    const features::HumanCenteredFeatures::Parameters& fp, std::int64_t maxFrames,
+    CollectionStats& stats, const std::function<void()>& onFrame) {
+  localization::SelectedLocalizer localizer(kind, lp, /*engineOnDepthOnly=*/true, bp);
   tracking::Tracker tracker(tp);
   features::PersonFeatures extractor(representation, fp);
   struct TrackFeature {

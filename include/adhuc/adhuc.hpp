@@ -16,6 +16,7 @@
 #include "adhuc/localization/hog_rejector.hpp"
 #include "adhuc/localization/localizer.hpp"
 #include "adhuc/localization/rejector_training.hpp"
+#include "adhuc/localization/window_training.hpp"
 #include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/recognition/chi_squared.hpp"
 #include "adhuc/recognition/codebook.hpp"

@@ -19,6 +19,7 @@ int cmdSim(const std::vector<std::string>& args);
 int cmdTrack(const std::vector<std::string>& args);
 int cmdEvalTracking(const std::vector<std::string>& args);
 int cmdTrainRejector(const std::vector<std::string>& args);
+int cmdTrainBaseline(const std::vector<std::string>& args);
 int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device);

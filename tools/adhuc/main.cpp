@@ -48,6 +48,10 @@ commands:
   train-rejector SOURCE -o MODEL.json [--every N] [--name NAME] [--split train|test|all]
                           train the HOG rejector's linear SVM on a labelled source's
                           candidates (default split: train)
+  train-baseline SOURCE -o MODEL.json [--every N] [--name NAME] [--split train|test|all]
+                          train the baseline localizer's sliding-window person model
+                          (Dalal and Triggs: labelled people and their mirror images,
+                          random then hard negatives; default split: train)
   features SOURCE [--out FILE] [--format text|binary] [--draw DIR] [--json SUMMARY]
       [--no-descriptors] [--compare-whole-frame] [--threshold T] [--alpha A]
                           each person's human-centred features and HOG3D descriptors
@@ -108,6 +112,10 @@ folder, a .pcd file, a folder of .pcd files or of PCL grabber frames, an .oni fi
 or openni2[:URI] for a live device.
 --rejector SPEC: sim (the shipped model, default), opencv (OpenCV's pedestrian
 model), pcl:YAML (PCL's trained SVM), a model file from train-rejector, or none.
+--baseline-model SPEC: the baseline's sliding-window model: sim (the shipped
+model, trained on simulated scenes, default), opencv (OpenCV's pedestrian model,
+for real video) or a model file from train-baseline; a recognition model
+trained with the baseline must be run with the same one.
 
 The device can also be chosen with the environment variable ADHUC_DEVICE;
 --device wins over it. Default: auto (OpenCL where a device exists, else the
@@ -351,6 +359,7 @@ int main(int argc, char** argv) {
     if (a.command == "track") return adhuc::cli::cmdTrack(a.rest);
     if (a.command == "eval-tracking") return adhuc::cli::cmdEvalTracking(a.rest);
     if (a.command == "train-rejector") return adhuc::cli::cmdTrainRejector(a.rest);
+    if (a.command == "train-baseline") return adhuc::cli::cmdTrainBaseline(a.rest);
     if (a.command == "features") return adhuc::cli::cmdFeatures(a.rest, selection(a));
     if (a.command == "train") return adhuc::cli::cmdTrain(a.rest, selection(a));
     if (a.command == "eval") return adhuc::cli::cmdEval(a.rest, selection(a));

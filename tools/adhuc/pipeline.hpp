@@ -20,9 +20,10 @@ using tracking::AffiliationRegion;
 using tracking::Tracker;
 
 struct PipelineOptions {
-  std::string rejector = "sim";  // HogModel::fromSpec, or "none"
-  bool baseline = false;         // --localizer baseline: HOG sliding windows
-  bool localizerGiven = false;   // --localizer was given (eval: else the model's)
+  std::string rejector = "sim";       // HogModel::fromSpec, or "none"
+  std::string baselineModel = "sim";  // --baseline-model: localization::windowModelFromSpec
+  bool baseline = false;              // --localizer baseline: HOG sliding windows
+  bool localizerGiven = false;        // --localizer was given (eval: else the model's)
   bool paperLocalizers = false;  // --localizer paper (train, eval, compare): Table I's protocol
   std::int64_t maxFrames = -1;   // per sequence
   std::size_t maxSequences = 0;  // 0: all
@@ -44,6 +45,8 @@ inline bool pipelineOption(const std::vector<std::string>& args, std::size_t& i,
   };
   if (a == "--rejector") {
     o.rejector = value();
+  } else if (a == "--baseline-model") {
+    o.baselineModel = value();
   } else if (a == "--localizer") {
     const std::string& v = value();
     // "paper": each representation the people finder Table I gave it
@@ -98,18 +101,42 @@ inline Tracker::Parameters trackerParameters(const PipelineOptions& o, const Seq
 // The localizer the options name (--localizer). `engineOnDepthOnly`: as
 // localization::SelectedLocalizer; run passes true (people found as for its
 // model's training), the localization commands false (the baseline as it is).
+// The baseline's parameters (its window model, --baseline-model).
+inline localization::BaselineLocalizer::Parameters baselineParameters(const PipelineOptions& o) {
+  localization::BaselineLocalizer::Parameters p;
+  p.model = localization::windowModelFromSpec(o.baselineModel);
+  return p;
+}
+
+// A model trained on people the baseline found is run with the same window
+// model (eval, run): a different one finds other people, so it is refused,
+// naming both, rather than run quietly.
+inline void checkBaselineModel(const PipelineOptions& o, const recognition::ActivityModel& m,
+                               localization::LocalizerKind used, const std::string& cmd) {
+  if (used != localization::LocalizerKind::Baseline ||
+      m.localizer != localization::LocalizerKind::Baseline)
+    return;
+  const std::string given = localization::windowModelFromSpec(o.baselineModel)->name;
+  if (given != m.baselineModel)
+    usageError(cmd + ": the model was trained on people the baseline found with window model '" +
+               m.baselineModel + "', and --baseline-model " + o.baselineModel + " is '" + given +
+               "'; pass the model it was trained with (opencv, sim or its file)");
+}
+
 inline localization::SelectedLocalizer selectedLocalizer(const PipelineOptions& o,
                                                          const Localizer::Parameters& p,
                                                          bool engineOnDepthOnly = false) {
   return localization::SelectedLocalizer(
       o.baseline ? localization::LocalizerKind::Baseline : localization::LocalizerKind::AdHuC, p,
-      engineOnDepthOnly);
+      engineOnDepthOnly,
+      o.baseline ? baselineParameters(o) : localization::BaselineLocalizer::Parameters{});
 }
 
 inline std::string describe(const localization::SelectedLocalizer& l) {
   if (const auto* b = l.baseline())
-    return "baseline HOG sliding windows (" + std::to_string(b->windowsPerFrame()) +
-           " windows per frame, stride " + std::to_string(b->stride()) + ")";
+    return "baseline HOG sliding windows (model: " + b->model().name + ", " +
+           std::to_string(b->windowsPerFrame()) + " windows per frame, stride " +
+           std::to_string(b->stride()) + ")";
   const auto& p = l.engine()->parameters();
   auto metres = [](float m) {
     if (!(m > 0)) return std::string("off");

@@ -73,6 +73,7 @@ Collected collect(const DeviceSelection& device, const std::vector<SequenceOpene
   for (const auto& s : sequences)
     total += s.frames ? (o.maxFrames >= 0 ? std::min(*s.frames, o.maxFrames) : *s.frames) : 0;
   const Localizer::Parameters lp = localizerParameters(o);
+  const localization::BaselineLocalizer::Parameters bp = baselineParameters(o);
   std::vector<std::vector<Instance>> parts(sequences.size());
   std::vector<recognition::CollectionStats> stats(sequences.size());
   std::atomic<std::size_t> next{0};
@@ -86,7 +87,7 @@ Collected collect(const DeviceSelection& device, const std::vector<SequenceOpene
       for (std::size_t s; (s = next++) < sequences.size();) {
         auto src = sequences[s].open();
         parts[s] = recognition::collectInstances(
-            *backend, *src, sequences[s].name, sequences[s].split, lp, localizer,
+            *backend, *src, sequences[s].name, sequences[s].split, lp, localizer, bp,
             trackerParameters(o, sequences[s]), representation, fp, o.maxFrames, stats[s], [&] {
               const auto n = ++frames;
               std::lock_guard lock(printing);
@@ -167,6 +168,8 @@ recognition::ActivityModel trainModel(const DeviceSelection& device,
   model.codebookParameters = t.codebook;
   model.representation = t.representation;
   model.localizer = localizer;
+  if (localizer == localization::LocalizerKind::Baseline)
+    model.baselineModel = baselineParameters(o).model->name;
   model.features = features::representationParameters(t.representation, model.features);
   if (t.delta) {
     if (!(*t.delta > 0.0) || *t.delta > 8.0) usageError("train: --delta must be in (0, 8] metres");
@@ -324,6 +327,7 @@ Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpe
       o.localizerGiven ? localizerFor(o, model.representation) : model.localizer;
   std::cerr << "eval: " << features::representationName(model.representation) << " features, "
             << localizerLine(localizer) << ", " << backend->description() << "\n";
+  checkBaselineModel(o, model, localizer, "eval");
   Collected c =
       collect(device, sequences, o, localizer, model.representation, model.features, workers);
 

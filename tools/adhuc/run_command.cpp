@@ -83,12 +83,22 @@ PipelineOptions withModelsLocalizer(PipelineOptions o, const recognition::Activi
   return o;
 }
 
+localization::SelectedLocalizer checkedLocalizer(const PipelineOptions& o,
+                                                 const Localizer::Parameters& lp,
+                                                 const recognition::ActivityModel& model) {
+  checkBaselineModel(
+      o, model,
+      o.baseline ? localization::LocalizerKind::Baseline : localization::LocalizerKind::AdHuC,
+      "run");
+  return selectedLocalizer(o, lp, true);
+}
+
 // What runs on the frames of one stream: a sequence, or in a live run the
 // whole input.
 struct StreamPipeline {
   StreamPipeline(const RunOptions& o, const Localizer::Parameters& lp, const SequenceOpener& seq,
                  const recognition::ActivityModel& model)
-      : localizer(selectedLocalizer(withModelsLocalizer(o.pipeline, model), lp, true)),
+      : localizer(checkedLocalizer(withModelsLocalizer(o.pipeline, model), lp, model)),
         tracker(trackerParameters(o.pipeline, seq)),
         extractor(model.representation, model.features) {}
   localization::SelectedLocalizer localizer;

@@ -308,4 +308,65 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
   return 0;
 }
 
+int cmdTrainBaseline(const std::vector<std::string>& args) {
+  PipelineOptions o;
+  o.split = armi::Split::Train;
+  localization::WindowTraining t;
+  std::string source, out, name;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (pipelineOption(args, i, o, "train-baseline")) continue;
+    const std::string& a = args[i];
+    if ((a == "-o" || a == "--out") && i + 1 < args.size())
+      out = args[++i];
+    else if (a == "--name" && i + 1 < args.size())
+      name = args[++i];
+    else if (a == "--every" && i + 1 < args.size())
+      t.every = int(std::clamp<std::uint64_t>(parseNumber(a, args[++i]), 1, 100000));
+    else if (!a.starts_with("-") && source.empty())
+      source = a;
+    else
+      usageError("train-baseline: unknown option '" + a + "'");
+  }
+  if (source.empty() || out.empty())
+    usageError(
+        "usage: adhuc train-baseline SOURCE -o MODEL.json [--every N] [--name NAME] "
+        "[--split train|test|all]");
+  const auto sequences = limit(openSequences(source, o.split), o);
+  if (sequences.empty()) usageError("train-baseline: '" + source + "' holds no sequence");
+  t.maxFrames = o.maxFrames;
+  const std::string modelName = name.empty() ? "windows trained on " + source : name;
+  // Dalal and Triggs' two rounds: positives and random negatives, then the
+  // first model's hard negatives added and the SVM trained again.
+  localization::WindowSamples samples;
+  for (int round = 0; round < 2; ++round) {
+    const localization::HogModel first =
+        round == 0 ? localization::HogModel{}
+                   : localization::trainWindowModel(samples, t, modelName);
+    for (std::size_t s = 0; s < sequences.size(); ++s) {
+      auto src = sequences[s].open();
+      localization::collectWindowSamples(*src, t, samples, round == 0 ? nullptr : &first);
+      std::cerr << "\rtrain-baseline: round " << (round + 1) << ", " << (s + 1) << "/"
+                << sequences.size() << " sequences, " << samples.positives << " positives, "
+                << samples.negatives << " negatives (" << samples.hardNegatives << " hard)"
+                << std::flush;
+    }
+    std::cerr << "\n";
+  }
+  const localization::HogModel model = localization::trainWindowModel(samples, t, modelName);
+  std::int64_t tp = 0, fp = 0;
+  for (std::size_t i = 0; i < samples.x.size(); ++i) {
+    double v = model.bias;
+    for (std::size_t k = 0; k < samples.x[i].size(); ++k)
+      v += double(model.weights[k]) * samples.x[i][k];
+    if (v >= model.threshold) ++(samples.y[i] == 1 ? tp : fp);
+  }
+  model.save(out);
+  std::cout << out << ": baseline window model, " << samples.frames << " frames over both rounds, "
+            << samples.positives << " positives, " << samples.negatives << " negatives ("
+            << samples.hardNegatives << " hard), training recall "
+            << double(tp) / double(std::max<std::int64_t>(1, samples.positives))
+            << ", false positives " << fp << "\n";
+  return 0;
+}
+
 }  // namespace adhuc::cli

@@ -53,6 +53,8 @@ struct HogModel {
   static HogModel openCvPedestrian();
   // A model written by save(); DataError naming the file and field on a defect.
   static HogModel load(const std::filesystem::path& json);
+  // The same from a model's text; `where` names it in errors.
+  static HogModel fromJsonText(const std::string& text, const std::string& where);
   // "sim", "opencv", "pcl:YAML" or a model file's path.
   static HogModel fromSpec(const std::string& spec);
   void save(const std::filesystem::path& json) const;  // atomically

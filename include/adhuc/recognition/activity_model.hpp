@@ -51,6 +51,8 @@ struct ActivityModel {
   features::Representation representation = features::Representation::AdHuC;
   // Who found the people it was trained on; eval finds them the same way.
   localization::LocalizerKind localizer = localization::LocalizerKind::AdHuC;
+  // With the baseline: the name of its window model (BaselineLocalizer's).
+  std::string baselineModel;
   features::HumanCenteredFeatures::Parameters features;
   CodebookParameters codebookParameters;
   Codebook codebook;

@@ -57,8 +57,8 @@ struct CollectionStats {
 std::vector<Instance> collectInstances(
     Backend& backend, FrameSource& source, const std::string& sequence,
     std::optional<armi::Split> split, const localization::Localizer::Parameters& localizer,
-    localization::LocalizerKind kind, const tracking::Tracker::Parameters& tracker,
-    features::Representation representation,
+    localization::LocalizerKind kind, const localization::BaselineLocalizer::Parameters& baseline,
+    const tracking::Tracker::Parameters& tracker, features::Representation representation,
     const features::HumanCenteredFeatures::Parameters& feats, std::int64_t maxFrames,
     CollectionStats& stats, const std::function<void()>& onFrame = {});
 
