@@ -237,7 +237,11 @@ TEST(Cli, TrainBaselineWritesAModelTheBaselineTakes) {
   Result r = run("train-baseline sim:paper:5 --split all --frames 60 --every 5 -o " + model);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("positives"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("hard"), std::string::npos) << r.output;
+  // The second round found hard negatives: "(N hard)" on the last line, N > 0.
+  const auto last = r.output.rfind(" hard)");
+  ASSERT_NE(last, std::string::npos) << r.output;
+  const auto open = r.output.rfind('(', last);
+  EXPECT_GT(std::stoi(r.output.substr(open + 1, last - open - 1)), 0) << r.output;
   r = run("track sim:paper:5 --frames 3 --localizer baseline --baseline-model " + model);
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("model: windows trained on sim:paper:5"), std::string::npos) << r.output;

@@ -237,6 +237,25 @@ TEST(WindowTraining, BadInputIsRefusedByName) {
   e = errorOf([&] { windowModelFromSpec((dir.path / "missing.json").string()); });
   EXPECT_NE(e.find("missing.json"), std::string::npos) << e;
 
+  // A metric window is a rejector's too; a file without a name is named by its path.
+  HogModel metric = *windowModelFromSpec("sim");
+  metric.window.metresTall = 2.4f;
+  metric.save(dir.path / "metric.json");
+  e = errorOf([&] { windowModelFromSpec((dir.path / "metric.json").string()); });
+  EXPECT_NE(e.find("metric.json: window: not a sliding-window model"), std::string::npos) << e;
+  HogModel unnamed = *windowModelFromSpec("sim");
+  unnamed.name = "";
+  unnamed.gammaCorrection = true;
+  unnamed.save(dir.path / "unnamed.json");
+  const auto back = windowModelFromSpec((dir.path / "unnamed.json").string());
+  EXPECT_EQ(back->name, (dir.path / "unnamed.json").string());
+  EXPECT_TRUE(back->gammaCorrection);  // saved and read back
+  // OpenCV's weights run with the gamma correction they were trained with;
+  // the engine's own models without it.
+  EXPECT_TRUE(windowModelFromSpec("opencv")->gammaCorrection);
+  EXPECT_FALSE(windowModelFromSpec("sim")->gammaCorrection);
+  EXPECT_FALSE(HogModel::openCvPedestrian().gammaCorrection);  // the rejector's, as measured
+
   EXPECT_EQ(windowModelFromSpec("sim")->featureCount(), 3780u);
   EXPECT_EQ(windowModelFromSpec("opencv")->weights.size(), 3780u);
   EXPECT_FALSE(windowModelFromSpec("opencv")->window.maskBackground);

@@ -33,22 +33,28 @@ std::shared_ptr<const HogModel> simWindowModel() {
 std::shared_ptr<const HogModel> windowModelFromSpec(const std::string& spec) {
   if (spec == "sim") return simWindowModel();
   if (spec == "opencv") {
-    // The same weights as the rejector's "opencv", over whole windows.
+    // The same weights as the rejector's "opencv", over whole windows, with
+    // the gamma correction OpenCV trained and runs them with (the
+    // rejector's "opencv" keeps it off, as its measured figures were).
     HogModel m = HogModel::openCvPedestrian();
     m.window.maskBackground = false;
+    m.gammaCorrection = true;
     return std::make_shared<const HogModel>(std::move(m));
   }
-  if (spec.empty() || spec.starts_with("pcl"))
+  if (spec.empty() || spec == "pcl" || spec.starts_with("pcl:"))
     throw InvalidArgument(
         "baseline window model: expected sim, opencv or a file from "
         "train-baseline, got '" +
         spec + "'");
-  auto m = std::make_shared<const HogModel>(HogModel::load(spec));
-  if (m->descriptor != HogDescriptor::DalalTriggs || m->window.maskBackground)
+  HogModel m = HogModel::load(spec);
+  if (m.descriptor != HogDescriptor::DalalTriggs || m.window.maskBackground ||
+      m.window.metresTall != 0)
     throw DataError(spec +
-                    ": window: not a sliding-window model (a masked or PCL-descriptor "
+                    ": window: not a sliding-window model (a masked, metric or PCL-descriptor "
                     "window is a HOG rejector; train one with train-baseline)");
-  return m;
+  // Recognition models record who found their people by this name.
+  if (m.name.empty()) m.name = spec;
+  return std::make_shared<const HogModel>(std::move(m));
 }
 
 SelectedLocalizer::SelectedLocalizer(LocalizerKind kind, const Localizer::Parameters& engine,
@@ -99,7 +105,7 @@ BaselineLocalizer::BaselineLocalizer(Parameters p) : p_(std::move(p)) {
   if (!p_.model) p_.model = simWindowModel();
   const HogModel& m = *p_.model;
   if (m.descriptor != HogDescriptor::DalalTriggs || m.window.maskBackground ||
-      m.weights.size() != m.featureCount())
+      m.window.metresTall != 0 || m.weights.size() != m.featureCount())
     throw InvalidArgument("BaselineLocalizer: model " + m.name +
                           " is not an unmasked Dalal-Triggs window model");
   detector_ = m.weights;
@@ -126,7 +132,8 @@ std::vector<ScoredWindow> BaselineLocalizer::scoredWindows(const Image<Rgb8>& co
     }
   }
   // Dalal and Triggs' parameters: 8x8 cells, 16x16 blocks, stride 8, 9 bins.
-  cv::HOGDescriptor hog(cv::Size(ww, wh), cv::Size(16, 16), cv::Size(8, 8), cv::Size(8, 8), 9);
+  cv::HOGDescriptor hog(cv::Size(ww, wh), cv::Size(16, 16), cv::Size(8, 8), cv::Size(8, 8), 9, 1,
+                        -1, cv::HOGDescriptor::L2Hys, 0.2, p_.model->gammaCorrection);
   hog.setSVMDetector(detector_);
   std::vector<ScoredWindow> hits;
   for (double k : scales) {

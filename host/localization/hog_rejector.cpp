@@ -21,9 +21,9 @@ namespace {
 
 constexpr const char* kModelFormat = "adhuc-hog-rejector/1";
 
-cv::HOGDescriptor dalalTriggs(int width, int height) {
+cv::HOGDescriptor dalalTriggs(int width, int height, bool gamma = false) {
   return cv::HOGDescriptor(cv::Size(width, height), cv::Size(16, 16), cv::Size(8, 8),
-                           cv::Size(8, 8), 9);
+                           cv::Size(8, 8), 9, 1, -1, cv::HOGDescriptor::L2Hys, 0.2, gamma);
 }
 
 const char* descriptorName(HogDescriptor d) {
@@ -49,6 +49,7 @@ std::string HogModel::toJson() const {
                  {"mask_background", window.maskBackground}};
   j["bias"] = bias;
   j["threshold"] = threshold;
+  if (gammaCorrection) j["gamma_correction"] = true;
   j["weights"] = weights;
   return j.dump(1);
 }
@@ -95,6 +96,12 @@ HogModel fromJson(const nlohmann::json& j, const std::string& file) {
     w.fail("the pcl descriptor needs a 64x128 window");
   m.bias = float(number(require(j, "bias", top), top.field("bias")));
   m.threshold = float(number(require(j, "threshold", top), top.field("threshold")));
+  if (const auto* g = optional(j, "gamma_correction")) {
+    if (!g->is_boolean()) top.field("gamma_correction").fail("expected true or false");
+    if (g->get<bool>() && m.descriptor != HogDescriptor::DalalTriggs)
+      top.field("gamma_correction").fail("only a dalal-triggs descriptor has it");
+    m.gammaCorrection = g->get<bool>();
+  }
   const auto& ws = require(j, "weights", top);
   if (!ws.is_array()) top.field("weights").fail("expected an array of numbers");
   if (ws.size() != m.featureCount())
@@ -281,7 +288,7 @@ Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud
   return out;
 }
 
-std::vector<float> hogFeatures(const Image<Rgb8>& window, HogDescriptor descriptor) {
+std::vector<float> hogFeatures(const Image<Rgb8>& window, HogDescriptor descriptor, bool gamma) {
   const int W = window.width(), H = window.height();
   if (descriptor == HogDescriptor::Pcl) {
     if (W != 64 || H != 128) throw InvalidArgument("pcl HOG: the window must be 64x128");
@@ -308,12 +315,12 @@ std::vector<float> hogFeatures(const Image<Rgb8>& window, HogDescriptor descript
     }
   }
   std::vector<float> out;
-  dalalTriggs(W, H).compute(m, out);
+  dalalTriggs(W, H, gamma).compute(m, out);
   return out;
 }
 
 float hogScore(const HogModel& model, const Image<Rgb8>& window) {
-  const std::vector<float> f = hogFeatures(window, model.descriptor);
+  const std::vector<float> f = hogFeatures(window, model.descriptor, model.gammaCorrection);
   if (f.size() != model.weights.size())
     throw InvalidArgument("HOG model " + model.name + ": " + std::to_string(model.weights.size()) +
                           " weights for " + std::to_string(f.size()) + " features");

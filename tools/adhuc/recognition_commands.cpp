@@ -73,7 +73,10 @@ Collected collect(const DeviceSelection& device, const std::vector<SequenceOpene
   for (const auto& s : sequences)
     total += s.frames ? (o.maxFrames >= 0 ? std::min(*s.frames, o.maxFrames) : *s.frames) : 0;
   const Localizer::Parameters lp = localizerParameters(o);
-  const localization::BaselineLocalizer::Parameters bp = baselineParameters(o);
+  const localization::BaselineLocalizer::Parameters bp =
+      localizer == localization::LocalizerKind::Baseline
+          ? baselineParameters(o)
+          : localization::BaselineLocalizer::Parameters{};
   std::vector<std::vector<Instance>> parts(sequences.size());
   std::vector<recognition::CollectionStats> stats(sequences.size());
   std::atomic<std::size_t> next{0};

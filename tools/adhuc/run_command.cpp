@@ -208,6 +208,11 @@ class StatsLog {
 // fast as the engine goes, sequence by sequence, and nothing is dropped.
 int runStream(const RunOptions& o, const DeviceSelection& device) {
   const auto model = recognition::ActivityModel::load(o.model);
+  // The window model, and whether it is the model's, before any source opens.
+  {
+    const PipelineOptions po = withModelsLocalizer(o.pipeline, model);
+    if (po.baseline) checkedLocalizer(po, localizerParameters(po), model);
+  }
   auto sequences = limit(openSequences(o.source, o.pipeline.split), o.pipeline);
   if (sequences.empty()) usageError("run: '" + o.source + "' holds no sequence");
   const bool live = o.paceHz > 0 || isLiveSource(o.source);

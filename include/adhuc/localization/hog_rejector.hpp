@@ -44,6 +44,11 @@ struct HogModel {
   std::vector<float> weights;
   float bias = 0;       // score = weights . hog + bias
   float threshold = 0;  // a candidate is a person when score >= threshold
+  // cv::HOGDescriptor's square-root gamma before the gradients: OpenCV's
+  // own pedestrian model was trained with it (its default constructor's
+  // setting). Off for the engine's models, trained without it. In files:
+  // "gamma_correction", written only when on.
+  bool gammaCorrection = false;
 
   // The engine's default: trained on simulated scenes (models/README.md says how).
   static std::shared_ptr<const HogModel> simDefault();
@@ -69,8 +74,9 @@ Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud
                              const Candidate& candidate, const std::optional<Plane>& ground,
                              const PersonWindow& window);
 
-// HOG of a window image of the model's size.
-std::vector<float> hogFeatures(const Image<Rgb8>& window, HogDescriptor descriptor);
+// HOG of a window image of the model's size (`gamma`: Dalal-Triggs only).
+std::vector<float> hogFeatures(const Image<Rgb8>& window, HogDescriptor descriptor,
+                               bool gamma = false);
 float hogScore(const HogModel& model, const Image<Rgb8>& window);
 
 // L2-regularized hinge-loss linear SVM by dual coordinate descent (Hsieh et
