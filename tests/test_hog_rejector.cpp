@@ -11,25 +11,13 @@
 #include "adhuc/localization/rejector_training.hpp"
 #include "adhuc/sources/pcd_sequence.hpp"
 #include "adhuc/sources/simulator.hpp"
+#include "error_of.hpp"
 #include "near_person.hpp"
 #include "shared_data.hpp"
 #include "temp_dir.hpp"
 
 using namespace adhuc;
 using namespace adhuc::localization;
-
-namespace {
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
 
 TEST(HogModel, TheShippedModelLoadsAndFitsItsWindow) {
   const auto m = HogModel::simDefault();

@@ -9,6 +9,7 @@
 #include "adhuc/localization/window_training.hpp"
 #include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/sources/simulator.hpp"
+#include "error_of.hpp"
 #include "near_person.hpp"
 #include "temp_dir.hpp"
 
@@ -16,15 +17,6 @@ using namespace adhuc;
 using namespace adhuc::localization;
 
 namespace {
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
 
 sim::SceneSimulator shortScene(std::uint64_t seed) {
   auto cfg = sim::SimConfig::preset("paper");

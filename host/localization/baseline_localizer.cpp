@@ -57,6 +57,12 @@ std::shared_ptr<const HogModel> windowModelFromSpec(const std::string& spec) {
   return std::make_shared<const HogModel>(std::move(m));
 }
 
+std::vector<double> searchScales(int w, int h, int ww, int wh, double first, double step) {
+  std::vector<double> s;
+  for (double k = first; w / k >= ww && h / k >= wh; k *= step) s.push_back(k);
+  return s;
+}
+
 SelectedLocalizer::SelectedLocalizer(LocalizerKind kind, const Localizer::Parameters& engine,
                                      bool engineOnDepthOnly,
                                      const BaselineLocalizer::Parameters& baseline) {
@@ -70,12 +76,6 @@ LocalizationResult SelectedLocalizer::localize(const RgbdFrame& frame) {
 }
 
 namespace {
-
-std::vector<double> scalesFor(int w, int h, int ww, int wh, double first, double step) {
-  std::vector<double> s;
-  for (double k = first; w / k >= ww && h / k >= wh; k *= step) s.push_back(k);
-  return s;
-}
 
 std::int64_t windowsAt(int w, int h, int ww, int wh, const std::vector<double>& scales,
                        int stride) {
@@ -116,7 +116,7 @@ std::vector<ScoredWindow> BaselineLocalizer::scoredWindows(const Image<Rgb8>& co
                                                            double threshold) {
   const int W = color.width(), H = color.height();
   const int ww = p_.model->window.width, wh = p_.model->window.height;
-  const auto scales = scalesFor(W, H, ww, wh, p_.firstScale, p_.scaleStep);
+  const auto scales = searchScales(W, H, ww, wh, p_.firstScale, p_.scaleStep);
   if (W != width_ || H != height_) {
     width_ = W, height_ = H;
     stride_ = 8;

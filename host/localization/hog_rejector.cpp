@@ -37,6 +37,12 @@ std::size_t HogModel::featureCount() const {
   return dalalTriggs(window.width, window.height).getDescriptorSize();
 }
 
+double HogModel::score(const std::vector<float>& features) const {
+  double s = bias;
+  for (std::size_t i = 0; i < features.size(); ++i) s += double(weights[i]) * features[i];
+  return s;
+}
+
 std::string HogModel::toJson() const {
   nlohmann::json j;
   j["format"] = kModelFormat;
@@ -324,9 +330,7 @@ float hogScore(const HogModel& model, const Image<Rgb8>& window) {
   if (f.size() != model.weights.size())
     throw InvalidArgument("HOG model " + model.name + ": " + std::to_string(model.weights.size()) +
                           " weights for " + std::to_string(f.size()) + " features");
-  double s = model.bias;
-  for (std::size_t i = 0; i < f.size(); ++i) s += double(model.weights[i]) * f[i];
-  return float(s);
+  return float(model.score(f));
 }
 
 LinearSvm trainLinearSvm(const std::vector<std::vector<float>>& x, const std::vector<int>& y,

@@ -79,11 +79,8 @@ TrainedRejector trainRejector(const RejectorSamples& s, const RejectorTraining& 
   out.model.weights = svm.weights;
   out.model.bias = svm.bias;
   std::vector<float> pos, neg;
-  for (std::size_t i = 0; i < s.x.size(); ++i) {
-    double v = svm.bias;
-    for (std::size_t k = 0; k < s.x[i].size(); ++k) v += double(svm.weights[k]) * s.x[i][k];
-    (s.y[i] == 1 ? pos : neg).push_back(float(v));
-  }
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    (s.y[i] == 1 ? pos : neg).push_back(float(out.model.score(s.x[i])));
   // The threshold keeps targetRecall of the training positives: a person
   // lost here is lost to every later stage, while a false candidate still
   // has to survive the tracker's confirmation.

@@ -145,10 +145,8 @@ void collectWindowSamples(FrameSource& source, const WindowTraining& o, WindowSa
       samples.positives += 2;
     }
     // Random negatives at the search's scales, on no person.
-    std::vector<double> scales;
-    for (double k = o.search.firstScale; W / k >= kWindowWidth && H / k >= kWindowHeight;
-         k *= o.search.scaleStep)
-      scales.push_back(k);
+    const std::vector<double> scales =
+        searchScales(W, H, kWindowWidth, kWindowHeight, o.search.firstScale, o.search.scaleStep);
     if (scales.empty()) continue;
     std::uint64_t state = o.seed ^ hashName(source.name()) ^ (std::uint64_t(f->index) << 20);
     int drawn = 0;

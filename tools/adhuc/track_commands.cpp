@@ -263,32 +263,52 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
   return 0;
 }
 
-int cmdTrainRejector(const std::vector<std::string>& args) {
-  PipelineOptions o;
-  o.split = armi::Split::Train;
-  localization::RejectorTraining t;
+namespace {
+
+// What train-rejector and train-baseline take: a labelled source, -o, a
+// name, every n-th frame, and the pipeline options (default split: train).
+struct TrainerArgs {
+  PipelineOptions pipeline;
   std::string source, out, name;
+  int every = 10;
+  std::vector<SequenceOpener> sequences;
+};
+
+TrainerArgs trainerArgs(const std::vector<std::string>& args, const std::string& cmd, int every) {
+  TrainerArgs r;
+  r.pipeline.split = armi::Split::Train;
+  r.every = every;
   for (std::size_t i = 0; i < args.size(); ++i) {
-    if (pipelineOption(args, i, o, "train-rejector")) continue;
+    if (pipelineOption(args, i, r.pipeline, cmd)) continue;
     const std::string& a = args[i];
     if ((a == "-o" || a == "--out") && i + 1 < args.size())
-      out = args[++i];
+      r.out = args[++i];
     else if (a == "--name" && i + 1 < args.size())
-      name = args[++i];
+      r.name = args[++i];
     else if (a == "--every" && i + 1 < args.size())
-      t.every = int(std::clamp<std::uint64_t>(parseNumber(a, args[++i]), 1, 100000));
-    else if (!a.starts_with("-") && source.empty())
-      source = a;
+      r.every = int(std::clamp<std::uint64_t>(parseNumber(a, args[++i]), 1, 100000));
+    else if (!a.starts_with("-") && r.source.empty())
+      r.source = a;
     else
-      usageError("train-rejector: unknown option '" + a + "'");
+      usageError(cmd + ": unknown option '" + a + "'");
   }
-  if (source.empty() || out.empty())
-    usageError(
-        "usage: adhuc train-rejector SOURCE -o MODEL.json [--every N] [--name NAME] "
-        "[--split train|test|all]");
-  const auto sequences = limit(openSequences(source, o.split), o);
-  if (sequences.empty()) usageError("train-rejector: '" + source + "' holds no sequence");
-  t.maxFrames = o.maxFrames;
+  if (r.source.empty() || r.out.empty())
+    usageError("usage: adhuc " + cmd +
+               " SOURCE -o MODEL.json [--every N] [--name NAME] [--split train|test|all]");
+  r.sequences = limit(openSequences(r.source, r.pipeline.split), r.pipeline);
+  if (r.sequences.empty()) usageError(cmd + ": '" + r.source + "' holds no sequence");
+  return r;
+}
+
+}  // namespace
+
+int cmdTrainRejector(const std::vector<std::string>& args) {
+  localization::RejectorTraining t;
+  const TrainerArgs r = trainerArgs(args, "train-rejector", t.every);
+  const std::string &source = r.source, &out = r.out, &name = r.name;
+  const auto& sequences = r.sequences;
+  t.every = r.every;
+  t.maxFrames = r.pipeline.maxFrames;
   localization::RejectorSamples samples;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     auto src = sequences[s].open();
@@ -309,31 +329,12 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
 }
 
 int cmdTrainBaseline(const std::vector<std::string>& args) {
-  PipelineOptions o;
-  o.split = armi::Split::Train;
   localization::WindowTraining t;
-  std::string source, out, name;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (pipelineOption(args, i, o, "train-baseline")) continue;
-    const std::string& a = args[i];
-    if ((a == "-o" || a == "--out") && i + 1 < args.size())
-      out = args[++i];
-    else if (a == "--name" && i + 1 < args.size())
-      name = args[++i];
-    else if (a == "--every" && i + 1 < args.size())
-      t.every = int(std::clamp<std::uint64_t>(parseNumber(a, args[++i]), 1, 100000));
-    else if (!a.starts_with("-") && source.empty())
-      source = a;
-    else
-      usageError("train-baseline: unknown option '" + a + "'");
-  }
-  if (source.empty() || out.empty())
-    usageError(
-        "usage: adhuc train-baseline SOURCE -o MODEL.json [--every N] [--name NAME] "
-        "[--split train|test|all]");
-  const auto sequences = limit(openSequences(source, o.split), o);
-  if (sequences.empty()) usageError("train-baseline: '" + source + "' holds no sequence");
-  t.maxFrames = o.maxFrames;
+  const TrainerArgs r = trainerArgs(args, "train-baseline", t.every);
+  const std::string &source = r.source, &out = r.out, &name = r.name;
+  const auto& sequences = r.sequences;
+  t.every = r.every;
+  t.maxFrames = r.pipeline.maxFrames;
   const std::string modelName = name.empty() ? "windows trained on " + source : name;
   // Dalal and Triggs' two rounds: positives and random negatives, then the
   // first model's hard negatives added and the SVM trained again.
@@ -354,12 +355,8 @@ int cmdTrainBaseline(const std::vector<std::string>& args) {
   }
   const localization::HogModel model = localization::trainWindowModel(samples, t, modelName);
   std::int64_t tp = 0, fp = 0;
-  for (std::size_t i = 0; i < samples.x.size(); ++i) {
-    double v = model.bias;
-    for (std::size_t k = 0; k < samples.x[i].size(); ++k)
-      v += double(model.weights[k]) * samples.x[i][k];
-    if (v >= model.threshold) ++(samples.y[i] == 1 ? tp : fp);
-  }
+  for (std::size_t i = 0; i < samples.x.size(); ++i)
+    if (model.score(samples.x[i]) >= model.threshold) ++(samples.y[i] == 1 ? tp : fp);
   model.save(out);
   std::cout << out << ": baseline window model, " << samples.frames << " frames over both rounds, "
             << samples.positives << " positives, " << samples.negatives << " negatives ("

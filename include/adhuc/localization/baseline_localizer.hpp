@@ -43,6 +43,11 @@ struct ScoredWindow {
   Rect box;
 };
 
+// The search's scales for a frame and window size: the frame shrunk by
+// first x step^k, k = 0, 1, ..., while the window fits.
+std::vector<double> searchScales(int frameWidth, int frameHeight, int windowWidth, int windowHeight,
+                                 double first, double step);
+
 class BaselineLocalizer {
  public:
   struct Parameters {

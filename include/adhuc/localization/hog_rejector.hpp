@@ -65,6 +65,8 @@ struct HogModel {
   void save(const std::filesystem::path& json) const;  // atomically
   std::string toJson() const;
   std::size_t featureCount() const;  // what `weights` must hold for this descriptor and window
+  // weights . features + bias, for features of featureCount() values.
+  double score(const std::vector<float>& features) const;
 };
 
 // The candidate's color pixels in the model's window (black outside the
