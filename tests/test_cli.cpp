@@ -10,6 +10,8 @@
 #include <string>
 
 #include "adhuc/device.hpp"
+#include "adhuc/localization/baseline_localizer.hpp"
+#include "adhuc/localization/hog_rejector.hpp"
 
 namespace {
 
@@ -263,6 +265,24 @@ TEST(Cli, TrainBaselineWritesAModelTheBaselineTakes) {
   r = run("eval sim:easy:3 --frames 2 --model " + (dir / "baseline_model.json").string());
   EXPECT_EQ(r.status, 64) << r.output;
   EXPECT_NE(r.output.find("window model 'opencv'"), std::string::npos) << r.output;
+  // run refuses it the same way, before its source opens.
+  r = run("run sim:easy:3 --frames 2 --model " + (dir / "baseline_model.json").string());
+  EXPECT_EQ(r.status, 64) << r.output;
+  EXPECT_NE(r.output.find("window model 'opencv'"), std::string::npos) << r.output;
+  // The default window model's name with other weights (say, retrained
+  // under the same name): the fingerprint tells them apart.
+  m["features"]["baseline_model"] = adhuc::localization::simWindowModel()->name;
+  m["features"]["baseline_model_fingerprint"] = "0123456789abcdef";
+  std::ofstream(dir / "renamed_model.json") << m.dump();
+  r = run("eval sim:easy:3 --frames 2 --model " + (dir / "renamed_model.json").string());
+  EXPECT_EQ(r.status, 64) << r.output;
+  EXPECT_NE(r.output.find("fingerprint 0123456789abcdef"), std::string::npos) << r.output;
+  // With the default's own fingerprint it runs.
+  m["features"]["baseline_model_fingerprint"] =
+      adhuc::localization::simWindowModel()->fingerprint();
+  std::ofstream(dir / "same_model.json") << m.dump();
+  r = run("eval sim:easy:3 --frames 2 --model " + (dir / "same_model.json").string());
+  EXPECT_EQ(r.status, 0) << r.output;
   std::filesystem::remove_all(dir);
 }
 

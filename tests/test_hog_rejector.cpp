@@ -2,6 +2,7 @@
 // and the whole localizer's golden results on real data.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -61,6 +62,35 @@ TEST(HogModel, SaveLoadRoundTripsAndDefectsNameTheField) {
   EXPECT_NE(errorOf([&] { HogModel::load(tmp.path / "absent.json"); }).find("absent.json"),
             std::string::npos);
   EXPECT_THROW(HogModel::fromSpec("pcl"), InvalidArgument);
+}
+
+// What a recognition model records of the window model its people were
+// found with: the same for the same weights under any name and from its file,
+// different for one changed weight, flag or threshold.
+TEST(HogModel, TheFingerprintFollowsTheWeightsNotTheName) {
+  TempDir tmp;
+  HogModel m = *HogModel::simDefault();
+  const std::string fp = m.fingerprint();
+  EXPECT_EQ(fp.size(), 16u);
+  EXPECT_EQ(fp.find_first_not_of("0123456789abcdef"), std::string::npos) << fp;
+  m.save(tmp.path / "m.json");
+  EXPECT_EQ(HogModel::load(tmp.path / "m.json").fingerprint(), fp);
+  HogModel renamed = m;
+  renamed.name = "another name";
+  EXPECT_EQ(renamed.fingerprint(), fp);
+  HogModel changed = m;
+  changed.weights[1234] = std::nextafter(changed.weights[1234], 1.0f);
+  EXPECT_NE(changed.fingerprint(), fp);
+  changed = m;
+  changed.threshold += 0.5f;
+  EXPECT_NE(changed.fingerprint(), fp);
+  changed = m;
+  changed.gammaCorrection = true;
+  EXPECT_NE(changed.fingerprint(), fp);
+  changed = m;
+  changed.window.maskBackground = !m.window.maskBackground;
+  EXPECT_NE(changed.fingerprint(), fp);
+  EXPECT_NE(HogModel::openCvPedestrian().fingerprint(), fp);
 }
 
 TEST(HogModel, ReadsPclsTrainedSvm) {

@@ -256,6 +256,19 @@ TEST(ActivityModelFile, RoundTripAndClearErrors) {
     j["features"]["baseline_model"] = 3;
     expectError(j.dump(), "features.baseline_model: expected a model's name");
   }
+  // With it, what the windows compute: absent in older files (checked by
+  // name alone), 16 hex digits or refused by name.
+  EXPECT_EQ(cuboidBack.baselineModelFingerprint, "");
+  cuboid.baselineModelFingerprint = "0123456789abcdef";
+  cuboid.save(dir.path / "cuboid.json");
+  EXPECT_EQ(ActivityModel::load(dir.path / "cuboid.json").baselineModelFingerprint,
+            "0123456789abcdef");
+  {
+    nlohmann::json j;
+    std::ifstream(dir.path / "cuboid.json") >> j;
+    j["features"]["baseline_model_fingerprint"] = "0123";
+    expectError(j.dump(), "features.baseline_model_fingerprint: expected 16 hex digits");
+  }
   EXPECT_EQ(back.baselineModel, "");  // found by the engine's localizer: none
   // The cuboids' side: Dollar's 6 where a file predates it, refused out of range.
   EXPECT_EQ(back.features.cuboidSideSigmas, 6.0);

@@ -5,7 +5,9 @@
 #include <pcl/people/hog.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <opencv2/objdetect.hpp>
@@ -41,6 +43,34 @@ double HogModel::score(const std::vector<float>& features) const {
   double s = bias;
   for (std::size_t i = 0; i < features.size(); ++i) s += double(weights[i]) * features[i];
   return s;
+}
+
+std::string HogModel::fingerprint() const {
+  // FNV-1a 64 over every value the score depends on, each fed least
+  // significant byte first, so the same model gives the same text on any
+  // machine and from any of its files.
+  std::uint64_t h = 1469598103934665603ull;
+  auto feed = [&h](std::uint32_t v) {
+    for (int b = 0; b < 4; ++b) {
+      h ^= (v >> (8 * b)) & 0xffu;
+      h *= 1099511628211ull;
+    }
+  };
+  auto feedFloat = [&feed](float f) { feed(std::bit_cast<std::uint32_t>(f)); };
+  feed(std::uint32_t(descriptor));
+  feed(std::uint32_t(window.width));
+  feed(std::uint32_t(window.height));
+  feedFloat(window.metresTall);
+  feedFloat(window.personFraction);
+  feed(window.maskBackground ? 1u : 0u);
+  feed(gammaCorrection ? 1u : 0u);
+  feedFloat(bias);
+  feedFloat(threshold);
+  feed(std::uint32_t(weights.size()));
+  for (float w : weights) feedFloat(w);
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
 }
 
 std::string HogModel::toJson() const {

@@ -338,6 +338,8 @@ void ActivityModel::save(const std::filesystem::path& file) const {
   json out = doc;
   if (localizer == localization::LocalizerKind::Baseline && !baselineModel.empty())
     out["features"]["baseline_model"] = baselineModel;
+  if (localizer == localization::LocalizerKind::Baseline && !baselineModelFingerprint.empty())
+    out["features"]["baseline_model_fingerprint"] = baselineModelFingerprint;
   writeFileAtomically(file, out.dump() + "\n");
 }
 
@@ -409,6 +411,17 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
             f.at("baseline_model").get<std::string>().empty())
           throw DataError(where + ": features.baseline_model: expected a model's name");
         m.baselineModel = f.at("baseline_model").get<std::string>();
+      }
+      if (f.contains("baseline_model_fingerprint")) {
+        const auto& fp = f.at("baseline_model_fingerprint");
+        const bool hex16 =
+            fp.is_string() && fp.get<std::string>().size() == 16 &&
+            fp.get<std::string>().find_first_not_of("0123456789abcdef") == std::string::npos;
+        if (!hex16)
+          throw DataError(where +
+                          ": features.baseline_model_fingerprint: expected 16 hex digits, got " +
+                          fp.dump());
+        m.baselineModelFingerprint = fp.get<std::string>();
       }
     }
     auto& d = m.features.detection;

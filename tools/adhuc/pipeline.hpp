@@ -116,11 +116,20 @@ inline void checkBaselineModel(const PipelineOptions& o, const recognition::Acti
   if (used != localization::LocalizerKind::Baseline ||
       m.localizer != localization::LocalizerKind::Baseline)
     return;
-  const std::string given = localization::windowModelFromSpec(o.baselineModel)->name;
-  if (given != m.baselineModel)
-    usageError(cmd + ": the model was trained on people the baseline found with window model '" +
-               m.baselineModel + "', and --baseline-model " + o.baselineModel + " is '" + given +
-               "'; pass the model it was trained with (opencv, sim or its file)");
+  const auto given = localization::windowModelFromSpec(o.baselineModel);
+  // By what the windows compute where the model recorded it; older files
+  // recorded only the name.
+  const bool same = m.baselineModelFingerprint.empty()
+                        ? given->name == m.baselineModel
+                        : given->fingerprint() == m.baselineModelFingerprint;
+  if (same) return;
+  auto named = [](const std::string& name, const std::string& fingerprint) {
+    return "'" + name + "'" + (fingerprint.empty() ? "" : " (fingerprint " + fingerprint + ")");
+  };
+  usageError(cmd + ": the model was trained on people the baseline found with window model " +
+             named(m.baselineModel, m.baselineModelFingerprint) + ", and --baseline-model " +
+             o.baselineModel + " is " + named(given->name, given->fingerprint()) +
+             "; pass the model it was trained with (opencv, sim or its file)");
 }
 
 inline localization::SelectedLocalizer selectedLocalizer(const PipelineOptions& o,
@@ -134,9 +143,9 @@ inline localization::SelectedLocalizer selectedLocalizer(const PipelineOptions& 
 
 inline std::string describe(const localization::SelectedLocalizer& l) {
   if (const auto* b = l.baseline())
-    return "baseline HOG sliding windows (model: " + b->model().name + ", " +
-           std::to_string(b->windowsPerFrame()) + " windows per frame, stride " +
-           std::to_string(b->stride()) + ")";
+    return "baseline HOG sliding windows (model: " + b->model().name + ", fingerprint " +
+           b->model().fingerprint() + ", " + std::to_string(b->windowsPerFrame()) +
+           " windows per frame, stride " + std::to_string(b->stride()) + ")";
   const auto& p = l.engine()->parameters();
   auto metres = [](float m) {
     if (!(m > 0)) return std::string("off");

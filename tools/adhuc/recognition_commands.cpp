@@ -171,8 +171,11 @@ recognition::ActivityModel trainModel(const DeviceSelection& device,
   model.codebookParameters = t.codebook;
   model.representation = t.representation;
   model.localizer = localizer;
-  if (localizer == localization::LocalizerKind::Baseline)
-    model.baselineModel = baselineParameters(o).model->name;
+  if (localizer == localization::LocalizerKind::Baseline) {
+    const auto windows = baselineParameters(o).model;
+    model.baselineModel = windows->name;
+    model.baselineModelFingerprint = windows->fingerprint();
+  }
   model.features = features::representationParameters(t.representation, model.features);
   if (t.delta) {
     if (!(*t.delta > 0.0) || *t.delta > 8.0) usageError("train: --delta must be in (0, 8] metres");

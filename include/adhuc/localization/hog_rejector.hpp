@@ -67,6 +67,10 @@ struct HogModel {
   std::size_t featureCount() const;  // what `weights` must hold for this descriptor and window
   // weights . features + bias, for features of featureCount() values.
   double score(const std::vector<float>& features) const;
+  // 16 hex digits identifying what the model computes (descriptor, window,
+  // gamma, weights, bias, threshold; not its name): two files with the same
+  // name but other weights differ here. Recognition models record it.
+  std::string fingerprint() const;
 };
 
 // The candidate's color pixels in the model's window (black outside the

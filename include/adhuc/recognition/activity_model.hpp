@@ -51,8 +51,11 @@ struct ActivityModel {
   features::Representation representation = features::Representation::AdHuC;
   // Who found the people it was trained on; eval finds them the same way.
   localization::LocalizerKind localizer = localization::LocalizerKind::AdHuC;
-  // With the baseline: the name of its window model (BaselineLocalizer's).
+  // With the baseline: the name of its window model (BaselineLocalizer's)
+  // and its HogModel::fingerprint() (empty in files written before it was
+  // recorded: those are checked by name alone).
   std::string baselineModel;
+  std::string baselineModelFingerprint;
   features::HumanCenteredFeatures::Parameters features;
   CodebookParameters codebookParameters;
   Codebook codebook;
