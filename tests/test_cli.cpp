@@ -86,10 +86,13 @@ TEST(Cli, BadArgumentsGetAUsageError) {
   EXPECT_EQ(run("frobnicate").status, 64);
   EXPECT_EQ(run("conformance --seed x").status, 64);
   // The scales are checked before any sequence is read; --cuboid-side is
-  // only for the cuboids.
+  // only for the cuboids, --harris-side only for Laptev's corners.
   for (const char* scale : {"--sigma0 0", "--sigma0 -8", "--sigma0 nan", "--delta 0", "--delta 9",
                             "--cuboid-side 12", "--representation depth-cuboid --cuboid-side 0",
-                            "--representation depth-cuboid --cuboid-side 52"}) {
+                            "--representation depth-cuboid --cuboid-side 52", "--harris-side 27",
+                            "--representation depth-cuboid --harris-side 27",
+                            "--representation depth-harris3d --harris-side 0",
+                            "--representation depth-harris3d --harris-side 200"}) {
     const Result r =
         run(std::string("train sim:easy:3 --frames 10 -o /nonexistent/m.json ") + scale);
     EXPECT_EQ(r.status, 64) << scale << ": " << r.output;

@@ -82,6 +82,11 @@ std::string representationName(Representation r) {
 
 bool representationUsesCuboidSide(Representation r) noexcept { return isCuboid(r); }
 
+bool representationUsesHarrisSide(Representation r) noexcept {
+  return r == Representation::DepthHarris3D || r == Representation::ColorHarris3D ||
+         r == Representation::DlmcStip;
+}
+
 bool representationNeedsColor(Representation r) noexcept {
   return r == Representation::ColorCuboid || r == Representation::AdHuCIntensity ||
          r == Representation::ColorHarris3D || r == Representation::ColorDepth4dLst ||

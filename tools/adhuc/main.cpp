@@ -59,7 +59,7 @@ commands:
                           --compare-whole-frame also runs a whole-frame cuboid detector
   train SOURCE -o MODEL [--split train|test|all] [--words N] [--samples N]
       [--iterations N] [--seed S] [--name NAME] [--workers N]
-      [--representation NAME] [--delta M] [--sigma0 S] [--cuboid-side N]
+      [--representation NAME] [--delta M] [--sigma0 S] [--cuboid-side N] [--harris-side N]
                           learn the codebook and the one-vs-all chi-squared SVMs from
                           the instances of a labelled source (default split: train);
                           --representation: adhuc (default); the whole-frame baselines
@@ -70,7 +70,9 @@ commands:
                           --delta: the pass-through half-width (paper: 0.25 m);
                           --sigma0: eq. (11)'s description scale, the support's side
                           sigma0 sigma / z_s (paper: 8); --cuboid-side: the
-                          whole-frame cuboids' side in sigmas (Dollar et al.: 6)
+                          whole-frame cuboids' side in sigmas (Dollar et al.: 6);
+                          --harris-side: the Harris3D points' descriptor side in
+                          sigma_l (Laptev et al.: 18; also dlmc-stip's)
   eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S] [--workers N]
                           the paper's Table I for a labelled source (default split:
                           test): per-activity and overall accuracy, frames/s

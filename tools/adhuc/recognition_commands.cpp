@@ -148,6 +148,7 @@ struct TrainOptions {
   std::optional<double> delta;
   std::optional<double> sigma0;
   std::optional<double> cuboidSideSigmas;
+  std::optional<double> harrisSideSigmas;
   recognition::CodebookParameters codebook;
   recognition::SvmParameters svm;
   unsigned workers = 0;  // 0: one per core
@@ -190,6 +191,12 @@ recognition::ActivityModel trainModel(const DeviceSelection& device,
       usageError("train: --cuboid-side is for depth-cuboid, color-cuboid and 4d-lst");
     if (!(*t.cuboidSideSigmas > 0.0)) usageError("train: --cuboid-side must be positive");
     model.features.cuboidSideSigmas = *t.cuboidSideSigmas;
+  }
+  if (t.harrisSideSigmas) {
+    if (!features::representationUsesHarrisSide(t.representation))
+      usageError("train: --harris-side is for depth-harris3d, color-harris3d and dlmc-stip");
+    if (!(*t.harrisSideSigmas > 0.0)) usageError("train: --harris-side must be positive");
+    model.features.harris3dSideSigmas = *t.harrisSideSigmas;
   }
   // The stage's own checks (a cuboid wider than HOG3D describes, ...), before
   // any sequence is read.
@@ -273,6 +280,8 @@ bool trainOption(const std::vector<std::string>& args, std::size_t& i, TrainOpti
     t.sigma0 = parseReal(cmd + ": " + a, value());
   else if (a == "--cuboid-side")  // the whole-frame cuboids' side in sigmas (Dollar: 6)
     t.cuboidSideSigmas = parseReal(cmd + ": " + a, value());
+  else if (a == "--harris-side")  // Harris3D's descriptor side in sigma_l (Laptev et al.: 18)
+    t.harrisSideSigmas = parseReal(cmd + ": " + a, value());
   else
     return false;
   return true;
@@ -538,6 +547,7 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
   if (t.delta) usageError("compare: --delta would change every AdHuC row; use train and eval");
   if (t.sigma0) usageError("compare: --sigma0 would change every AdHuC row; use train and eval");
   if (t.cuboidSideSigmas) usageError("compare: --cuboid-side: use train and eval");
+  if (t.harrisSideSigmas) usageError("compare: --harris-side: use train and eval");
   std::vector<features::Representation> reps;
   if (list.empty())
     reps = features::allRepresentations();

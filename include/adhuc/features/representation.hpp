@@ -48,6 +48,10 @@ Representation representationNamed(const std::string& name);
 // Whether its supports are whole-frame cuboids of a fixed side
 // (HumanCenteredFeatures::Parameters::cuboidSideSigmas): the cuboids, 4D-LST.
 bool representationUsesCuboidSide(Representation r) noexcept;
+// Whether its points are Laptev's space-time corners described over
+// HumanCenteredFeatures::Parameters::harris3dSideSigmas: the Harris3D rows,
+// DLMC-STIP.
+bool representationUsesHarrisSide(Representation r) noexcept;
 // Whether it needs color frames (and so refuses depth-only input).
 bool representationNeedsColor(Representation r) noexcept;
 // The cuboids, 4D-LST, Harris3D, DSTIP and DLMC-STIP: detectors over whole
