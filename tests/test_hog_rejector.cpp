@@ -8,6 +8,7 @@
 #include <random>
 
 #include "adhuc/files.hpp"
+#include "adhuc/localization/baseline_localizer.hpp"
 #include "adhuc/localization/hog_rejector.hpp"
 #include "adhuc/localization/rejector_training.hpp"
 #include "adhuc/sources/pcd_sequence.hpp"
@@ -91,6 +92,9 @@ TEST(HogModel, TheFingerprintFollowsTheWeightsNotTheName) {
   changed.window.maskBackground = !m.window.maskBackground;
   EXPECT_NE(changed.fingerprint(), fp);
   EXPECT_NE(HogModel::openCvPedestrian().fingerprint(), fp);
+  // The shipped window model's, as models/README.md gives it: a retrained
+  // file must say its own there.
+  EXPECT_EQ(simWindowModel()->fingerprint(), "f9c9cce94b839aa5");
 }
 
 TEST(HogModel, ReadsPclsTrainedSvm) {
