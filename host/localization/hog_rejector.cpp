@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "localization/embedded_models.hpp"
+#include "localization/fnv1a.hpp"
 #include "sources/files.hpp"
 #include "sources/json_fields.hpp"
 
@@ -46,30 +47,23 @@ double HogModel::score(const std::vector<float>& features) const {
 }
 
 std::string HogModel::fingerprint() const {
-  // FNV-1a 64 over every value the score depends on, each fed least
-  // significant byte first, so the same model gives the same text on any
-  // machine and from any of its files.
-  std::uint64_t h = 1469598103934665603ull;
-  auto feed = [&h](std::uint32_t v) {
-    for (int b = 0; b < 4; ++b) {
-      h ^= (v >> (8 * b)) & 0xffu;
-      h *= 1099511628211ull;
-    }
-  };
-  auto feedFloat = [&feed](float f) { feed(std::bit_cast<std::uint32_t>(f)); };
-  feed(std::uint32_t(descriptor));
-  feed(std::uint32_t(window.width));
-  feed(std::uint32_t(window.height));
+  // Every value the score depends on, each least significant byte first, so
+  // the same model gives the same text on any machine and from any file.
+  detail::Fnv1a f;
+  auto feedFloat = [&f](float v) { f.u32(std::bit_cast<std::uint32_t>(v)); };
+  f.u32(std::uint32_t(descriptor));
+  f.u32(std::uint32_t(window.width));
+  f.u32(std::uint32_t(window.height));
   feedFloat(window.metresTall);
   feedFloat(window.personFraction);
-  feed(window.maskBackground ? 1u : 0u);
-  feed(gammaCorrection ? 1u : 0u);
+  f.u32(window.maskBackground ? 1u : 0u);
+  f.u32(gammaCorrection ? 1u : 0u);
   feedFloat(bias);
   feedFloat(threshold);
-  feed(std::uint32_t(weights.size()));
+  f.u32(std::uint32_t(weights.size()));
   for (float w : weights) feedFloat(w);
   char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(f.h));
   return text;
 }
 

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "adhuc/error.hpp"
+#include "localization/fnv1a.hpp"
 
 namespace adhuc::localization {
 
@@ -70,9 +71,9 @@ std::uint64_t mix(std::uint64_t& state) {
 }
 
 std::uint64_t hashName(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-  return h;
+  detail::Fnv1a f;
+  f.bytes(s);
+  return f.h;
 }
 
 void add(WindowSamples& s, const Image<Rgb8>& window, int label) {

@@ -266,18 +266,19 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
 namespace {
 
 // What train-rejector and train-baseline take: a labelled source, -o, a
-// name, every n-th frame, and the pipeline options (default split: train).
+// name, and the pipeline options (default split: train); every n-th frame
+// and the frame limit go straight into the trainer's options `t`
+// (RejectorTraining, WindowTraining).
 struct TrainerArgs {
   PipelineOptions pipeline;
   std::string source, out, name;
-  int every = 10;
   std::vector<SequenceOpener> sequences;
 };
 
-TrainerArgs trainerArgs(const std::vector<std::string>& args, const std::string& cmd, int every) {
+template <class Training>
+TrainerArgs trainerArgs(const std::vector<std::string>& args, const std::string& cmd, Training& t) {
   TrainerArgs r;
   r.pipeline.split = armi::Split::Train;
-  r.every = every;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (pipelineOption(args, i, r.pipeline, cmd)) continue;
     const std::string& a = args[i];
@@ -286,7 +287,7 @@ TrainerArgs trainerArgs(const std::vector<std::string>& args, const std::string&
     else if (a == "--name" && i + 1 < args.size())
       r.name = args[++i];
     else if (a == "--every" && i + 1 < args.size())
-      r.every = int(std::clamp<std::uint64_t>(parseNumber(a, args[++i]), 1, 100000));
+      t.every = int(std::clamp<std::uint64_t>(parseNumber(a, args[++i]), 1, 100000));
     else if (!a.starts_with("-") && r.source.empty())
       r.source = a;
     else
@@ -297,6 +298,7 @@ TrainerArgs trainerArgs(const std::vector<std::string>& args, const std::string&
                " SOURCE -o MODEL.json [--every N] [--name NAME] [--split train|test|all]");
   r.sequences = limit(openSequences(r.source, r.pipeline.split), r.pipeline);
   if (r.sequences.empty()) usageError(cmd + ": '" + r.source + "' holds no sequence");
+  t.maxFrames = r.pipeline.maxFrames;
   return r;
 }
 
@@ -304,11 +306,8 @@ TrainerArgs trainerArgs(const std::vector<std::string>& args, const std::string&
 
 int cmdTrainRejector(const std::vector<std::string>& args) {
   localization::RejectorTraining t;
-  const TrainerArgs r = trainerArgs(args, "train-rejector", t.every);
-  const std::string &source = r.source, &out = r.out, &name = r.name;
+  const TrainerArgs r = trainerArgs(args, "train-rejector", t);
   const auto& sequences = r.sequences;
-  t.every = r.every;
-  t.maxFrames = r.pipeline.maxFrames;
   localization::RejectorSamples samples;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     auto src = sequences[s].open();
@@ -319,9 +318,9 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
   }
   std::cerr << "\n";
   const auto trained =
-      localization::trainRejector(samples, t, name.empty() ? "trained on " + source : name);
-  trained.model.save(out);
-  std::cout << out << ": HOG rejector, " << samples.frames << " frames, " << samples.positives
+      localization::trainRejector(samples, t, r.name.empty() ? "trained on " + r.source : r.name);
+  trained.model.save(r.out);
+  std::cout << r.out << ": HOG rejector, " << samples.frames << " frames, " << samples.positives
             << " positives, " << samples.negatives << " negatives (" << samples.ignored
             << " left out), threshold " << trained.model.threshold << ", training precision "
             << trained.trainPrecision << ", recall " << trained.trainRecall << "\n";
@@ -330,12 +329,9 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
 
 int cmdTrainBaseline(const std::vector<std::string>& args) {
   localization::WindowTraining t;
-  const TrainerArgs r = trainerArgs(args, "train-baseline", t.every);
-  const std::string &source = r.source, &out = r.out, &name = r.name;
+  const TrainerArgs r = trainerArgs(args, "train-baseline", t);
   const auto& sequences = r.sequences;
-  t.every = r.every;
-  t.maxFrames = r.pipeline.maxFrames;
-  const std::string modelName = name.empty() ? "windows trained on " + source : name;
+  const std::string modelName = r.name.empty() ? "windows trained on " + r.source : r.name;
   // Dalal and Triggs' two rounds: positives and random negatives, then the
   // first model's hard negatives added and the SVM trained again.
   localization::WindowSamples samples;
@@ -357,10 +353,11 @@ int cmdTrainBaseline(const std::vector<std::string>& args) {
   std::int64_t tp = 0, fp = 0;
   for (std::size_t i = 0; i < samples.x.size(); ++i)
     if (model.score(samples.x[i]) >= model.threshold) ++(samples.y[i] == 1 ? tp : fp);
-  model.save(out);
-  std::cout << out << ": baseline window model, " << samples.frames << " frames over both rounds, "
-            << samples.positives << " positives, " << samples.negatives << " negatives ("
-            << samples.hardNegatives << " hard), training recall "
+  model.save(r.out);
+  std::cout << r.out << ": baseline window model, " << samples.frames
+            << " frames over both rounds, " << samples.positives << " positives, "
+            << samples.negatives << " negatives (" << samples.hardNegatives
+            << " hard), training recall "
             << double(tp) / double(std::max<std::int64_t>(1, samples.positives))
             << ", false positives " << fp << "\n";
   return 0;
