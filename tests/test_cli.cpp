@@ -12,6 +12,7 @@
 #include "adhuc/device.hpp"
 #include "adhuc/localization/baseline_localizer.hpp"
 #include "adhuc/localization/hog_rejector.hpp"
+#include "shared_data.hpp"
 
 namespace {
 
@@ -268,10 +269,12 @@ TEST(Cli, TrainBaselineWritesAModelTheBaselineTakes) {
   r = run("eval sim:easy:3 --frames 2 --model " + (dir / "baseline_model.json").string());
   EXPECT_EQ(r.status, 64) << r.output;
   EXPECT_NE(r.output.find("window model 'opencv'"), std::string::npos) << r.output;
-  // run refuses it the same way, before its source opens.
+  EXPECT_NE(r.output.find("sim:easy:3 frame 0 has color"), std::string::npos) << r.output;
+  // run refuses it the same way, with nothing on its output.
   r = run("run sim:easy:3 --frames 2 --model " + (dir / "baseline_model.json").string());
   EXPECT_EQ(r.status, 64) << r.output;
   EXPECT_NE(r.output.find("window model 'opencv'"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("\"frame\""), std::string::npos) << r.output;
   // The default window model's name with other weights (say, retrained
   // under the same name): the fingerprint tells them apart.
   m["features"]["baseline_model"] = adhuc::localization::simWindowModel()->name;
@@ -286,6 +289,38 @@ TEST(Cli, TrainBaselineWritesAModelTheBaselineTakes) {
   std::ofstream(dir / "same_model.json") << m.dump();
   r = run("eval sim:easy:3 --frames 2 --model " + (dir / "same_model.json").string());
   EXPECT_EQ(r.status, 0) << r.output;
+  std::filesystem::remove_all(dir);
+}
+
+// On depth-only frames the baseline never runs (the engine's localizer finds
+// the people), so a model trained with other windows is not refused there:
+// eval and run take it on UTD-MHAD, and refuse it on the first frame with
+// color.
+TEST(Cli, AWindowModelMismatchIsRefusedOnlyWhereTheBaselineRuns) {
+  ADHUC_REQUIRE_SHARED_DATA("utd-mhad-a1-a13/Depth/a1_s1_t1_depth.mat");
+  const auto dir = cliTemp("depthonlybaseline");
+  std::filesystem::create_directories(dir / "Depth");
+  for (const char* f : {"a1_s1_t1_depth.mat", "a1_s2_t1_depth.mat"})
+    std::filesystem::create_symlink(sharedData(std::string("utd-mhad-a1-a13/Depth/") + f),
+                                    dir / "Depth" / f);
+  const auto data = (dir / "utd").string();
+  Result r = run("import utd-mhad " + (dir / "Depth").string() + " " + data);
+  ASSERT_EQ(r.status, 0) << r.output;
+  nlohmann::json m;
+  std::ifstream(std::filesystem::path(ADHUC_SOURCE_DIR) / "models" / "activity_sim.json") >> m;
+  m["features"]["localizer"] = "baseline";
+  m["features"]["baseline_model"] = "opencv";
+  const auto model = (dir / "model.json").string();
+  std::ofstream(model) << m.dump();
+  r = run("eval " + data + " --frames 3 --model " + model);
+  EXPECT_EQ(r.status, 0) << r.output;
+  r = run("run " + data + " --frames 3 --model " + model);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("\"frame\":2"), std::string::npos) << r.output;
+  // The same model and windows on frames with color: refused.
+  r = run("eval sim:easy:3 --frames 2 --model " + model);
+  EXPECT_EQ(r.status, 64) << r.output;
+  EXPECT_NE(r.output.find("has color, where the baseline runs"), std::string::npos) << r.output;
   std::filesystem::remove_all(dir);
 }
 

@@ -22,7 +22,7 @@ std::vector<Instance> collectInstances(
     localization::LocalizerKind kind, const localization::BaselineLocalizer::Parameters& bp,
     const tracking::Tracker::Parameters& tp, features::Representation representation,
     const features::HumanCenteredFeatures::Parameters& fp, std::int64_t maxFrames,
-    CollectionStats& stats, const std::function<void()>& onFrame) {
+    CollectionStats& stats, const std::function<void(const RgbdFrame&)>& onFrame) {
   localization::SelectedLocalizer localizer(kind, lp, /*engineOnDepthOnly=*/true, bp);
   tracking::Tracker tracker(tp);
   features::PersonFeatures extractor(representation, fp);
@@ -44,6 +44,7 @@ std::vector<Instance> collectInstances(
       ended = true;
       break;
     }
+    if (onFrame) onFrame(*f);
     lastFrame = f->index;
     const auto t0 = std::chrono::steady_clock::now();
     const auto regions = tracker.update(*f, localizer.localize(*f));
@@ -63,7 +64,6 @@ std::vector<Instance> collectInstances(
         for (const auto& r : regions)
           if (evaluation::armiMatch(p, r)) m.push_back(r.id);
       }
-    if (onFrame) onFrame();
   }
   std::vector<Instance> out;
   const armi::SequenceLabels* labels = segmentsOf(source);

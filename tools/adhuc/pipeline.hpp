@@ -110,26 +110,40 @@ inline localization::BaselineLocalizer::Parameters baselineParameters(const Pipe
 
 // A model trained on people the baseline found is run with the same window
 // model (eval, run): a different one finds other people, so it is refused,
-// naming both, rather than run quietly.
-inline void checkBaselineModel(const PipelineOptions& o, const recognition::ActivityModel& m,
-                               localization::LocalizerKind used, const std::string& cmd) {
+// naming both, rather than run quietly. The baseline runs only on frames with
+// color (SelectedLocalizer sends depth-only ones to the engine's localizer),
+// so the refusal is this message, given with the first frame that has color
+// (refuseWhereTheBaselineRuns): on a depth-only input such as UTD-MHAD the
+// window model is never used, and any runs. Nothing when they agree.
+inline std::optional<std::string> baselineModelMismatch(const PipelineOptions& o,
+                                                        const recognition::ActivityModel& m,
+                                                        localization::LocalizerKind used) {
   if (used != localization::LocalizerKind::Baseline ||
       m.localizer != localization::LocalizerKind::Baseline)
-    return;
+    return std::nullopt;
   const auto given = localization::windowModelFromSpec(o.baselineModel);
   // By what the windows compute where the model recorded it; older files
   // recorded only the name.
   const bool same = m.baselineModelFingerprint.empty()
                         ? given->name == m.baselineModel
                         : given->fingerprint() == m.baselineModelFingerprint;
-  if (same) return;
+  if (same) return std::nullopt;
   auto named = [](const std::string& name, const std::string& fingerprint) {
     return "'" + name + "'" + (fingerprint.empty() ? "" : " (fingerprint " + fingerprint + ")");
   };
-  usageError(cmd + ": the model was trained on people the baseline found with window model " +
-             named(m.baselineModel, m.baselineModelFingerprint) + ", and --baseline-model " +
-             o.baselineModel + " is " + named(given->name, given->fingerprint()) +
-             "; pass the model it was trained with (opencv, sim or its file)");
+  return "the model was trained on people the baseline found with window model " +
+         named(m.baselineModel, m.baselineModelFingerprint) + ", and --baseline-model " +
+         o.baselineModel + " is " + named(given->name, given->fingerprint()) +
+         "; pass the model it was trained with (opencv, sim or its file)";
+}
+
+// Throws InvalidArgument with `mismatch` (baselineModelMismatch) if `frame`,
+// of `sequence`, is one the baseline would run on.
+inline void refuseWhereTheBaselineRuns(const std::optional<std::string>& mismatch,
+                                       const RgbdFrame& frame, const std::string& sequence) {
+  if (mismatch && frame.hasColor())
+    throw InvalidArgument(*mismatch + " (" + sequence + " frame " + std::to_string(frame.index) +
+                          " has color, where the baseline runs)");
 }
 
 inline localization::SelectedLocalizer selectedLocalizer(const PipelineOptions& o,

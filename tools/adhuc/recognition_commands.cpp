@@ -65,10 +65,13 @@ struct Collected {
 // sequences are shared among as many workers as the machine has cores, each
 // with its own backend (a Backend serves one thread); results keep the
 // sequences' order, so they do not depend on the number of workers.
+// `baselineMismatch`: refused at the first frame the baseline would run on
+// (refuseWhereTheBaselineRuns).
 Collected collect(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
                   const PipelineOptions& o, localization::LocalizerKind localizer,
                   features::Representation representation,
-                  const features::HumanCenteredFeatures::Parameters& fp, unsigned maxWorkers) {
+                  const features::HumanCenteredFeatures::Parameters& fp, unsigned maxWorkers,
+                  const std::optional<std::string>& baselineMismatch = std::nullopt) {
   std::int64_t total = 0;
   for (const auto& s : sequences)
     total += s.frames ? (o.maxFrames >= 0 ? std::min(*s.frames, o.maxFrames) : *s.frames) : 0;
@@ -91,7 +94,9 @@ Collected collect(const DeviceSelection& device, const std::vector<SequenceOpene
         auto src = sequences[s].open();
         parts[s] = recognition::collectInstances(
             *backend, *src, sequences[s].name, sequences[s].split, lp, localizer, bp,
-            trackerParameters(o, sequences[s]), representation, fp, o.maxFrames, stats[s], [&] {
+            trackerParameters(o, sequences[s]), representation, fp, o.maxFrames, stats[s],
+            [&](const RgbdFrame& f) {
+              refuseWhereTheBaselineRuns(baselineMismatch, f, sequences[s].name);
               const auto n = ++frames;
               std::lock_guard lock(printing);
               bar.show(n, total, sequences[s].name);
@@ -342,9 +347,8 @@ Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpe
       o.localizerGiven ? localizerFor(o, model.representation) : model.localizer;
   std::cerr << "eval: " << features::representationName(model.representation) << " features, "
             << localizerLine(localizer) << ", " << backend->description() << "\n";
-  checkBaselineModel(o, model, localizer, "eval");
-  Collected c =
-      collect(device, sequences, o, localizer, model.representation, model.features, workers);
+  Collected c = collect(device, sequences, o, localizer, model.representation, model.features,
+                        workers, baselineModelMismatch(o, model, localizer));
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<float>> histograms;

@@ -83,14 +83,13 @@ PipelineOptions withModelsLocalizer(PipelineOptions o, const recognition::Activi
   return o;
 }
 
-localization::SelectedLocalizer checkedLocalizer(const PipelineOptions& o,
-                                                 const Localizer::Parameters& lp,
-                                                 const recognition::ActivityModel& model) {
-  checkBaselineModel(
+// Why the model may not run with the window model the options give, where
+// the baseline runs (baselineModelMismatch).
+std::optional<std::string> baselineMismatch(const PipelineOptions& o,
+                                            const recognition::ActivityModel& model) {
+  return baselineModelMismatch(
       o, model,
-      o.baseline ? localization::LocalizerKind::Baseline : localization::LocalizerKind::AdHuC,
-      "run");
-  return selectedLocalizer(o, lp, true);
+      o.baseline ? localization::LocalizerKind::Baseline : localization::LocalizerKind::AdHuC);
 }
 
 // What runs on the frames of one stream: a sequence, or in a live run the
@@ -98,7 +97,7 @@ localization::SelectedLocalizer checkedLocalizer(const PipelineOptions& o,
 struct StreamPipeline {
   StreamPipeline(const RunOptions& o, const Localizer::Parameters& lp, const SequenceOpener& seq,
                  const recognition::ActivityModel& model)
-      : localizer(checkedLocalizer(withModelsLocalizer(o.pipeline, model), lp, model)),
+      : localizer(selectedLocalizer(withModelsLocalizer(o.pipeline, model), lp, true)),
         tracker(trackerParameters(o.pipeline, seq)),
         extractor(model.representation, model.features) {}
   localization::SelectedLocalizer localizer;
@@ -208,11 +207,12 @@ class StatsLog {
 // fast as the engine goes, sequence by sequence, and nothing is dropped.
 int runStream(const RunOptions& o, const DeviceSelection& device) {
   const auto model = recognition::ActivityModel::load(o.model);
-  // The window model, and whether it is the model's, before any source opens.
-  {
-    const PipelineOptions po = withModelsLocalizer(o.pipeline, model);
-    if (po.baseline) checkedLocalizer(po, localizerParameters(po), model);
-  }
+  // The window model is read before any source opens (a bad file is refused
+  // at once); if it is not the model's, the refusal comes where the baseline
+  // runs.
+  const PipelineOptions withModels = withModelsLocalizer(o.pipeline, model);
+  if (withModels.baseline) baselineParameters(withModels);
+  const auto mismatch = baselineMismatch(withModels, model);
   auto sequences = limit(openSequences(o.source, o.pipeline.split), o.pipeline);
   if (sequences.empty()) usageError("run: '" + o.source + "' holds no sequence");
   const bool live = o.paceHz > 0 || isLiveSource(o.source);
@@ -249,6 +249,7 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
     if (!pipe || (!live && s != current)) pipe.emplace(o, lp, sequences[s], model);
     current = s;
     const RgbdFrame& frame = arrival->frame;
+    refuseWhereTheBaselineRuns(mismatch, frame, sequences[s].name);
     const auto t0 = std::chrono::steady_clock::now();
     const auto loc = pipe->localizer.localize(frame);
     const auto regions = pipe->tracker.update(frame, loc);

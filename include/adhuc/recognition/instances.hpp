@@ -51,7 +51,8 @@ struct CollectionStats {
 // `maxFrames` leaves out the segments whose features would still come out
 // (within the features' latency of the last frame read); at the end of the
 // source, a segment ending in its last frames keeps the features its earlier
-// frames have. `maxFrames` < 0: all. `onFrame` (if set) is called per frame.
+// frames have. `maxFrames` < 0: all. `onFrame` (if set) is called with each
+// frame as it is read, before it is processed; what it throws stops the run.
 // People are found by `kind`: the baseline's HOG windows need color, so on
 // a depth-only frame the engine's localizer (with `localizer`) finds them.
 std::vector<Instance> collectInstances(
@@ -60,6 +61,6 @@ std::vector<Instance> collectInstances(
     localization::LocalizerKind kind, const localization::BaselineLocalizer::Parameters& baseline,
     const tracking::Tracker::Parameters& tracker, features::Representation representation,
     const features::HumanCenteredFeatures::Parameters& feats, std::int64_t maxFrames,
-    CollectionStats& stats, const std::function<void()>& onFrame = {});
+    CollectionStats& stats, const std::function<void(const RgbdFrame&)>& onFrame = {});
 
 }  // namespace adhuc::recognition
