@@ -109,6 +109,7 @@ add_library(adhuc SHARED
   host/tracking/online_boosting.cpp
   host/tracking/tracker.cpp
   host/evaluation/tracking_metrics.cpp
+  host/evaluation/paired_comparison.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_window_model.cpp)
 add_library(adhuc::adhuc ALIAS adhuc)

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "adhuc/device.hpp"
+#include "adhuc/evaluation/paired_comparison.hpp"
 #include "adhuc/localization/baseline_localizer.hpp"
 #include "adhuc/localization/hog_rejector.hpp"
 #include "shared_data.hpp"
@@ -400,7 +401,28 @@ TEST(CliLong, CompareTrainsAndTestsEveryRepresentationInOneRun) {
     EXPECT_TRUE(rep.at("per_activity").is_object());
     EXPECT_GE(rep.at("overall").get<double>(), 0.0);
     EXPECT_GT(rep.at("fps").get<double>(), 0.0);
+    EXPECT_EQ(rep.at("outcomes").size(), rep.at("instances").get<std::size_t>());
   }
+  // The second row paired with AdHuC's, instance by instance: the counts are
+  // those of the two rows' outcomes (the same instances, in the same order).
+  const auto& ours = doc["representations"][0]["outcomes"];
+  const auto& theirs = doc["representations"][1]["outcomes"];
+  ASSERT_EQ(ours.size(), theirs.size());
+  int onlyOurs = 0, onlyTheirs = 0;
+  for (std::size_t i = 0; i < ours.size(); ++i) {
+    EXPECT_EQ(ours[i].at("sequence"), theirs[i].at("sequence"));
+    EXPECT_EQ(ours[i].at("start"), theirs[i].at("start"));
+    const bool a = ours[i].at("correct"), b = theirs[i].at("correct");
+    onlyOurs += a && !b, onlyTheirs += !a && b;
+  }
+  EXPECT_FALSE(doc["representations"][0].contains("paired_with_adhuc"));
+  const auto& paired = doc["representations"][1].at("paired_with_adhuc");
+  EXPECT_EQ(paired.at("paired").get<std::size_t>(), ours.size());
+  EXPECT_EQ(paired.at("only_adhuc_right").get<int>(), onlyOurs);
+  EXPECT_EQ(paired.at("only_this_right").get<int>(), onlyTheirs);
+  EXPECT_EQ(paired.at("mcnemar_exact_p").get<double>(),
+            adhuc::evaluation::mcnemarExactP(onlyOurs, onlyTheirs));
+  EXPECT_NE(r.output.find("paired with AdHuC"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "c.png"));
   std::filesystem::remove_all(dir);
 }

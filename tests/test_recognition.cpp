@@ -9,6 +9,7 @@
 #include <random>
 
 #include "adhuc/backend.hpp"
+#include "adhuc/evaluation/paired_comparison.hpp"
 #include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/recognition/chi_squared.hpp"
 #include "adhuc/recognition/codebook.hpp"
@@ -417,4 +418,60 @@ TEST(ActivityModelFile, ReadsVersionOneFiles) {
   std::vector<int> labels;
   const Image<float> test = toyHistograms(5, 3, labels, 7);
   EXPECT_EQ(v1.predict(*backend, test), m.predict(*backend, test));
+}
+
+// McNemar's exact test against the binomial tail computed exactly (Python's
+// fractions: 2 * sum_{i<=min(b,c)} C(b+c, i) / 2^(b+c), at most 1). The
+// p-value is floating-point arithmetic (logs of factorials), so compared to
+// a relative 1e-9, not exactly.
+TEST(PairedComparison, McNemarsExactTestMatchesTheBinomialTail) {
+  using adhuc::evaluation::mcnemarExactP;
+  const struct {
+    int b, c;
+    double p;
+  } cases[] = {{0, 0, 1.0},
+               {1, 0, 1.0},
+               {3, 1, 0.625},
+               {10, 0, 0.001953125},
+               {13, 3, 0.021270751953125},
+               {5, 5, 1.0},
+               {250, 247, 0.9285277644221462},
+               {500, 400, 0.0009564441369189461},
+               {97, 7, 2.253920747846914e-21}};
+  for (const auto& k : cases) {
+    EXPECT_NEAR(mcnemarExactP(k.b, k.c), k.p, 1e-9 * k.p) << k.b << " " << k.c;
+    EXPECT_EQ(mcnemarExactP(k.b, k.c), mcnemarExactP(k.c, k.b)) << k.b << " " << k.c;
+  }
+  EXPECT_THROW(mcnemarExactP(-1, 2), InvalidArgument);
+}
+
+// Instances pair by key, whatever their order; those in one list only are
+// left out; a key listed twice is refused by name.
+TEST(PairedComparison, InstancesPairByKey) {
+  using adhuc::evaluation::comparePaired;
+  using adhuc::evaluation::ScoredInstance;
+  const std::vector<ScoredInstance> a{{"s1/p0/10", true},
+                                      {"s1/p1/10", true},
+                                      {"s2/p0/0", false},
+                                      {"s2/p1/0", true},
+                                      {"s3/p0/5", true}};
+  const std::vector<ScoredInstance> b{{"s2/p1/0", true},
+                                      {"s2/p0/0", true},
+                                      {"s1/p1/10", false},
+                                      {"s1/p0/10", false},
+                                      {"s9/p0/0", true}};
+  const auto r = comparePaired(a, b);
+  EXPECT_EQ(r.paired, 4);
+  EXPECT_EQ(r.onlyFirst, 2);
+  EXPECT_EQ(r.onlySecond, 1);
+  EXPECT_EQ(r.p, adhuc::evaluation::mcnemarExactP(2, 1));
+  const auto swapped = comparePaired(b, a);
+  EXPECT_EQ(swapped.onlyFirst, 1);
+  EXPECT_EQ(swapped.onlySecond, 2);
+  try {
+    comparePaired({{"x", true}, {"x", false}}, b);
+    ADD_FAILURE() << "a repeated key was taken";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("'x'"), std::string::npos) << e.what();
+  }
 }

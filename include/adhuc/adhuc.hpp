@@ -10,6 +10,7 @@
 #include "adhuc/features/representation.hpp"
 #include "adhuc/files.hpp"
 #include "adhuc/frame.hpp"
+#include "adhuc/evaluation/paired_comparison.hpp"
 #include "adhuc/evaluation/tracking_metrics.hpp"
 #include "adhuc/image.hpp"
 #include "adhuc/localization/baseline_localizer.hpp"

@@ -326,6 +326,22 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
 
 namespace {
 
+// One test instance as scored: who, when, the truth and the answer
+// (empty: never matched to a track).
+struct Outcome {
+  std::string sequence;
+  int person = 0;
+  std::int64_t start = 0, end = 0;
+  std::string truth, predicted;
+  bool correct = false;
+  // The same instance has the same key in every row of a run and in every
+  // run over the same source (evaluation::comparePaired).
+  std::string key() const {
+    return sequence + "/person " + std::to_string(person) + "/frames " + std::to_string(start) +
+           "-" + std::to_string(end);
+  }
+};
+
 struct Evaluation {
   std::vector<std::string> activities;                     // the model's
   std::map<std::string, std::pair<int, int>> perActivity;  // correct, total
@@ -334,7 +350,27 @@ struct Evaluation {
   double overall = 0, fps = 0, pipelineMsPerFrame = 0, classifyMs = 0;
   std::int64_t frames = 0;
   localization::LocalizerKind localizer = localization::LocalizerKind::AdHuC;
+  std::vector<Outcome> outcomes;  // in the instances' order
 };
+
+std::vector<evaluation::ScoredInstance> scored(const Evaluation& e) {
+  std::vector<evaluation::ScoredInstance> s;
+  for (const auto& o : e.outcomes) s.push_back({o.key(), o.correct});
+  return s;
+}
+
+nlohmann::json outcomesJson(const Evaluation& e) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& o : e.outcomes)
+    list.push_back({{"sequence", o.sequence},
+                    {"person", o.person},
+                    {"start", o.start},
+                    {"end", o.end},
+                    {"truth", o.truth},
+                    {"predicted", o.predicted.empty() ? nullptr : nlohmann::json(o.predicted)},
+                    {"correct", o.correct}});
+  return list;
+}
 
 // Runs `model` over the test instances of `sequences`, as the engine runs:
 // its own localization and tracking; unmatched instances count wrong.
@@ -378,6 +414,8 @@ Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpe
     if (it == acts.end()) ++e.unknown;  // an activity the model never learnt: always wrong
     const int truth = int(it - acts.begin());
     const bool ok = it != acts.end() && predicted[i] == truth;
+    e.outcomes.push_back({in.sequence, in.person, in.start, in.end, in.activity,
+                          predicted[i] < 0 ? std::string() : acts[std::size_t(predicted[i])], ok});
     auto& pa = e.perActivity[in.activity];
     pa.first += ok;
     pa.second += 1;
@@ -496,7 +534,8 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
                              {"fps", e.fps},
                              {"frames", e.frames},
                              {"activities", acts},
-                             {"confusion", conf}};
+                             {"confusion", conf},
+                             {"outcomes", outcomesJson(e)}};
     writeFileAtomically(jsonOut, doc.dump(1) + "\n");
   }
   if (!confusionOut.empty()) {
@@ -625,19 +664,46 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
         who += (who.empty() ? "" : ", ") + features::representationName(row.representation);
     if (!who.empty()) std::cout << localizerLine(kind) << ": " << who << "\n";
   }
+  // Every other row paired with AdHuC's, instance by instance: whether a
+  // difference is more than the test set's noise.
+  const auto ours = std::find_if(rows.begin(), rows.end(), [](const Row& r) {
+    return r.representation == features::Representation::AdHuC;
+  });
+  std::vector<std::optional<evaluation::PairedComparison>> paired(rows.size());
+  for (std::size_t k = 0; ours != rows.end() && k < rows.size(); ++k)
+    if (&rows[k] != &*ours)
+      paired[k] = evaluation::comparePaired(scored(ours->evaluation), scored(rows[k].evaluation));
+  if (std::any_of(paired.begin(), paired.end(), [](const auto& p) { return p.has_value(); })) {
+    std::cout << "\npaired with AdHuC on the same test instances (McNemar's exact test, "
+                 "two-sided; instances only one of the two got right):\n";
+    for (std::size_t k = 0; k < rows.size(); ++k)
+      if (const auto& p = paired[k])
+        std::cout << "  " << features::representationName(rows[k].representation) << ": "
+                  << p->onlyFirst << " only AdHuC right, " << p->onlySecond << " only it right, of "
+                  << p->paired << "; p = " << std::setprecision(3) << p->p << "\n";
+  }
   for (const auto& [name, why] : skipped) std::cout << name << ": skipped (" << why << ")\n";
   if (!jsonOut.empty()) {
     nlohmann::json list = nlohmann::json::array(), skip = nlohmann::json::array();
-    for (const auto& row : rows)
-      list.push_back({{"name", features::representationName(row.representation)},
-                      {"localizer", localization::localizerKindName(row.evaluation.localizer)},
-                      {"overall", row.evaluation.overall},
-                      {"per_activity", perActivityJson(row.evaluation, columns)},
-                      {"fps", row.evaluation.fps},
-                      {"instances", row.evaluation.counted},
-                      {"unmatched", row.evaluation.unmatched},
-                      {"train_minutes", row.trainMinutes},
-                      {"cross_validation_accuracy", row.model.crossValidationAccuracy}});
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const auto& row = rows[k];
+      nlohmann::json r{{"name", features::representationName(row.representation)},
+                       {"localizer", localization::localizerKindName(row.evaluation.localizer)},
+                       {"overall", row.evaluation.overall},
+                       {"per_activity", perActivityJson(row.evaluation, columns)},
+                       {"fps", row.evaluation.fps},
+                       {"instances", row.evaluation.counted},
+                       {"unmatched", row.evaluation.unmatched},
+                       {"train_minutes", row.trainMinutes},
+                       {"cross_validation_accuracy", row.model.crossValidationAccuracy},
+                       {"outcomes", outcomesJson(row.evaluation)}};
+      if (const auto& p = paired[k])
+        r["paired_with_adhuc"] = {{"paired", p->paired},
+                                  {"only_adhuc_right", p->onlyFirst},
+                                  {"only_this_right", p->onlySecond},
+                                  {"mcnemar_exact_p", p->p}};
+      list.push_back(std::move(r));
+    }
     for (const auto& [name, why] : skipped) skip.push_back({{"name", name}, {"why", why}});
     const nlohmann::json doc{{"source", source},
                              {"training_sequences", train.size()},
