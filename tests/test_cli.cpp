@@ -423,6 +423,14 @@ TEST(CliLong, CompareTrainsAndTestsEveryRepresentationInOneRun) {
   EXPECT_EQ(paired.at("mcnemar_exact_p").get<double>(),
             adhuc::evaluation::mcnemarExactP(onlyOurs, onlyTheirs));
   EXPECT_NE(r.output.find("paired with AdHuC"), std::string::npos) << r.output;
+  // The same from the file, as for rows of separate runs.
+  const Result p = run("paired " + (dir / "c.json").string() + " " + (dir / "c.json").string() +
+                       " --rows adhuc,depth-cuboid");
+  EXPECT_EQ(p.status, 0) << p.output;
+  EXPECT_NE(p.output.find(std::to_string(onlyOurs) + " only adhuc right, " +
+                          std::to_string(onlyTheirs) + " only depth-cuboid right"),
+            std::string::npos)
+      << p.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "c.png"));
   std::filesystem::remove_all(dir);
 }
@@ -444,6 +452,61 @@ TEST(Cli, CompareWithThePapersLocalizersGivesTheBaselineToWholeFrameRepresentati
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.output.find("--localizer needs adhuc or baseline"), std::string::npos)
       << bad.output;
+}
+
+// Rows of two runs' JSON files (eval's one row, a compare row by name)
+// paired on the instances they share; bad files named with their field.
+TEST(Cli, PairedComparesTwoRunsInstanceByInstance) {
+  const auto dir = cliTemp("paired");
+  auto outcome = [](const std::string& seq, int start, bool correct) {
+    return nlohmann::json{{"sequence", seq},   {"person", 0},     {"start", start},
+                          {"end", start + 89}, {"truth", "clap"}, {"predicted", "clap"},
+                          {"correct", correct}};
+  };
+  nlohmann::json evalDoc{{"representation", "adhuc"}, {"outcomes", nlohmann::json::array()}};
+  nlohmann::json other{{"name", "4d-lst"}, {"outcomes", nlohmann::json::array()}};
+  // 12 instances: AdHuC alone right on 10, the other alone on 1, both on 1;
+  // one more instance in each file only.
+  for (int i = 0; i < 12; ++i) {
+    evalDoc["outcomes"].push_back(outcome("s", 100 * i, i != 10));
+    other["outcomes"].push_back(outcome("s", 100 * i, i >= 10));
+  }
+  evalDoc["outcomes"].push_back(outcome("t", 0, true));
+  other["outcomes"].push_back(outcome("u", 0, true));
+  nlohmann::json compareDoc{
+      {"representations", {{{"name", "adhuc"}, {"outcomes", evalDoc["outcomes"]}}, other}}};
+  std::ofstream(dir / "eval.json") << evalDoc.dump();
+  std::ofstream(dir / "compare.json") << compareDoc.dump();
+  Result r = run("paired " + (dir / "eval.json").string() + " " + (dir / "compare.json").string() +
+                 " --rows adhuc,4d-lst");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("paired on 12 test instances (1 and 1 in one file only"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("10 only adhuc right, 1 only 4d-lst right"), std::string::npos)
+      << r.output;
+  // 2 * (1 + 11) / 2^11 = 0.01171875
+  EXPECT_NE(r.output.find("p = 0.0117"), std::string::npos) << r.output;
+  // A compare file of two rows needs --rows.
+  r = run("paired " + (dir / "eval.json").string() + " " + (dir / "compare.json").string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("more than one row (adhuc, 4d-lst)"), std::string::npos) << r.output;
+  // A file written before outcomes were, and a bad outcome, by field.
+  std::ofstream(dir / "old.json") << nlohmann::json{{"representation", "adhuc"}}.dump();
+  r = run("paired " + (dir / "old.json").string() + " " + (dir / "eval.json").string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("old.json: outcomes: missing"), std::string::npos) << r.output;
+  evalDoc["outcomes"][3].erase("start");
+  std::ofstream(dir / "bad.json") << evalDoc.dump();
+  r = run("paired " + (dir / "bad.json").string() + " " + (dir / "eval.json").string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("bad.json: outcomes[3]"), std::string::npos) << r.output;
+  r = run("paired /nonexistent/a.json " + (dir / "eval.json").string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("/nonexistent/a.json: cannot be read"), std::string::npos) << r.output;
+  r = run("paired " + (dir / "eval.json").string());
+  EXPECT_EQ(r.status, 64) << r.output;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Cli, CompareRefusesASourceWithoutASplit) {

@@ -24,6 +24,7 @@ int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& dev
 int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& device);
+int cmdPaired(const std::vector<std::string>& args);
 int cmdRun(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdDemo(const std::vector<std::string>& args, const DeviceSelection& device);
 

@@ -82,7 +82,12 @@ commands:
       [--frames N] [--sequences N] [--workers N]
                           Table I: train every representation (default: all) on the
                           source's training split and evaluate it on its test split,
-                          the same codebook size and SVM protocol, in one run
+                          the same codebook size and SVM protocol, in one run;
+                          every row is paired with AdHuC's (McNemar's exact test)
+  paired A.json B.json [--rows NAME,NAME]
+                          two rows of eval or compare JSON files (--rows: which, in
+                          compare files of several) paired on their common test
+                          instances: how many only each got right, McNemar's p
   run SOURCE [--model MODEL] [--window FRAMES] [--json FILE] [--draw DIR] [--video FILE.avi]
                           streaming recognition: each person's activity over the last
                           FRAMES frames (default 90), as JSON lines; --draw/--video
@@ -366,6 +371,7 @@ int main(int argc, char** argv) {
     if (a.command == "train") return adhuc::cli::cmdTrain(a.rest, selection(a));
     if (a.command == "eval") return adhuc::cli::cmdEval(a.rest, selection(a));
     if (a.command == "compare") return adhuc::cli::cmdCompare(a.rest, selection(a));
+    if (a.command == "paired") return adhuc::cli::cmdPaired(a.rest);
     if (a.command == "run") return adhuc::cli::cmdRun(a.rest, selection(a));
     if (a.command == "demo") return adhuc::cli::cmdDemo(a.rest, selection(a));
     if (a.command == "version") {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -738,6 +739,107 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
     }
     writePng(chartOut, img);
   }
+  return 0;
+}
+
+namespace {
+
+// One row's outcomes from an `eval --json` file (its one row) or a
+// `compare --json` file (the row named `row`, or its only one). DataError
+// naming the file and field for anything else.
+std::vector<evaluation::ScoredInstance> outcomesFromFile(const std::string& file,
+                                                         const std::string& row,
+                                                         std::string& name) {
+  std::ifstream in(file);
+  if (!in) throw DataError(file + ": cannot be read");
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError(file + ": not JSON (" + e.what() + ")");
+  }
+  if (!doc.is_object()) throw DataError(file + ": expected an eval or compare JSON object");
+  nlohmann::json rep;
+  std::string field;
+  if (doc.contains("representations")) {
+    const auto& list = doc["representations"];
+    if (!list.is_array()) throw DataError(file + ": representations: expected a list");
+    std::string names;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const auto& r = list[k];
+      const std::string n = r.is_object() && r.contains("name") && r["name"].is_string()
+                                ? r["name"].get<std::string>()
+                                : std::string();
+      names += (names.empty() ? "" : ", ") + n;
+      if ((row.empty() && list.size() == 1) || (!row.empty() && n == row)) {
+        rep = r;
+        field = "representations[" + std::to_string(k) + "]";
+      }
+    }
+    if (rep.is_null())
+      throw DataError(file + ": representations: " +
+                      (row.empty() ? "more than one row (" + names + "); name one with --rows"
+                                   : "no row '" + row + "' (" + names + ")"));
+  } else {
+    if (!row.empty() && doc.value("representation", std::string()) != row)
+      throw DataError(file + ": representation: '" + doc.value("representation", std::string()) +
+                      "', not '" + row + "'");
+    rep = doc;
+    field = "";
+  }
+  const std::string at = file + ": " + (field.empty() ? "" : field + ".");
+  name = rep.is_object() && rep.contains("name") ? rep["name"].get<std::string>()
+                                                 : doc.value("representation", std::string("?"));
+  if (!rep.contains("outcomes"))
+    throw DataError(at + "outcomes: missing (files written before 2026-12-17 have none)");
+  const auto& list = rep["outcomes"];
+  if (!list.is_array()) throw DataError(at + "outcomes: expected a list");
+  std::vector<evaluation::ScoredInstance> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const auto& o = list[i];
+    const std::string where = at + "outcomes[" + std::to_string(i) + "]";
+    try {
+      Outcome x;
+      x.sequence = o.at("sequence").get<std::string>();
+      x.person = o.at("person").get<int>();
+      x.start = o.at("start").get<std::int64_t>();
+      x.end = o.at("end").get<std::int64_t>();
+      x.correct = o.at("correct").get<bool>();
+      out.push_back({x.key(), x.correct});
+    } catch (const nlohmann::json::exception& e) {
+      throw DataError(where + ": " + e.what());
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+int cmdPaired(const std::vector<std::string>& args) {
+  std::vector<std::string> files, rows;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--rows" && i + 1 < args.size())
+      rows = splitList(args[++i]);
+    else if (!args[i].starts_with("-"))
+      files.push_back(args[i]);
+    else
+      usageError("paired: unknown option '" + args[i] + "'");
+  }
+  if (files.size() != 2) usageError("paired: needs two JSON files (eval or compare --json)");
+  if (rows.empty()) rows = {"", ""};
+  if (rows.size() != 2) usageError("paired: --rows needs two names, A,B");
+  std::string nameA, nameB;
+  const auto a = outcomesFromFile(files[0], rows[0], nameA);
+  const auto b = outcomesFromFile(files[1], rows[1], nameB);
+  const auto p = evaluation::comparePaired(a, b);
+  if (p.paired == 0)
+    throw DataError(files[0] + " and " + files[1] + ": no test instance in common");
+  std::cout << nameA << " (" << files[0] << ") against " << nameB << " (" << files[1]
+            << "), paired on " << p.paired << " test instances (" << a.size() - p.paired << " and "
+            << b.size() - p.paired << " in one file only, left out):\n  " << p.onlyFirst << " only "
+            << nameA << " right, " << p.onlySecond << " only " << nameB
+            << " right; McNemar's exact test, two-sided: p = " << std::setprecision(3) << p.p
+            << "\n";
   return 0;
 }
 
