@@ -747,6 +747,11 @@ namespace {
 // One row's outcomes from an `eval --json` file (its one row) or a
 // `compare --json` file (the row named `row`, or its only one). DataError
 // naming the file and field for anything else.
+// A string field of `j`, or "" where there is none.
+std::string text(const nlohmann::json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
+}
+
 std::vector<evaluation::ScoredInstance> outcomesFromFile(const std::string& file,
                                                          const std::string& row,
                                                          std::string& name) {
@@ -767,9 +772,7 @@ std::vector<evaluation::ScoredInstance> outcomesFromFile(const std::string& file
     std::string names;
     for (std::size_t k = 0; k < list.size(); ++k) {
       const auto& r = list[k];
-      const std::string n = r.is_object() && r.contains("name") && r["name"].is_string()
-                                ? r["name"].get<std::string>()
-                                : std::string();
+      const std::string n = text(r, "name");
       names += (names.empty() ? "" : ", ") + n;
       if ((row.empty() && list.size() == 1) || (!row.empty() && n == row)) {
         rep = r;
@@ -781,15 +784,15 @@ std::vector<evaluation::ScoredInstance> outcomesFromFile(const std::string& file
                       (row.empty() ? "more than one row (" + names + "); name one with --rows"
                                    : "no row '" + row + "' (" + names + ")"));
   } else {
-    if (!row.empty() && doc.value("representation", std::string()) != row)
-      throw DataError(file + ": representation: '" + doc.value("representation", std::string()) +
-                      "', not '" + row + "'");
+    if (!row.empty() && text(doc, "representation") != row)
+      throw DataError(file + ": representation: '" + text(doc, "representation") + "', not '" +
+                      row + "'");
     rep = doc;
     field = "";
   }
   const std::string at = file + ": " + (field.empty() ? "" : field + ".");
-  name = rep.is_object() && rep.contains("name") ? rep["name"].get<std::string>()
-                                                 : doc.value("representation", std::string("?"));
+  name = !text(rep, "name").empty() ? text(rep, "name") : text(doc, "representation");
+  if (name.empty()) name = "?";
   if (!rep.contains("outcomes"))
     throw DataError(at + "outcomes: missing (files written before 2026-12-17 have none)");
   const auto& list = rep["outcomes"];
