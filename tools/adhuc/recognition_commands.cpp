@@ -671,9 +671,12 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
     return r.representation == features::Representation::AdHuC;
   });
   std::vector<std::optional<evaluation::PairedComparison>> paired(rows.size());
-  for (std::size_t k = 0; ours != rows.end() && k < rows.size(); ++k)
-    if (&rows[k] != &*ours)
-      paired[k] = evaluation::comparePaired(scored(ours->evaluation), scored(rows[k].evaluation));
+  if (ours != rows.end()) {
+    const auto adhuc = scored(ours->evaluation);
+    for (std::size_t k = 0; k < rows.size(); ++k)
+      if (&rows[k] != &*ours)
+        paired[k] = evaluation::comparePaired(adhuc, scored(rows[k].evaluation));
+  }
   if (std::any_of(paired.begin(), paired.end(), [](const auto& p) { return p.has_value(); })) {
     std::cout << "\npaired with AdHuC on the same test instances (McNemar's exact test, "
                  "two-sided; instances only one of the two got right):\n";
@@ -744,14 +747,14 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
 
 namespace {
 
-// One row's outcomes from an `eval --json` file (its one row) or a
-// `compare --json` file (the row named `row`, or its only one). DataError
-// naming the file and field for anything else.
 // A string field of `j`, or "" where there is none.
 std::string text(const nlohmann::json& j, const char* key) {
   return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
 }
 
+// One row's outcomes from an `eval --json` file (its one row) or a
+// `compare --json` file (the row named `row`, or its only one). DataError
+// naming the file and field for anything else.
 std::vector<evaluation::ScoredInstance> outcomesFromFile(const std::string& file,
                                                          const std::string& row,
                                                          std::string& name) {

@@ -83,15 +83,6 @@ PipelineOptions withModelsLocalizer(PipelineOptions o, const recognition::Activi
   return o;
 }
 
-// Why the model may not run with the window model the options give, where
-// the baseline runs (baselineModelMismatch).
-std::optional<std::string> baselineMismatch(const PipelineOptions& o,
-                                            const recognition::ActivityModel& model) {
-  return baselineModelMismatch(
-      o, model,
-      o.baseline ? localization::LocalizerKind::Baseline : localization::LocalizerKind::AdHuC);
-}
-
 // What runs on the frames of one stream: a sequence, or in a live run the
 // whole input.
 struct StreamPipeline {
@@ -212,7 +203,10 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
   // runs.
   const PipelineOptions withModels = withModelsLocalizer(o.pipeline, model);
   if (withModels.baseline) baselineParameters(withModels);
-  const auto mismatch = baselineMismatch(withModels, model);
+  const auto mismatch =
+      baselineModelMismatch(withModels, model,
+                            withModels.baseline ? localization::LocalizerKind::Baseline
+                                                : localization::LocalizerKind::AdHuC);
   auto sequences = limit(openSequences(o.source, o.pipeline.split), o.pipeline);
   if (sequences.empty()) usageError("run: '" + o.source + "' holds no sequence");
   const bool live = o.paceHz > 0 || isLiveSource(o.source);
