@@ -13,6 +13,7 @@
 #include "adhuc/localization/rejector_training.hpp"
 #include "adhuc/sources/pcd_sequence.hpp"
 #include "adhuc/sources/simulator.hpp"
+#include "constructed_scene.hpp"
 #include "error_of.hpp"
 #include "near_person.hpp"
 #include "shared_data.hpp"
@@ -306,4 +307,77 @@ TEST(RejectorTraining, CollectsLabelledWindowsAndTrains) {
   nt.f = f;
   const std::string e = errorOf([&] { collectRejectorSamples(nt, o, samples); });
   EXPECT_NE(e.find("no-truth: frame 0: truth"), std::string::npos) << e;
+}
+
+// Where the source says what each pixel shows, the room and furniture beside
+// a person become negatives; without it they stay left out, and nothing else
+// changes. The scene: constructed::floorScene's person-sized cylinder (3 m
+// ahead) and a box of furniture 0.4-0.7 m to its right, 1 m tall: a
+// candidate of its own whose centroid is nearer the person than 0.8 m.
+TEST(RejectorTraining, PixelLabelsMakeNegativesOfTheBackgroundBesidePeople) {
+  const float h = 1.2f, pitch = 10.0f;
+  RgbdFrame f = constructed::floorScene(h, pitch, true);
+  f.color = Image<Rgb8>(f.camera.width, f.camera.height, Rgb8{120, 110, 100});
+  Image<std::int8_t> labels(f.camera.width, f.camera.height, std::int8_t(sim::kRoom));
+  const constructed::LevelBox box{0.4f, 0.7f, h - 1.0f, h, 3.0f, 3.3f};
+  for (int y = 0; y < f.camera.height; ++y)
+    for (int x = 0; x < f.camera.width; ++x) {
+      const auto [rx, ly, lz] = constructed::levelRay(f, x, y, pitch);
+      float& d = f.depthM.at(x, y);
+      const float tb = constructed::enterBox(rx, ly, lz, box);
+      const float tc = constructed::enterCylinder(rx, ly, lz, 0, 3.0f, 0.25f, h - 1.7f, h);
+      if (tb < (d > 0 ? d : 1e9f))
+        d = tb, labels.at(x, y) = sim::kFurniture, f.color.at(x, y) = Rgb8{90, 60, 40};
+      else if (tc < 1e8f && tc <= d + 1e-4f)
+        labels.at(x, y) = 0;
+    }
+  // The person's truth: the cylinder's middle, in the camera's frame (the
+  // level frame turned back by the pitch).
+  const float p = pitch * float(M_PI) / 180.0f, ly = h - 0.85f, lz = 2.9f;
+  f.truth = std::vector<PersonTruth>{
+      {1,
+       {},
+       {0.0, ly * std::cos(p) - lz * std::sin(p), ly * std::sin(p) + lz * std::cos(p)},
+       1.0}};
+  struct OneFrame final : FrameSource {
+    RgbdFrame f;
+    bool done = false;
+    std::string name() const override { return "constructed"; }
+    const CameraIntrinsics& camera() const override { return f.camera; }
+
+   protected:
+    std::optional<RgbdFrame> read() override {
+      if (done) return std::nullopt;
+      done = true;
+      return f;
+    }
+  };
+  RejectorTraining o;
+  o.every = 1;
+  auto collect = [&](const PixelLabels& pixels) {
+    OneFrame source;
+    source.f = f;
+    RejectorSamples samples;
+    collectRejectorSamples(source, o, samples, pixels);
+    return samples;
+  };
+  const RejectorSamples plain = collect({});
+  int calls = 0;
+  const RejectorSamples labelled = collect([&] {
+    ++calls;
+    return &labels;
+  });
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(plain.positives, 1);
+  EXPECT_EQ(plain.negativesBesidePeople, 0);
+  EXPECT_GE(plain.ignored, 1);  // the box
+  EXPECT_EQ(labelled.positives, 1);
+  EXPECT_EQ(labelled.negativesBesidePeople, plain.ignored);
+  EXPECT_EQ(labelled.negatives, plain.negatives + labelled.negativesBesidePeople);
+  EXPECT_EQ(labelled.ignored, 0);
+  // Labels that show a person everywhere leave it out, as without labels.
+  const Image<std::int8_t> everyone(f.camera.width, f.camera.height, std::int8_t(0));
+  const RejectorSamples people = collect([&] { return &everyone; });
+  EXPECT_EQ(people.negativesBesidePeople, 0);
+  EXPECT_EQ(people.ignored, plain.ignored);
 }

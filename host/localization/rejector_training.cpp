@@ -13,10 +13,22 @@ float distance(const Vec3& a, const std::array<double, 3>& b) {
   return float(std::sqrt(dx * dx + dy * dy + dz * dz));
 }
 
+// The share of a candidate's grid points whose pixels show a person.
+double personShare(const Image<std::int8_t>& labels, const OrganizedCloud& cloud,
+                   const Candidate& c) {
+  if (c.points.empty()) return 0;
+  std::size_t person = 0;
+  for (int i : c.points) {
+    const int x = (i % cloud.width) * cloud.step, y = (i / cloud.width) * cloud.step;
+    person += x < labels.width() && y < labels.height() && labels.at(x, y) >= 0;
+  }
+  return double(person) / double(c.points.size());
+}
+
 }  // namespace
 
 void collectRejectorSamples(FrameSource& source, const RejectorTraining& o,
-                            RejectorSamples& samples) {
+                            RejectorSamples& samples, const PixelLabels& pixelLabels) {
   Localizer::Parameters lp;
   lp.useHog = false;  // every candidate the geometric stages keep, and their rejects
   Localizer localizer(lp);
@@ -36,6 +48,7 @@ void collectRejectorSamples(FrameSource& source, const RejectorTraining& o,
       throw DataError(source.name() + ": frame " + std::to_string(f->index) +
                       ": color: the HOG rejector trains on color frames");
     const LocalizationResult r = localizer.localize(*f);
+    const Image<std::int8_t>* labels = pixelLabels ? pixelLabels() : nullptr;
     ++samples.frames;
     auto add = [&](const Candidate& c) {
       float nearest = 1e9f;
@@ -46,7 +59,10 @@ void collectRejectorSamples(FrameSource& source, const RejectorTraining& o,
         positive =
             positive || (d <= o.positiveDistanceM && t.visible.value_or(1.0) >= o.minVisible);
       }
-      if (!positive && nearest <= o.negativeDistanceM) {
+      // Beside a person: a negative only where the pixels say it shows
+      // nobody; body parts and people mostly hidden stay left out.
+      const bool beside = !positive && nearest <= o.negativeDistanceM;
+      if (beside && !(labels && personShare(*labels, r.cloud, c) <= o.maxPersonShareOfNegative)) {
         ++samples.ignored;
         return;
       }
@@ -55,6 +71,7 @@ void collectRejectorSamples(FrameSource& source, const RejectorTraining& o,
       samples.x.push_back(hogFeatures(w, HogDescriptor::DalalTriggs));
       samples.y.push_back(positive ? 1 : -1);
       ++(positive ? samples.positives : samples.negatives);
+      samples.negativesBesidePeople += beside;
     };
     for (const auto& c : r.people) add(c);
     // Rejects of the surface-normal and size stages are the clutter the

@@ -311,7 +311,12 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
   localization::RejectorSamples samples;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     auto src = sequences[s].open();
-    localization::collectRejectorSamples(*src, t, samples);
+    // The simulator knows what each pixel shows: the room and furniture
+    // beside people become negatives too.
+    const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(src.get());
+    localization::PixelLabels labels;
+    if (simSrc) labels = [simSrc] { return &simSrc->objectLabels(); };
+    localization::collectRejectorSamples(*src, t, samples, labels);
     std::cerr << "\rtrain-rejector: " << (s + 1) << "/" << sequences.size() << " sequences, "
               << samples.positives << " positives, " << samples.negatives << " negatives"
               << std::flush;
@@ -321,8 +326,9 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
       localization::trainRejector(samples, t, r.name.empty() ? "trained on " + r.source : r.name);
   trained.model.save(r.out);
   std::cout << r.out << ": HOG rejector, " << samples.frames << " frames, " << samples.positives
-            << " positives, " << samples.negatives << " negatives (" << samples.ignored
-            << " left out), threshold " << trained.model.threshold << ", training precision "
+            << " positives, " << samples.negatives << " negatives ("
+            << samples.negativesBesidePeople << " of them beside people), " << samples.ignored
+            << " left out, threshold " << trained.model.threshold << ", training precision "
             << trained.trainPrecision << ", recall " << trained.trainRecall << "\n";
   return 0;
 }

@@ -3,8 +3,11 @@
 // every candidate the geometric stages produce becomes a window; those on a
 // ground-truth person are positives, those far from every person negatives
 // (the TV, furniture, the robot, walls), the rest (body parts, people mostly
-// hidden) are left out. Decisions: docs/localization.md.
+// hidden) are left out, except, where the source says what each pixel
+// shows, the room and furniture seen beside a person (negatives too).
+// Decisions: docs/localization.md.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +23,12 @@ struct RejectorTraining {
   float positiveDistanceM = 0.3f;  // candidate centroid to the person's centroid
   float negativeDistanceM = 0.8f;  // negatives are farther than this from everyone
   float minVisible = 0.5f;         // positives: persons at least this visible
+  // Where the pixels' labels are known: a candidate nearer a person than
+  // negativeDistanceM but not a positive is a negative when at most this
+  // share of its points show a person (a piece of the room or furniture
+  // seen beside or behind someone: the HOG false positives the distance
+  // rule alone never trains on, docs/localization.md).
+  float maxPersonShareOfNegative = 0.1f;
   LinearSvmTraining svm;
   float targetRecall = 0.99f;  // the threshold keeps this share of training positives
 };
@@ -28,11 +37,17 @@ struct RejectorSamples {
   std::vector<std::vector<float>> x;
   std::vector<int> y;  // +1 person, -1 not
   std::int64_t frames = 0, positives = 0, negatives = 0, ignored = 0;
+  std::int64_t negativesBesidePeople = 0;  // of negatives: the ones the pixels' labels gave
 };
 
-// Adds the samples of one sequence; DataError if a used frame has no ground truth.
+// What each pixel of the frame last read from the source shows: a label >= 0
+// is a person, < 0 anything else (sim::ObjectLabel); null when unknown.
+using PixelLabels = std::function<const Image<std::int8_t>*()>;
+
+// Adds the samples of one sequence; DataError if a used frame has no ground
+// truth. With pixelLabels (the simulator's), the negatives beside people too.
 void collectRejectorSamples(FrameSource& source, const RejectorTraining& options,
-                            RejectorSamples& samples);
+                            RejectorSamples& samples, const PixelLabels& pixelLabels = {});
 
 struct TrainedRejector {
   HogModel model;
