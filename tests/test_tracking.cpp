@@ -177,6 +177,36 @@ TEST(Tracker, ReidentifiesAPersonAfterAShortOcclusionAndDropsFlickers) {
   EXPECT_EQ(t.counts().births, 2);
 }
 
+// Something seen inside a nearer person's box, behind them (the room or
+// furniture through the gaps of a body), starts no track with
+// hiddenBirthDepthM; beside the person at their depth, or reaching out of
+// their box, it does, and without the parameter everything does.
+TEST(Tracker, NoTrackIsBornInsideTheBoxOfANearerPerson) {
+  auto reported = [](float hiddenBirthDepthM, float thingZ, Rect thingBox) {
+    Tracker::Parameters p;
+    p.hiddenBirthDepthM = hiddenBirthDepthM;
+    Tracker t(p);
+    bool thingReported = false, personReported = false;
+    for (int f = 0; f < 30; ++f) {
+      std::vector<std::pair<std::array<float, 2>, Rgb8>> people{{{0.0f, 3.0f}, kRed}};
+      if (f >= 10) people.push_back({{0.6f, thingZ}, kBlue});
+      Scene s = makeScene(f, people);
+      s.loc.people[0].box = {0, 0, 40, 48};
+      if (f >= 10) s.loc.people[1].box = thingBox;
+      for (const auto& r : t.update(s.frame, s.loc))
+        (r.candidate == 0 ? personReported : thingReported) = true;
+    }
+    EXPECT_TRUE(personReported);
+    return thingReported;
+  };
+  const Rect inside{30, 10, 6, 30}, reachingOut{36, 10, 8, 30};
+  EXPECT_FALSE(reported(0.5f, 3.8f, inside));
+  EXPECT_TRUE(reported(0.0f, 3.8f, inside));       // off
+  EXPECT_TRUE(reported(0.5f, 3.3f, inside));       // 0.3 m behind: not hidden
+  EXPECT_TRUE(reported(0.5f, 3.8f, reachingOut));  // part of it outside the box
+  EXPECT_TRUE(reported(0.5f, 2.4f, inside));       // in front of the person
+}
+
 TEST(Tracker, EmptyFramesAndDepthOnlyFramesAreFine) {
   Tracker t;
   Scene empty = makeScene(0, {});

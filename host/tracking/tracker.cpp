@@ -197,8 +197,23 @@ std::vector<AffiliationRegion> Tracker::update(const RgbdFrame& frame,
       kept.push_back(std::move(t));
     }
   }
+  // A candidate inside the box of a nearer confirmed person starts no track.
+  auto insideNearerPerson = [&](std::size_t j) {
+    if (!(p_.hiddenBirthDepthM > 0)) return false;
+    const Candidate& c = people[j];
+    for (const auto& [k, i] : matched) {
+      if (!kept[k].confirmed) continue;
+      const Candidate& front = people[std::size_t(i)];
+      const Rect& b = front.box;
+      if (c.box.x >= b.x && c.box.y >= b.y && c.box.x + c.box.width <= b.x + b.width &&
+          c.box.y + c.box.height <= b.y + b.height &&
+          c.centroid[2] - front.centroid[2] >= p_.hiddenBirthDepthM)
+        return true;
+    }
+    return false;
+  };
   for (std::size_t j = 0; j < people.size(); ++j) {
-    if (taken[j]) continue;
+    if (taken[j] || insideNearerPerson(j)) continue;
     Track t;
     t.id = nextId_++;
     t.position = people[j].centroid;

@@ -32,6 +32,8 @@ struct PipelineOptions {
   // docs/localization.md): Localizer::Parameters::bodyDepthM and
   // lastPersonMergeM, 0 turns each off; unset: the defaults.
   std::optional<float> bodyDepthM, lastPersonMergeM;
+  // Tracker::Parameters::hiddenBirthDepthM; unset: its default.
+  std::optional<float> hiddenBirthDepthM;
   std::optional<armi::Split> split;
 };
 
@@ -61,10 +63,12 @@ inline bool pipelineOption(const std::vector<std::string>& args, std::size_t& i,
     o.maxFrames = std::int64_t(parseNumber(a, value()));
   } else if (a == "--confirm") {
     o.confirm = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 1000));
-  } else if (a == "--body-depth" || a == "--last-person-merge") {
+  } else if (a == "--body-depth" || a == "--last-person-merge" || a == "--hidden-birth") {
     const double m = parseReal(cmd + ": " + a, value());
     if (m < 0 || m > 10) usageError(cmd + ": " + a + " needs metres from 0 (off) to 10");
-    (a == "--body-depth" ? o.bodyDepthM : o.lastPersonMergeM) = float(m);
+    (a == "--body-depth"          ? o.bodyDepthM
+     : a == "--last-person-merge" ? o.lastPersonMergeM
+                                  : o.hiddenBirthDepthM) = float(m);
   } else if (a == "--sequences") {
     o.maxSequences = std::size_t(parseNumber(a, value()));
   } else if (a == "--split") {
@@ -93,6 +97,7 @@ inline std::vector<SequenceOpener> limit(std::vector<SequenceOpener> s, const Pi
 inline Tracker::Parameters trackerParameters(const PipelineOptions& o, const SequenceOpener& s) {
   Tracker::Parameters p;
   if (o.confirm > 0) p.confirmFrames = o.confirm;
+  if (o.hiddenBirthDepthM) p.hiddenBirthDepthM = *o.hiddenBirthDepthM;
   if (s.frames && *s.frames < p.confirmFrames)
     p.confirmFrames = int(std::max<std::int64_t>(1, *s.frames));
   return p;
@@ -155,22 +160,24 @@ inline localization::SelectedLocalizer selectedLocalizer(const PipelineOptions& 
       o.baseline ? baselineParameters(o) : localization::BaselineLocalizer::Parameters{});
 }
 
+// A distance parameter for messages: "0.5 m", or "off" for 0.
+inline std::string metresOrOff(float m) {
+  if (!(m > 0)) return "off";
+  std::ostringstream s;
+  s << m << " m";
+  return s.str();
+}
+
 inline std::string describe(const localization::SelectedLocalizer& l) {
   if (const auto* b = l.baseline())
     return "baseline HOG sliding windows (model: " + b->model().name + ", fingerprint " +
            b->model().fingerprint() + ", " + std::to_string(b->windowsPerFrame()) +
            " windows per frame, stride " + std::to_string(b->stride()) + ")";
   const auto& p = l.engine()->parameters();
-  auto metres = [](float m) {
-    if (!(m > 0)) return std::string("off");
-    std::ostringstream s;
-    s << m << " m";
-    return s.str();
-  };
   return std::string("AdHuC, HOG rejector: ") +
          (l.engine()->hogModel() ? l.engine()->hogModel()->name : "none") +
-         ", body depth cut: " + metres(p.bodyDepthM) +
-         ", last-person merge: " + metres(p.lastPersonMergeM);
+         ", body depth cut: " + metresOrOff(p.bodyDepthM) +
+         ", last-person merge: " + metresOrOff(p.lastPersonMergeM);
 }
 
 inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
@@ -228,7 +235,8 @@ struct FrameRun {
 
 // Opens one sequence, runs the localizer and the tracker over its frames (at
 // most o.maxFrames), and hands each frame to `use`. `check` sees each frame
-// before it is processed (to refuse it). Returns the localizer's description.
+// before it is processed (to refuse it). Returns the localizer's description
+// and the tracker's hidden-birth depth.
 template <typename Check, typename Use>
 std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o,
                         const Localizer::Parameters& lp, Check&& check, Use&& use) {
@@ -248,7 +256,8 @@ std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o,
                  trackMs},
         *src);
   }
-  return describe(localizer);
+  return describe(localizer) +
+         ", hidden birth: " + metresOrOff(tracker.parameters().hiddenBirthDepthM);
 }
 
 }  // namespace adhuc::cli

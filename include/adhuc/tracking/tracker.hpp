@@ -49,6 +49,12 @@ class Tracker {
     // A new track is reported after this many hits in a row (measured: 3, 5
     // and 8 on the benchmark, docs/localization.md; 5 is the best IDF1).
     int confirmFrames = 5;
+    // No track is born from a candidate whose box lies inside the box of a
+    // confirmed person of this frame at least this much nearer the camera
+    // (metres of depth; 0 turns it off): what shows of a thing behind a
+    // person, inside the person's outline, is seen through the gaps of a
+    // body (not in the paper; docs/localization.md).
+    float hiddenBirthDepthM = 0.5f;
     int maxLostFrames = 45;     // a missed track may be re-identified for 1.5 s
     float reidSpeedMps = 1.5f;  // how far a hidden person may have walked, per second
     float reidMaxDistanceM = 2.0f;
