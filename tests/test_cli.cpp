@@ -235,6 +235,22 @@ TEST(Cli, TrainRejectorWritesAModelTheLocalizerTakes) {
   const Result t = run("track sim:paper:5 --frames 3 --rejector " + model);
   EXPECT_EQ(t.status, 0) << t.output;
   EXPECT_NE(t.output.find("HOG rejector: trained on sim:paper:5"), std::string::npos) << t.output;
+  // Without the option no negative comes from beside people; with it, on a
+  // simulated source, it runs (how many there are depends on the scene).
+  EXPECT_NE(r.output.find("(0 of them beside people)"), std::string::npos) << r.output;
+  const Result b =
+      run("train-rejector sim:paper:5 --split all --frames 60 --every 5 "
+          "--negatives-beside-people -o " +
+          model);
+  ASSERT_EQ(b.status, 0) << b.output;
+  EXPECT_NE(b.output.find("of them beside people"), std::string::npos) << b.output;
+  // A source that does not say what its pixels show is refused by name.
+  if (std::filesystem::exists(sharedData("pcl/five_people.pcd"))) {
+    const Result p = run("train-rejector " + sharedData("pcl/five_people.pcd").string() +
+                         " --split all --negatives-beside-people -o " + model);
+    EXPECT_EQ(p.status, 64) << p.output;
+    EXPECT_NE(p.output.find("five_people.pcd does not"), std::string::npos) << p.output;
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -46,8 +46,11 @@ commands:
                           time per stage; --false-reports F.csv lists every report matched
                           to nobody (sequence, frame, id, what it shows, box, centroid)
   train-rejector SOURCE -o MODEL.json [--every N] [--name NAME] [--split train|test|all]
+      [--negatives-beside-people]
                           train the HOG rejector's linear SVM on a labelled source's
-                          candidates (default split: train)
+                          candidates (default split: train); --negatives-beside-people
+                          (simulated sources; tried, not kept): the room and furniture
+                          beside people are negatives too
   train-baseline SOURCE -o MODEL.json [--every N] [--name NAME] [--split train|test|all]
                           train the baseline localizer's sliding-window person model
                           (Dalal and Triggs: labelled people and their mirror images,

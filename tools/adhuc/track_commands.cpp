@@ -306,16 +306,31 @@ TrainerArgs trainerArgs(const std::vector<std::string>& args, const std::string&
 
 int cmdTrainRejector(const std::vector<std::string>& args) {
   localization::RejectorTraining t;
-  const TrainerArgs r = trainerArgs(args, "train-rejector", t);
+  // --negatives-beside-people: tried and not kept (docs/localization.md), so
+  // only on request; the shipped model is trained without it.
+  std::vector<std::string> rest;
+  bool besidePeople = false;
+  for (const auto& a : args) {
+    if (a == "--negatives-beside-people")
+      besidePeople = true;
+    else
+      rest.push_back(a);
+  }
+  const TrainerArgs r = trainerArgs(rest, "train-rejector", t);
   const auto& sequences = r.sequences;
   localization::RejectorSamples samples;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     auto src = sequences[s].open();
-    // The simulator knows what each pixel shows: the room and furniture
-    // beside people become negatives too.
+    // The simulator knows what each pixel shows: with --negatives-beside-people
+    // the room and furniture beside people become negatives too.
     const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(src.get());
     localization::PixelLabels labels;
-    if (simSrc) labels = [simSrc] { return &simSrc->objectLabels(); };
+    if (simSrc && besidePeople) labels = [simSrc] { return &simSrc->objectLabels(); };
+    if (besidePeople && !simSrc)
+      usageError(
+          "train-rejector: --negatives-beside-people needs a simulated source (sim:...), "
+          "which says what each pixel shows; " +
+          sequences[s].name + " does not");
     localization::collectRejectorSamples(*src, t, samples, labels);
     std::cerr << "\rtrain-rejector: " << (s + 1) << "/" << sequences.size() << " sequences, "
               << samples.positives << " positives, " << samples.negatives << " negatives"
