@@ -32,10 +32,11 @@ const std::vector<adhuc::RgbdFrame>& frames() {
 }
 
 template <typename Make>
-void run(benchmark::State& state, Make make, bool track) {
+void run(benchmark::State& state, Make make, bool track,
+         adhuc::tracking::Tracker::Parameters tp = {}) {
   const auto& fs = frames();  // rendered before timing
   auto loc = make();
-  adhuc::tracking::Tracker tracker;
+  adhuc::tracking::Tracker tracker(tp);
   std::size_t i = 0, people = 0, reported = 0;
   for (auto _ : state) {
     if (i % fs.size() == 0) {
@@ -84,6 +85,15 @@ void BM_LocalizeAndTrack_NoLastPersonMerge(benchmark::State& state) {
       state, [p] { return Localizer(p); }, true);
 }
 
+// The same without the tracker's hidden birth
+// (Tracker::Parameters::hiddenBirthDepthM = 0), for what that rule costs.
+void BM_LocalizeAndTrack_NoHiddenBirth(benchmark::State& state) {
+  adhuc::tracking::Tracker::Parameters tp;
+  tp.hiddenBirthDepthM = 0;
+  run(
+      state, [] { return Localizer(); }, true, tp);
+}
+
 void BM_LocalizeOnly(benchmark::State& state) {
   run(
       state, [] { return Localizer(); }, false);
@@ -101,6 +111,7 @@ void BM_BaselineHogSlidingWindows(benchmark::State& state) {
 BENCHMARK(BM_LocalizeAndTrack)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeAndTrack_NoBodyDepthCut)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeAndTrack_NoLastPersonMerge)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LocalizeAndTrack_NoHiddenBirth)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeOnly)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BaselineHogSlidingWindows)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
