@@ -3,9 +3,10 @@
 // every candidate the geometric stages produce becomes a window; those on a
 // ground-truth person are positives, those far from every person negatives
 // (the TV, furniture, the robot, walls), the rest (body parts, people mostly
-// hidden) are left out, except, where the source says what each pixel
-// shows, the room and furniture seen beside a person (negatives too).
-// Decisions: docs/localization.md.
+// hidden) are left out; given what each pixel shows (the simulator's labels,
+// `train-rejector --negatives-beside-people`), the room and furniture seen
+// beside a person become negatives too (tried, not kept for the shipped
+// model). Decisions: docs/localization.md.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -23,11 +24,11 @@ struct RejectorTraining {
   float positiveDistanceM = 0.3f;  // candidate centroid to the person's centroid
   float negativeDistanceM = 0.8f;  // negatives are farther than this from everyone
   float minVisible = 0.5f;         // positives: persons at least this visible
-  // Where the pixels' labels are known: a candidate nearer a person than
-  // negativeDistanceM but not a positive is a negative when at most this
-  // share of its points show a person (a piece of the room or furniture
-  // seen beside or behind someone: the HOG false positives the distance
-  // rule alone never trains on, docs/localization.md).
+  // Only with pixel labels (collectRejectorSamples' pixelLabels): a
+  // candidate nearer a person than negativeDistanceM but not a positive is
+  // a negative when at most this share of its points show a person (a piece
+  // of the room or furniture seen beside or behind someone, which the
+  // distance rule alone never trains on; docs/localization.md).
   float maxPersonShareOfNegative = 0.1f;
   LinearSvmTraining svm;
   float targetRecall = 0.99f;  // the threshold keeps this share of training positives
