@@ -206,6 +206,76 @@ TEST(Localizer, AnOccluderThePersonTouchesIsCutOffAtTheBodysDepth) {
   EXPECT_LT(joined->min[2], 2.2f);
 }
 
+// A sudden join (docs/localization.md): a person of whom only the upper
+// body shows (a torso-sized cylinder 0.7 m tall, its top 1.7 m above the
+// floor, 3 m ahead) is joined the next frame by a box whose top meets the
+// torso and whose front lies 0.4 m before it, within the body's depth, so
+// the body-depth cut cannot part them. The candidate grows several times
+// over in one frame: only what lies within the torso's last extent (and
+// the motion margin) stays with the person, the rest is judged alone.
+TEST(Localizer, AnOccluderJoinedInOneFrameIsCutToTheLastExtent) {
+  const float h = 1.2f, pitch = 10.0f;
+  auto scene = [&](bool withBox) {
+    RgbdFrame f = floorScene(h, pitch, false);
+    const LevelBox box{-0.5f, 0.5f, h - 1.0f, h, 2.6f, 3.0f};
+    for (int y = 0; y < f.camera.height; ++y)
+      for (int x = 0; x < f.camera.width; ++x) {
+        const auto [rx, ly, lz] = levelRay(f, x, y, pitch);
+        float t = enterCylinder(rx, ly, lz, 0, 3.0f, 0.25f, h - 1.7f, h - 1.0f);
+        if (withBox) t = std::min(t, enterBox(rx, ly, lz, box));
+        float& d = f.depthM.at(x, y);
+        if (t < (d > 0 ? d : 1e9f)) d = t;
+      }
+    return f;
+  };
+  const RgbdFrame torso = scene(false), joined = scene(true);
+  Localizer::Parameters p;
+  p.depthOfInterest.bandwidthM = 0.5f;  // one interval around both, as above
+  p.depthOfInterest.widthM = 2.0f;
+  p.useHog = false;
+  auto tallest = [](const LocalizationResult& r) -> const Candidate* {
+    const Candidate* best = nullptr;
+    for (const auto& c : r.people)
+      if (!best || c.topHeightM > best->topHeightM) best = &c;
+    return best;
+  };
+  Localizer loc(p);
+  const auto first = loc.localize(torso);
+  ASSERT_EQ(first.people.size(), 1u);
+  const Candidate last = first.people[0];
+  EXPECT_NEAR(last.topHeightM, 1.7f, 0.05f);
+  const auto cut = loc.localize(joined);
+  const Candidate* person = tallest(cut);
+  ASSERT_NE(person, nullptr);
+  const float m = loc.parameters().bodyMotionM;
+  for (int i : person->points)
+    for (std::size_t k = 0; k < 3; ++k) {
+      const float x = cut.cloud.points[std::size_t(i)][k];
+      ASSERT_GE(x, last.min[k] - m - 1e-4f);
+      ASSERT_LE(x, last.max[k] + m + 1e-4f);
+    }
+  EXPECT_LT(double(person->points.size()), 2.0 * double(last.points.size()));
+  // The rest of the box is a candidate of its own (accepted or rejected).
+  bool rest = false;
+  for (const auto* list : {&cut.people, &cut.rejected})
+    for (const auto& c : *list)
+      rest = rest || (&c != person && c.points.size() > last.points.size());
+  EXPECT_TRUE(rest);
+  // Off, or without the last frame's person: box and torso stay one.
+  Localizer::Parameters off = p;
+  off.suddenGrowthFactor = 0;
+  for (Localizer other : {Localizer(off), Localizer(p)}) {
+    if (other.parameters().suddenGrowthFactor > 0)
+      other.reset();
+    else
+      other.localize(torso);
+    const auto whole = other.localize(joined);
+    const Candidate* both = tallest(whole);
+    ASSERT_NE(both, nullptr);
+    EXPECT_GT(double(both->points.size()), 3.0 * double(last.points.size()));
+  }
+}
+
 TEST(Localizer, PartsOfABodyTheLastFrameSawWholeAreOneCandidate) {
   const RgbdFrame standing = floorScene(1.2f, 10.0f, true), bending = bendingScene();
   // Seen alone, the bent body is two pieces, torso and legs, whose centroids

@@ -281,6 +281,54 @@ void cutAtBodyDepth(const Localizer::Parameters& p, const std::vector<Vec3>& las
   for (auto& q : cutOff) candidates.push_back(std::move(q));
 }
 
+// Person-aware segmentation, second rule (docs/localization.md "A sudden
+// join"): the body-depth cut cannot reach an occluder whose front lies
+// within the body's depth, but such an occluder joins the person in one
+// frame, and the candidate grows many times over. Then only the points
+// within the person's last extent (grown by the motion margin) stay; the
+// rest is judged alone.
+template <typename LastBody, typename Reject>
+void cutSuddenGrowth(const Localizer::Parameters& p, const std::vector<Vec3>& lastPeople,
+                     const std::vector<LastBody>& lastBodies, std::vector<Candidate>& candidates,
+                     const OrganizedCloud& cloud, const LocalizationResult& res,
+                     const Vec3& lateral, Reject&& reject) {
+  if (!(p.suddenGrowthFactor > 0) || lastPeople.empty()) return;
+  const float motion = p.bodyMotionM;
+  std::vector<Candidate> cutOff;
+  for (auto& c : candidates) {
+    int owner = -1, owners = 0;
+    for (std::size_t q = 0; q < lastPeople.size(); ++q) {
+      bool inside = true;
+      for (std::size_t k = 0; k < 3; ++k)
+        inside = inside && lastPeople[q][k] >= c.min[k] - motion &&
+                 lastPeople[q][k] <= c.max[k] + motion;
+      if (inside) owner = int(q), ++owners;
+    }
+    if (owners != 1) continue;
+    const LastBody& last = lastBodies[std::size_t(owner)];
+    if (double(c.points.size()) <= p.suddenGrowthFactor * double(last.points)) continue;
+    Candidate body, rest;
+    for (int i : c.points) {
+      const Vec3& x = cloud.points[std::size_t(i)];
+      bool in = true;
+      for (std::size_t k = 0; k < 3; ++k)
+        in = in && x[k] >= last.min[k] - motion && x[k] <= last.max[k] + motion;
+      (in ? body : rest).points.push_back(i);
+    }
+    if (rest.points.empty() || int(body.points.size()) < p.minPoints) continue;
+    rest.interval = c.interval;
+    if (int(rest.points.size()) < p.minPoints) {
+      reject(std::move(rest), Rejector::TooFewPoints);
+    } else {
+      measure(rest, cloud, res.ground, lateral);
+      cutOff.push_back(std::move(rest));
+    }
+    c.points = std::move(body.points);
+    measure(c, cloud, res.ground, lateral);
+  }
+  for (auto& q : cutOff) candidates.push_back(std::move(q));
+}
+
 }  // namespace
 
 LocalizationResult Localizer::localize(const RgbdFrame& frame) {
@@ -477,6 +525,7 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   }
   mergeAroundLastPeople(p_, lastPeople_, merged, cloud, res.ground, lateral);
   cutAtBodyDepth(p_, lastPeople_, merged, cloud, res, lateral, reject);
+  cutSuddenGrowth(p_, lastPeople_, lastBodies_, merged, cloud, res, lateral, reject);
   lap(2);
   // The rejector cascade, cheap first.
   if (!hog_)
@@ -512,7 +561,11 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   std::sort(res.people.begin(), res.people.end(),
             [](const Candidate& a, const Candidate& b) { return a.box.x < b.box.x; });
   lastPeople_.clear();
-  for (const auto& c : res.people) lastPeople_.push_back(c.centroid);
+  lastBodies_.clear();
+  for (const auto& c : res.people) {
+    lastPeople_.push_back(c.centroid);
+    lastBodies_.push_back({c.min, c.max, c.points.size()});
+  }
   res.cloud = std::move(cloud);
   return res;
 }

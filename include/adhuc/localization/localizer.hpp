@@ -155,6 +155,15 @@ class Localizer {
     // How far a person's centroid may move between frames and still own the
     // candidate that holds it (4.5 m/s at 30 Hz).
     float bodyMotionM = 0.15f;
+    // Person-aware segmentation, second rule (not in the paper;
+    // docs/localization.md "A sudden join"): a candidate that holds the
+    // centroid of one person of the last frame and has more than this many
+    // times that person's points keeps only its points within the person's
+    // last extent (grown by bodyMotionM); the rest (an occluder joined in one
+    // frame) is judged on its own. A body seen whole again after a part was
+    // hidden grows at the speed of the motion, not by this factor in a frame.
+    // 0: off.
+    float suddenGrowthFactor = 3.0f;
     // Person-aware merge (not in the paper; docs/localization.md "Parts of a
     // body the last frame saw whole"): pieces whose centroids lie within this
     // distance on the ground of one person found in the last frame are that
@@ -176,7 +185,7 @@ class Localizer {
   const HogModel* hogModel() const { return hog_.get(); }  // null: no HOG stage
   // Forgets the planes and the people followed from earlier frames (a new
   // sequence).
-  void reset() { planes_.reset(), lastPeople_.clear(); }
+  void reset() { planes_.reset(), lastPeople_.clear(), lastBodies_.clear(); }
 
  private:
   Parameters p_;
@@ -184,6 +193,11 @@ class Localizer {
   DepthOfInterest doi_;
   std::shared_ptr<const HogModel> hog_;
   std::vector<Vec3> lastPeople_;  // centroids of the last frame's people
+  struct LastBody {
+    Vec3 min{}, max{};
+    std::size_t points = 0;
+  };
+  std::vector<LastBody> lastBodies_;  // and their extents, in the same order
 };
 
 }  // namespace adhuc::localization
