@@ -85,6 +85,15 @@ void BM_LocalizeAndTrack_NoLastPersonMerge(benchmark::State& state) {
       state, [p] { return Localizer(p); }, true);
 }
 
+// The same without the cut of a sudden join
+// (Localizer::Parameters::suddenGrowthFactor = 0), for what that cut costs.
+void BM_LocalizeAndTrack_NoSuddenGrowthCut(benchmark::State& state) {
+  Localizer::Parameters p;
+  p.suddenGrowthFactor = 0;
+  run(
+      state, [p] { return Localizer(p); }, true);
+}
+
 // The same without the tracker's hidden birth
 // (Tracker::Parameters::hiddenBirthDepthM = 0), for what that rule costs.
 void BM_LocalizeAndTrack_NoHiddenBirth(benchmark::State& state) {
@@ -111,6 +120,7 @@ void BM_BaselineHogSlidingWindows(benchmark::State& state) {
 BENCHMARK(BM_LocalizeAndTrack)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeAndTrack_NoBodyDepthCut)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeAndTrack_NoLastPersonMerge)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LocalizeAndTrack_NoSuddenGrowthCut)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeAndTrack_NoHiddenBirth)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeOnly)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BaselineHogSlidingWindows)->Unit(benchmark::kMillisecond);

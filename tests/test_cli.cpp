@@ -201,27 +201,30 @@ TEST(Cli, TrackingCommandsRefuseBadInputByName) {
   EXPECT_NE(r.output.find("/nonexistent/model.json"), std::string::npos) << r.output;
   r = run("train-rejector sim:easy:1");
   EXPECT_EQ(r.status, 64);  // no -o
-  for (const char* bad : {"--body-depth -1", "--last-person-merge x", "--last-person-merge 11",
-                          "--body-depth nan", "--hidden-birth -0.5", "--hidden-birth"}) {
+  for (const char* bad :
+       {"--body-depth -1", "--last-person-merge x", "--last-person-merge 11", "--body-depth nan",
+        "--hidden-birth -0.5", "--hidden-birth", "--sudden-growth 0.5", "--sudden-growth 101"}) {
     r = run(std::string("eval-tracking sim:easy:1 --frames 1 ") + bad);
     EXPECT_EQ(r.status, 64) << bad << ": " << r.output;
   }
 }
 
-// The person-aware cut and merge and the tracker's hidden birth
+// The person-aware cuts and merge and the tracker's hidden birth
 // (docs/localization.md) are set from the command line, 0 turning each off,
 // and the run says what ran.
 TEST(Cli, EvalTrackingSaysWhichPersonAwareStepsRan) {
   Result r = run("eval-tracking sim:easy:3 --frames 2 --rejector none");
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("body depth cut: 0.5 m, last-person merge: 0.3 m, hidden birth: 0.5 m"),
+  EXPECT_NE(r.output.find("body depth cut: 0.5 m, last-person merge: 0.3 m, sudden-join cut: 3x, "
+                          "hidden birth: 0.5 m"),
             std::string::npos)
       << r.output;
   r =
       run("eval-tracking sim:easy:3 --frames 2 --rejector none --body-depth 0 "
-          "--last-person-merge 0.25 --hidden-birth 0");
+          "--last-person-merge 0.25 --hidden-birth 0 --sudden-growth 0");
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("body depth cut: off, last-person merge: 0.25 m, hidden birth: off"),
+  EXPECT_NE(r.output.find("body depth cut: off, last-person merge: 0.25 m, sudden-join cut: off, "
+                          "hidden birth: off"),
             std::string::npos)
       << r.output;
 }

@@ -116,7 +116,9 @@ representations, AdHuC's own for AdHuC, as in the paper's Table I),
 --confirm N (hits in a row before a new person is reported; default 5, 1 for a
 single point cloud), --body-depth M and --last-person-merge M (the engine
 localizer's person-aware cut and merge, default 0.5 and 0.3 m, 0 turns each
-off; docs/localization.md; a model does not remember them), --hidden-birth M
+off; docs/localization.md; a model does not remember them), --sudden-growth F
+(a person's candidate grown more than F times in one frame is cut to the
+person's last extent; default 3, 0 turns it off), --hidden-birth M
 (no new person is born inside the box of a person at least M nearer; default
 0.5 m, 0 turns it off).
 SOURCE: sim:PRESET[:SEED[-LAST]] (easy, paper, hard), sim:benchmark, an ARMI dataset

@@ -32,6 +32,8 @@ struct PipelineOptions {
   // docs/localization.md): Localizer::Parameters::bodyDepthM and
   // lastPersonMergeM, 0 turns each off; unset: the defaults.
   std::optional<float> bodyDepthM, lastPersonMergeM;
+  // Localizer::Parameters::suddenGrowthFactor, 0 turns it off.
+  std::optional<float> suddenGrowthFactor;
   // Tracker::Parameters::hiddenBirthDepthM; unset: its default.
   std::optional<float> hiddenBirthDepthM;
   std::optional<armi::Split> split;
@@ -69,6 +71,11 @@ inline bool pipelineOption(const std::vector<std::string>& args, std::size_t& i,
     (a == "--body-depth"          ? o.bodyDepthM
      : a == "--last-person-merge" ? o.lastPersonMergeM
                                   : o.hiddenBirthDepthM) = float(m);
+  } else if (a == "--sudden-growth") {
+    const double f = parseReal(cmd + ": " + a, value());
+    if (!(f == 0 || (f >= 1 && f <= 100)))
+      usageError(cmd + ": " + a + " needs a factor from 1 to 100, or 0 (off)");
+    o.suddenGrowthFactor = float(f);
   } else if (a == "--sequences") {
     o.maxSequences = std::size_t(parseNumber(a, value()));
   } else if (a == "--split") {
@@ -177,7 +184,9 @@ inline std::string describe(const localization::SelectedLocalizer& l) {
   return std::string("AdHuC, HOG rejector: ") +
          (l.engine()->hogModel() ? l.engine()->hogModel()->name : "none") +
          ", body depth cut: " + metresOrOff(p.bodyDepthM) +
-         ", last-person merge: " + metresOrOff(p.lastPersonMergeM);
+         ", last-person merge: " + metresOrOff(p.lastPersonMergeM) + ", sudden-join cut: " +
+         (p.suddenGrowthFactor > 0 ? std::to_string(int(p.suddenGrowthFactor)) + "x"
+                                   : std::string("off"));
 }
 
 inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
@@ -190,6 +199,7 @@ inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
   }
   if (o.bodyDepthM) p.bodyDepthM = *o.bodyDepthM;
   if (o.lastPersonMergeM) p.lastPersonMergeM = *o.lastPersonMergeM;
+  if (o.suddenGrowthFactor) p.suddenGrowthFactor = *o.suddenGrowthFactor;
   return p;
 }
 
