@@ -16,6 +16,7 @@
 #include "constructed_scene.hpp"
 #include "error_of.hpp"
 #include "near_person.hpp"
+#include "one_frame_source.hpp"
 #include "shared_data.hpp"
 #include "temp_dir.hpp"
 
@@ -291,20 +292,7 @@ TEST(RejectorTraining, CollectsLabelledWindowsAndTrains) {
   RgbdFrame f;
   f.depthM = Image<float>(640, 480, 2.0f);
   f.color = Image<Rgb8>(640, 480);
-  struct NoTruth final : FrameSource {
-    RgbdFrame f;
-    bool done = false;
-    std::string name() const override { return "no-truth"; }
-    const CameraIntrinsics& camera() const override { return f.camera; }
-
-   protected:
-    std::optional<RgbdFrame> read() override {
-      if (done) return std::nullopt;
-      done = true;
-      return f;
-    }
-  } nt;
-  nt.f = f;
+  OneFrameSource nt(f, "no-truth");
   const std::string e = errorOf([&] { collectRejectorSamples(nt, o, samples); });
   EXPECT_NE(e.find("no-truth: frame 0: truth"), std::string::npos) << e;
 }
@@ -339,24 +327,10 @@ TEST(RejectorTraining, PixelLabelsMakeNegativesOfTheBackgroundBesidePeople) {
        {},
        {0.0, ly * std::cos(p) - lz * std::sin(p), ly * std::sin(p) + lz * std::cos(p)},
        1.0}};
-  struct OneFrame final : FrameSource {
-    RgbdFrame f;
-    bool done = false;
-    std::string name() const override { return "constructed"; }
-    const CameraIntrinsics& camera() const override { return f.camera; }
-
-   protected:
-    std::optional<RgbdFrame> read() override {
-      if (done) return std::nullopt;
-      done = true;
-      return f;
-    }
-  };
   RejectorTraining o;
   o.every = 1;
   auto collect = [&](const PixelLabels& pixels) {
-    OneFrame source;
-    source.f = f;
+    OneFrameSource source(f, "constructed");
     RejectorSamples samples;
     collectRejectorSamples(source, o, samples, pixels);
     return samples;

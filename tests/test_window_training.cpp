@@ -11,6 +11,7 @@
 #include "adhuc/sources/simulator.hpp"
 #include "error_of.hpp"
 #include "near_person.hpp"
+#include "one_frame_source.hpp"
 #include "temp_dir.hpp"
 
 using namespace adhuc;
@@ -24,20 +25,6 @@ sim::SceneSimulator shortScene(std::uint64_t seed) {
   cfg.roundSeconds = 2.0;
   return sim::SceneSimulator(cfg, seed);
 }
-
-struct OneFrame final : FrameSource {
-  RgbdFrame f;
-  bool done = false;
-  std::string name() const override { return "one-frame"; }
-  const CameraIntrinsics& camera() const override { return f.camera; }
-
- protected:
-  std::optional<RgbdFrame> read() override {
-    if (done) return std::nullopt;
-    done = true;
-    return f;
-  }
-};
 
 }  // namespace
 
@@ -204,13 +191,13 @@ TEST(WindowTraining, ATrainedModelFindsFiguresInAFrameItNeverSaw) {
 
 TEST(WindowTraining, BadInputIsRefusedByName) {
   WindowTraining o;
-  OneFrame noTruth;
+  OneFrameSource noTruth;
   noTruth.f.depthM = Image<float>(640, 480, 2.0f);
   noTruth.f.color = Image<Rgb8>(640, 480);
   WindowSamples s;
   std::string e = errorOf([&] { collectWindowSamples(noTruth, o, s); });
   EXPECT_NE(e.find("one-frame: frame 0: truth"), std::string::npos) << e;
-  OneFrame depthOnly;
+  OneFrameSource depthOnly;
   depthOnly.f.depthM = Image<float>(640, 480, 2.0f);
   depthOnly.f.truth = std::vector<PersonTruth>{};
   e = errorOf([&] { collectWindowSamples(depthOnly, o, s); });

@@ -166,6 +166,13 @@ namespace {
 // The squared distance of two points on the ground plane (the vertical
 // extent of a body changes with its pose); without a ground, on the
 // camera's horizontal.
+// Whether x lies in the box [lo, hi] grown by margin on every side.
+bool insideGrown(const Vec3& x, const Vec3& lo, const Vec3& hi, float margin) {
+  for (std::size_t k = 0; k < 3; ++k)
+    if (!(x[k] >= lo[k] - margin && x[k] <= hi[k] + margin)) return false;
+  return true;
+}
+
 float groundDistanceSq(const Vec3& a, const Vec3& b, const std::optional<Plane>& ground) {
   Vec3 d = sub(a, b);
   if (ground) {
@@ -248,12 +255,8 @@ void cutAtBodyDepth(const Localizer::Parameters& p, const std::vector<Vec3>& las
   std::vector<Candidate> cutOff;
   for (auto& c : candidates) {
     std::vector<float> owners;  // depths of the last frame's people inside it
-    for (const Vec3& q : lastPeople) {
-      bool inside = true;
-      for (std::size_t k = 0; k < 3; ++k)
-        inside = inside && q[k] >= c.min[k] - motion && q[k] <= c.max[k] + motion;
-      if (inside) owners.push_back(q[2]);
-    }
+    for (const Vec3& q : lastPeople)
+      if (insideGrown(q, c.min, c.max, motion)) owners.push_back(q[2]);
     if (owners.empty()) continue;
     const float nearest = *std::min_element(owners.begin(), owners.end());
     Candidate body, front, behind;
@@ -297,24 +300,15 @@ void cutSuddenGrowth(const Localizer::Parameters& p, const std::vector<Vec3>& la
   std::vector<Candidate> cutOff;
   for (auto& c : candidates) {
     int owner = -1, owners = 0;
-    for (std::size_t q = 0; q < lastPeople.size(); ++q) {
-      bool inside = true;
-      for (std::size_t k = 0; k < 3; ++k)
-        inside = inside && lastPeople[q][k] >= c.min[k] - motion &&
-                 lastPeople[q][k] <= c.max[k] + motion;
-      if (inside) owner = int(q), ++owners;
-    }
+    for (std::size_t q = 0; q < lastPeople.size(); ++q)
+      if (insideGrown(lastPeople[q], c.min, c.max, motion)) owner = int(q), ++owners;
     if (owners != 1) continue;
     const LastBody& last = lastBodies[std::size_t(owner)];
     if (double(c.points.size()) <= p.suddenGrowthFactor * double(last.points)) continue;
     Candidate body, rest;
-    for (int i : c.points) {
-      const Vec3& x = cloud.points[std::size_t(i)];
-      bool in = true;
-      for (std::size_t k = 0; k < 3; ++k)
-        in = in && x[k] >= last.min[k] - motion && x[k] <= last.max[k] + motion;
-      (in ? body : rest).points.push_back(i);
-    }
+    for (int i : c.points)
+      (insideGrown(cloud.points[std::size_t(i)], last.min, last.max, motion) ? body : rest)
+          .points.push_back(i);
     if (rest.points.empty() || int(body.points.size()) < p.minPoints) continue;
     rest.interval = c.interval;
     if (int(rest.points.size()) < p.minPoints) {

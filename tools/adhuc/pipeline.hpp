@@ -167,13 +167,14 @@ inline localization::SelectedLocalizer selectedLocalizer(const PipelineOptions& 
       o.baseline ? baselineParameters(o) : localization::BaselineLocalizer::Parameters{});
 }
 
-// A distance parameter for messages: "0.5 m", or "off" for 0.
-inline std::string metresOrOff(float m) {
-  if (!(m > 0)) return "off";
+// A parameter for messages: "0.5 m", "3x", or "off" for 0.
+inline std::string valueOrOff(float v, const char* unit) {
+  if (!(v > 0)) return "off";
   std::ostringstream s;
-  s << m << " m";
+  s << v << unit;
   return s.str();
 }
+inline std::string metresOrOff(float m) { return valueOrOff(m, " m"); }
 
 inline std::string describe(const localization::SelectedLocalizer& l) {
   if (const auto* b = l.baseline())
@@ -184,9 +185,8 @@ inline std::string describe(const localization::SelectedLocalizer& l) {
   return std::string("AdHuC, HOG rejector: ") +
          (l.engine()->hogModel() ? l.engine()->hogModel()->name : "none") +
          ", body depth cut: " + metresOrOff(p.bodyDepthM) +
-         ", last-person merge: " + metresOrOff(p.lastPersonMergeM) + ", sudden-join cut: " +
-         (p.suddenGrowthFactor > 0 ? std::to_string(int(p.suddenGrowthFactor)) + "x"
-                                   : std::string("off"));
+         ", last-person merge: " + metresOrOff(p.lastPersonMergeM) +
+         ", sudden-join cut: " + valueOrOff(p.suddenGrowthFactor, "x");
 }
 
 inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
