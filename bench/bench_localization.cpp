@@ -103,6 +103,15 @@ void BM_LocalizeAndTrack_NoHiddenBirth(benchmark::State& state) {
       state, [] { return Localizer(); }, true, tp);
 }
 
+// The same without the birth margin
+// (Tracker::Parameters::birthHogMargin = 0), for what that rule costs.
+void BM_LocalizeAndTrack_NoBirthMargin(benchmark::State& state) {
+  adhuc::tracking::Tracker::Parameters tp;
+  tp.birthHogMargin = 0;
+  run(
+      state, [] { return Localizer(); }, true, tp);
+}
+
 void BM_LocalizeOnly(benchmark::State& state) {
   run(
       state, [] { return Localizer(); }, false);
@@ -122,6 +131,7 @@ BENCHMARK(BM_LocalizeAndTrack_NoBodyDepthCut)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeAndTrack_NoLastPersonMerge)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeAndTrack_NoSuddenGrowthCut)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeAndTrack_NoHiddenBirth)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LocalizeAndTrack_NoBirthMargin)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalizeOnly)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BaselineHogSlidingWindows)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -203,28 +203,40 @@ TEST(Cli, TrackingCommandsRefuseBadInputByName) {
   EXPECT_EQ(r.status, 64);  // no -o
   for (const char* bad :
        {"--body-depth -1", "--last-person-merge x", "--last-person-merge 11", "--body-depth nan",
-        "--hidden-birth -0.5", "--hidden-birth", "--sudden-growth 0.5", "--sudden-growth 101"}) {
+        "--hidden-birth -0.5", "--hidden-birth", "--sudden-growth 0.5", "--sudden-growth 101",
+        "--birth-margin -0.1", "--birth-margin 11", "--birth-margin"}) {
     r = run(std::string("eval-tracking sim:easy:1 --frames 1 ") + bad);
     EXPECT_EQ(r.status, 64) << bad << ": " << r.output;
   }
 }
 
-// The person-aware cuts and merge and the tracker's hidden birth
+// The person-aware cuts and merge and the tracker's hidden birth and birth margin
 // (docs/localization.md) are set from the command line, 0 turning each off,
 // and the run says what ran.
 TEST(Cli, EvalTrackingSaysWhichPersonAwareStepsRan) {
-  Result r = run("eval-tracking sim:easy:3 --frames 2 --rejector none");
+  Result r = run("eval-tracking sim:easy:3 --frames 2");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("body depth cut: 0.5 m, last-person merge: 0.3 m, sudden-join cut: 3x, "
-                          "hidden birth: 0.5 m"),
+                          "hidden birth: 0.5 m, birth margin: 0.3"),
             std::string::npos)
       << r.output;
+  // The birth margin is in the shipped model's score units: another model
+  // gets it only when asked.
+  for (const std::string rejector : {"opencv", "none"}) {
+    r = run("eval-tracking sim:easy:3 --frames 2 --rejector " + rejector);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("hidden birth: 0.5 m, birth margin: off"), std::string::npos)
+        << r.output;
+  }
+  r = run("eval-tracking sim:easy:3 --frames 2 --rejector opencv --birth-margin 0.25");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("birth margin: 0.25"), std::string::npos) << r.output;
   r =
       run("eval-tracking sim:easy:3 --frames 2 --rejector none --body-depth 0 "
-          "--last-person-merge 0.25 --hidden-birth 0 --sudden-growth 0");
+          "--last-person-merge 0.25 --hidden-birth 0 --sudden-growth 0 --birth-margin 0");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("body depth cut: off, last-person merge: 0.25 m, sudden-join cut: off, "
-                          "hidden birth: off"),
+                          "hidden birth: off, birth margin: off"),
             std::string::npos)
       << r.output;
 }

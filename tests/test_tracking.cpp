@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -205,6 +206,39 @@ TEST(Tracker, NoTrackIsBornInsideTheBoxOfANearerPerson) {
   EXPECT_TRUE(reported(0.5f, 3.3f, inside));       // 0.3 m behind: not hidden
   EXPECT_TRUE(reported(0.5f, 3.8f, reachingOut));  // part of it outside the box
   EXPECT_TRUE(reported(0.5f, 2.4f, inside));       // in front of the person
+}
+
+// birthHogMargin asks a new track's confirming frames together for more HOG
+// evidence than the rejector asks of one frame: a thing scoring just above
+// the threshold in every frame is never born; a person scoring well, even
+// with a weak frame among the five, is; candidates HOG did not judge are
+// neutral; 0 turns it off.
+TEST(Tracker, ABirthNeedsTheMeanHogMarginOfItsConfirmingFrames) {
+  auto firstReport = [](float birthHogMargin, const std::vector<std::optional<float>>& margins) {
+    Tracker::Parameters p;
+    p.birthHogMargin = birthHogMargin;
+    Tracker t(p);
+    for (int f = 0; f < int(margins.size()); ++f) {
+      Scene s = makeScene(f, {{{0.0f, 3.0f}, kRed}});
+      s.loc.people[0].hogMargin = margins[std::size_t(f)];
+      if (!t.update(s.frame, s.loc).empty()) return f;
+    }
+    return -1;
+  };
+  using M = std::vector<std::optional<float>>;
+  const M weak(30, 0.3f), strong(30, 2.0f), unjudged(30, std::nullopt);
+  EXPECT_EQ(firstReport(1.0f, weak), -1);
+  EXPECT_EQ(firstReport(0.0f, weak), 4);  // off: the fifth hit, as without it
+  EXPECT_EQ(firstReport(1.0f, strong), 4);
+  EXPECT_EQ(firstReport(1.0f, unjudged), 4);
+  M oneWeak = strong;
+  oneWeak[2] = 0.1f;  // mean of 2, 2, 0.1, 2, 2 = 1.62
+  EXPECT_EQ(firstReport(1.0f, oneWeak), 4);
+  // Weak at first, then scoring well: born once the last five frames hold
+  // enough (frames 3-7: 0.3, 0.3, 2, 2, 2, mean 1.32).
+  M late = weak;
+  for (std::size_t f = 5; f < late.size(); ++f) late[f] = 2.0f;
+  EXPECT_EQ(firstReport(1.0f, late), 7);
 }
 
 TEST(Tracker, EmptyFramesAndDepthOnlyFramesAreFine) {

@@ -533,7 +533,10 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   auto hogAccepts = [&](Candidate& c) {
     lap(3);
     const Image<Rgb8> window = projectCandidate(frame, cloud, c, res.ground, hog_->window);
-    if (!window.empty()) c.hogScore = hogScore(*hog_, window);
+    if (!window.empty()) {
+      c.hogScore = hogScore(*hog_, window);
+      c.hogMargin = c.hogScore - hog_->threshold;
+    }
     lap(4);
     return window.empty() || c.hogScore >= hog_->threshold;
   };

@@ -128,6 +128,28 @@ float Tracker::groundDistance(const Vec3& a, const Vec3& b) const {
   return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
 }
 
+void Tracker::noteBirthMargin(Track& t, const Candidate& c) const {
+  // Not judged by HOG: neutral, neither for nor against the birth.
+  t.birthMargins.push_back(c.hogMargin.value_or(p_.birthHogMargin));
+  const std::size_t keep = std::size_t(std::max(1, p_.confirmFrames));
+  if (t.birthMargins.size() > keep)
+    t.birthMargins.erase(t.birthMargins.begin(), t.birthMargins.end() - std::ptrdiff_t(keep));
+}
+
+bool Tracker::birthEvidenceHolds(const Track& t) const {
+  // One frame (a single point cloud) has nothing to add to the rejector's judgement.
+  if (!(p_.birthHogMargin > 0) || p_.confirmFrames <= 1 || t.birthMargins.empty()) return true;
+  double sum = 0;
+  for (float m : t.birthMargins) sum += m;
+  return sum / double(t.birthMargins.size()) >= p_.birthHogMargin;
+}
+
+void Tracker::confirm(Track& t) {
+  t.confirmed = true;
+  t.birthMargins.clear();
+  ++counts_.births;
+}
+
 std::vector<AffiliationRegion> Tracker::update(const RgbdFrame& frame,
                                                const LocalizationResult& loc) {
   if (loc.ground) ground_ = loc.ground;
@@ -182,7 +204,10 @@ std::vector<AffiliationRegion> Tracker::update(const RgbdFrame& frame,
       t.lastFrame = frame.index;
       t.misses = 0;
       ++t.hits;
-      if (!t.confirmed && t.hits >= p_.confirmFrames) t.confirmed = true, ++counts_.births;
+      if (!t.confirmed) {
+        noteBirthMargin(t, people[std::size_t(j)]);
+        if (t.hits >= p_.confirmFrames && birthEvidenceHolds(t)) confirm(t);
+      }
       matched.emplace_back(kept.size(), j);
       kept.push_back(std::move(t));
     } else {
@@ -220,7 +245,8 @@ std::vector<AffiliationRegion> Tracker::update(const RgbdFrame& frame,
     t.lastFrame = frame.index;
     t.hits = 1;
     t.model = OnlineBoostedClassifier(kAppearanceFeatures, p_.appearance);
-    if (p_.confirmFrames <= 1) t.confirmed = true, ++counts_.births;
+    noteBirthMargin(t, people[j]);
+    if (p_.confirmFrames <= 1 && birthEvidenceHolds(t)) confirm(t);
     matched.emplace_back(kept.size(), int(j));
     kept.push_back(std::move(t));
   }

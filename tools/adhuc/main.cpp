@@ -120,7 +120,9 @@ off; docs/localization.md; a model does not remember them), --sudden-growth F
 (a person's candidate grown more than F times in one frame is cut to the
 person's last extent; default 3, 0 turns it off), --hidden-birth M
 (no new person is born inside the box of a person at least M nearer; default
-0.5 m, 0 turns it off).
+0.5 m, 0 turns it off), --birth-margin S (a new person is reported only when
+the mean HOG margin of its confirming frames is at least S; default 0.3 with
+the shipped rejector, off with any other unless given; 0 turns it off).
 SOURCE: sim:PRESET[:SEED[-LAST]] (easy, paper, hard), sim:benchmark, an ARMI dataset
 folder, a .pcd file, a folder of .pcd files or of PCL grabber frames, an .oni file,
 or openni2[:URI] for a live device.

@@ -36,6 +36,8 @@ struct PipelineOptions {
   std::optional<float> suddenGrowthFactor;
   // Tracker::Parameters::hiddenBirthDepthM; unset: its default.
   std::optional<float> hiddenBirthDepthM;
+  // Tracker::Parameters::birthHogMargin; unset: its default, 0 off.
+  std::optional<float> birthHogMargin;
   std::optional<armi::Split> split;
 };
 
@@ -76,6 +78,10 @@ inline bool pipelineOption(const std::vector<std::string>& args, std::size_t& i,
     if (!(f == 0 || (f >= 1 && f <= 100)))
       usageError(cmd + ": " + a + " needs a factor from 1 to 100, or 0 (off)");
     o.suddenGrowthFactor = float(f);
+  } else if (a == "--birth-margin") {
+    const double m = parseReal(cmd + ": " + a, value());
+    if (m < 0 || m > 10) usageError(cmd + ": " + a + " needs a HOG margin from 0 (off) to 10");
+    o.birthHogMargin = float(m);
   } else if (a == "--sequences") {
     o.maxSequences = std::size_t(parseNumber(a, value()));
   } else if (a == "--split") {
@@ -105,6 +111,12 @@ inline Tracker::Parameters trackerParameters(const PipelineOptions& o, const Seq
   Tracker::Parameters p;
   if (o.confirm > 0) p.confirmFrames = o.confirm;
   if (o.hiddenBirthDepthM) p.hiddenBirthDepthM = *o.hiddenBirthDepthM;
+  // Its default is in the shipped model's score units; other models' scores
+  // have their own scale, so it applies to them only when given.
+  if (o.birthHogMargin)
+    p.birthHogMargin = *o.birthHogMargin;
+  else if (o.rejector != "sim")
+    p.birthHogMargin = 0;
   if (s.frames && *s.frames < p.confirmFrames)
     p.confirmFrames = int(std::max<std::int64_t>(1, *s.frames));
   return p;
@@ -246,7 +258,7 @@ struct FrameRun {
 // Opens one sequence, runs the localizer and the tracker over its frames (at
 // most o.maxFrames), and hands each frame to `use`. `check` sees each frame
 // before it is processed (to refuse it). Returns the localizer's description
-// and the tracker's hidden-birth depth.
+// and the tracker's hidden-birth depth and birth margin.
 template <typename Check, typename Use>
 std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o,
                         const Localizer::Parameters& lp, Check&& check, Use&& use) {
@@ -267,7 +279,8 @@ std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o,
         *src);
   }
   return describe(localizer) +
-         ", hidden birth: " + metresOrOff(tracker.parameters().hiddenBirthDepthM);
+         ", hidden birth: " + metresOrOff(tracker.parameters().hiddenBirthDepthM) +
+         ", birth margin: " + valueOrOff(tracker.parameters().birthHogMargin, "");
 }
 
 }  // namespace adhuc::cli

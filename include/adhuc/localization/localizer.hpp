@@ -106,6 +106,9 @@ struct Candidate {
   Rect box;              // in full-resolution pixels
   int interval = -1;     // which depth of interest
   float hogScore = 0;    // the HOG rejector's score, if it ran (LocalizationResult::hogSkipped)
+  // hogScore less the model's threshold, when the HOG rejector judged this
+  // candidate (not when it was skipped or the window could not be formed).
+  std::optional<float> hogMargin;
 };
 
 enum class Rejector { TooFewPoints, Height, Size, SurfaceNormal, Hog };

@@ -55,6 +55,17 @@ class Tracker {
     // person, inside the person's outline, is seen through the gaps of a
     // body (not in the paper; docs/localization.md).
     float hiddenBirthDepthM = 0.5f;
+    // A new track is confirmed only when the mean HOG margin (score less
+    // the rejector's threshold, Candidate::hogMargin) of its last
+    // confirmFrames candidates is at least this: the rejector judges one
+    // frame at the threshold that keeps 99% of its training positives; a
+    // birth asks its frames together for more. In the score units of the
+    // rejector's model: the default was measured with the shipped model
+    // (HogModel::simDefault); for another model set it (the command line
+    // turns it off for OpenCV's and PCL's). Candidates HOG did not judge
+    // (depth only, no window) count as meeting it; with confirmFrames 1 it
+    // does not apply; 0 turns it off. Not in the paper; docs/localization.md.
+    float birthHogMargin = 0.3f;
     int maxLostFrames = 45;     // a missed track may be re-identified for 1.5 s
     float reidSpeedMps = 1.5f;  // how far a hidden person may have walked, per second
     float reidMaxDistanceM = 2.0f;
@@ -68,6 +79,8 @@ class Tracker {
     int hits = 0, misses = 0;     // consecutive
     bool confirmed = false;
     std::int64_t lastFrame = 0;
+    std::vector<float> birthMargins;  // while tentative: the last confirmFrames HOG margins
+
     OnlineBoostedClassifier model{kAppearanceFeatures};
   };
   struct Counts {
@@ -91,6 +104,9 @@ class Tracker {
   Counts counts_;
   std::optional<localization::Plane> ground_;
   float groundDistance(const Vec3& a, const Vec3& b) const;
+  void noteBirthMargin(Track& t, const localization::Candidate& c) const;
+  bool birthEvidenceHolds(const Track& t) const;
+  void confirm(Track& t);
 };
 
 // Minimum-cost assignment of rows to columns (Hungarian method, O(n^3)) over
