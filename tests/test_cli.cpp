@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "adhuc/device.hpp"
 #include "adhuc/evaluation/paired_comparison.hpp"
@@ -186,6 +188,31 @@ TEST(Cli, EvalTrackingReportsTheScoresAsMarkdownAndJson) {
   }
   EXPECT_GT(lines, 0);
   EXPECT_EQ(lines, scores.at("fp").get<std::int64_t>());
+  // --births: each person's first report once, with the five HOG margins
+  // it was confirmed on, none below the rejector's threshold, their mean at
+  // least the birth margin.
+  const Result b =
+      run("eval-tracking sim:paper:2 --frames 30 --births " + (dir / "b.csv").string());
+  ASSERT_EQ(b.status, 0) << b.output;
+  std::ifstream births(dir / "b.csv");
+  ASSERT_TRUE(std::getline(births, line));
+  EXPECT_EQ(line, "sequence,frame,id,shows,false_report,hog_margins,mean_hog_margin");
+  std::set<std::string> ids;
+  while (std::getline(births, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string v; std::getline(ls, v, ',');) f.push_back(v);
+    ASSERT_EQ(f.size(), 7u) << line;
+    EXPECT_EQ(f[0], "sim:paper:2");
+    EXPECT_TRUE(ids.insert(f[2]).second) << "born twice: " << line;
+    EXPECT_TRUE(f[4] == "0" || f[4] == "1") << line;
+    std::stringstream ms(f[5]);
+    int n = 0;
+    for (std::string v; std::getline(ms, v, ';'); ++n) EXPECT_GE(std::stod(v), 0.0) << line;
+    EXPECT_EQ(n, 5) << line;
+    EXPECT_GE(std::stod(f[6]), 0.3 - 1e-6) << line;
+  }
+  EXPECT_FALSE(ids.empty());
   std::filesystem::remove_all(dir);
 }
 

@@ -146,7 +146,6 @@ bool Tracker::birthEvidenceHolds(const Track& t) const {
 
 void Tracker::confirm(Track& t) {
   t.confirmed = true;
-  t.birthMargins.clear();
   ++counts_.births;
 }
 

@@ -39,12 +39,14 @@ commands:
   track SOURCE [--out TRACKS.json] [--draw DIR] [--rejector SPEC] [--frames N] [--split S]
                           find and follow every person: per frame each person's id, box
                           and 3D centre as JSON (stdout or --out); --draw writes pictures
-  eval-tracking SOURCE [--json FILE] [--false-reports F.csv] [--rejector SPEC] [--frames N]
-      [--split train|test|all]
+  eval-tracking SOURCE [--json FILE] [--false-reports F.csv] [--births F.csv]
+      [--rejector SPEC] [--frames N] [--split train|test|all]
                           score localization + tracking against ground truth: precision,
                           recall, MOTA, IDF1, identity switches, rejections per stage and
                           time per stage; --false-reports F.csv lists every report matched
-                          to nobody (sequence, frame, id, what it shows, box, centroid)
+                          to nobody (sequence, frame, id, what it shows, box, centroid);
+                          --births F.csv every person's first report (what it shows,
+                          whether it is false, the HOG margins it was confirmed on)
   train-rejector SOURCE -o MODEL.json [--every N] [--name NAME] [--split train|test|all]
       [--negatives-beside-people]
                           train the HOG rejector's linear SVM on a labelled source's

@@ -253,6 +253,7 @@ struct FrameRun {
   const localization::LocalizationResult& loc;
   const std::vector<AffiliationRegion>& regions;
   double localizeMs = 0, trackMs = 0;
+  const Tracker& tracker;  // after this frame
 };
 
 // Opens one sequence, runs the localizer and the tracker over its frames (at
@@ -275,7 +276,7 @@ std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o,
     const auto regions = tracker.update(*f, loc);
     const double trackMs = msSince(t1);
     use(FrameRun{n, *f, loc, regions, std::chrono::duration<double, std::milli>(t1 - t0).count(),
-                 trackMs},
+                 trackMs, tracker},
         *src);
   }
   return describe(localizer) +

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 #include <sstream>
 
 #include "adhuc/adhuc.hpp"
@@ -139,7 +140,7 @@ int cmdTrack(const std::vector<std::string>& args) {
 
 int cmdEvalTracking(const std::vector<std::string>& args) {
   PipelineOptions o;
-  std::string source, jsonOut, falseOut;
+  std::string source, jsonOut, falseOut, birthsOut;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (pipelineOption(args, i, o, "eval-tracking")) continue;
     const std::string& a = args[i];
@@ -147,6 +148,8 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
       jsonOut = args[++i];
     else if (a == "--false-reports" && i + 1 < args.size())
       falseOut = args[++i];
+    else if (a == "--births" && i + 1 < args.size())
+      birthsOut = args[++i];
     else if (!a.starts_with("-") && source.empty())
       source = a;
     else
@@ -169,8 +172,13 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
   std::ostringstream falseCsv;
   falseCsv << "sequence,frame,id,shows,box_x,box_y,box_w,box_h,centroid_x_m,centroid_y_m,"
               "centroid_z_m,height_m\n";
+  // --births: one CSV line per person's first report, with the HOG margins
+  // it was confirmed on (Tracker::Parameters::birthHogMargin's evidence).
+  std::ostringstream birthsCsv;
+  birthsCsv << "sequence,frame,id,shows,false_report,hog_margins,mean_hog_margin\n";
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     eval.beginSequence();
+    std::set<int> reported;
     auto needTruth = [&](const RgbdFrame& f, const FrameSource&) {
       if (!f.truth)
         throw DataError(sequences[s].name + ": frame " + std::to_string(f.index) +
@@ -188,15 +196,29 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
           const std::vector<bool> wrong = eval.addFrame(*r.frame.truth, r.regions);
           const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(&src);
           for (std::size_t k = 0; k < r.regions.size(); ++k) {
-            if (!wrong[k]) continue;
             const auto& reg = r.regions[k];
-            std::string shows;
-            if (simSrc)
-              ++falseBy[shows = whatItShows(simSrc->objectLabels(), r.loc,
-                                            r.loc.people[std::size_t(reg.candidate)])];
+            auto shows = [&] {
+              return simSrc ? whatItShows(simSrc->objectLabels(), r.loc,
+                                          r.loc.people[std::size_t(reg.candidate)])
+                            : std::string();
+            };
+            if (!birthsOut.empty() && reported.insert(reg.id).second) {
+              std::ostringstream margins;
+              double sum = 0;
+              std::size_t n = 0;
+              for (const auto& t : r.tracker.tracks())
+                if (t.id == reg.id)
+                  for (float m : t.birthMargins) margins << (n++ ? ";" : "") << m, sum += m;
+              birthsCsv << csvField(sequences[s].name) << ',' << r.frame.index << ',' << reg.id
+                        << ',' << shows() << ',' << int(wrong[k]) << ',' << margins.str() << ','
+                        << (n ? std::to_string(sum / double(n)) : std::string()) << '\n';
+            }
+            if (!wrong[k]) continue;
+            std::string what;
+            if (simSrc) ++falseBy[what = shows()];
             if (!falseOut.empty())
               falseCsv << csvField(sequences[s].name) << ',' << r.frame.index << ',' << reg.id
-                       << ',' << shows << ',' << reg.box.x << ',' << reg.box.y << ','
+                       << ',' << what << ',' << reg.box.x << ',' << reg.box.y << ','
                        << reg.box.width << ',' << reg.box.height << ',' << reg.centroid[0] << ','
                        << reg.centroid[1] << ',' << reg.centroid[2] << ',' << reg.heightM << '\n';
           }
@@ -260,6 +282,7 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
     writeFileAtomically(jsonOut, j.dump(1) + "\n");
   }
   if (!falseOut.empty()) writeFileAtomically(falseOut, falseCsv.str());
+  if (!birthsOut.empty()) writeFileAtomically(birthsOut, birthsCsv.str());
   return 0;
 }
 

@@ -79,7 +79,9 @@ class Tracker {
     int hits = 0, misses = 0;     // consecutive
     bool confirmed = false;
     std::int64_t lastFrame = 0;
-    std::vector<float> birthMargins;  // while tentative: the last confirmFrames HOG margins
+    // While tentative, the HOG margins of its last confirmFrames candidates;
+    // once confirmed, those it was confirmed on.
+    std::vector<float> birthMargins;
 
     OnlineBoostedClassifier model{kAppearanceFeatures};
   };
