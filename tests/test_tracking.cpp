@@ -212,11 +212,13 @@ TEST(Tracker, NoTrackIsBornInsideTheBoxOfANearerPerson) {
 // evidence than the rejector asks of one frame: a thing scoring just above
 // the threshold in every frame is never born; a person scoring well, even
 // with a weak frame among the five, is; candidates HOG did not judge are
-// neutral; 0 turns it off.
+// neutral; with a confirmation of one frame it does not apply; 0 turns it off.
 TEST(Tracker, ABirthNeedsTheMeanHogMarginOfItsConfirmingFrames) {
-  auto firstReport = [](float birthHogMargin, const std::vector<std::optional<float>>& margins) {
+  auto firstReport = [](float birthHogMargin, const std::vector<std::optional<float>>& margins,
+                        int confirmFrames = 5) {
     Tracker::Parameters p;
     p.birthHogMargin = birthHogMargin;
+    p.confirmFrames = confirmFrames;
     Tracker t(p);
     for (int f = 0; f < int(margins.size()); ++f) {
       Scene s = makeScene(f, {{{0.0f, 3.0f}, kRed}});
@@ -231,6 +233,7 @@ TEST(Tracker, ABirthNeedsTheMeanHogMarginOfItsConfirmingFrames) {
   EXPECT_EQ(firstReport(0.0f, weak), 4);  // off: the fifth hit, as without it
   EXPECT_EQ(firstReport(1.0f, strong), 4);
   EXPECT_EQ(firstReport(1.0f, unjudged), 4);
+  EXPECT_EQ(firstReport(1.0f, weak, 1), 0);  // one frame: the rejector's judgement alone
   M oneWeak = strong;
   oneWeak[2] = 0.1f;  // mean of 2, 2, 0.1, 2, 2 = 1.62
   EXPECT_EQ(firstReport(1.0f, oneWeak), 4);

@@ -163,9 +163,6 @@ using detail::sub;
 
 namespace {
 
-// The squared distance of two points on the ground plane (the vertical
-// extent of a body changes with its pose); without a ground, on the
-// camera's horizontal.
 // Whether x lies in the box [lo, hi] grown by margin on every side.
 bool insideGrown(const Vec3& x, const Vec3& lo, const Vec3& hi, float margin) {
   for (std::size_t k = 0; k < 3; ++k)
@@ -173,6 +170,9 @@ bool insideGrown(const Vec3& x, const Vec3& lo, const Vec3& hi, float margin) {
   return true;
 }
 
+// The squared distance of two points on the ground plane (the vertical
+// extent of a body changes with its pose); without a ground, on the
+// camera's horizontal.
 float groundDistanceSq(const Vec3& a, const Vec3& b, const std::optional<Plane>& ground) {
   Vec3 d = sub(a, b);
   if (ground) {

@@ -136,12 +136,16 @@ void Tracker::noteBirthMargin(Track& t, const Candidate& c) const {
     t.birthMargins.erase(t.birthMargins.begin(), t.birthMargins.end() - std::ptrdiff_t(keep));
 }
 
-bool Tracker::birthEvidenceHolds(const Track& t) const {
-  // One frame (a single point cloud) has nothing to add to the rejector's judgement.
-  if (!(p_.birthHogMargin > 0) || p_.confirmFrames <= 1 || t.birthMargins.empty()) return true;
+double Tracker::Track::meanBirthMargin() const {
+  if (birthMargins.empty()) return 0;
   double sum = 0;
-  for (float m : t.birthMargins) sum += m;
-  return sum / double(t.birthMargins.size()) >= p_.birthHogMargin;
+  for (float m : birthMargins) sum += m;
+  return sum / double(birthMargins.size());
+}
+
+bool Tracker::birthEvidenceHolds(const Track& t) const {
+  if (!(p_.birthHogMargin > 0) || t.birthMargins.empty()) return true;
+  return t.meanBirthMargin() >= p_.birthHogMargin;
 }
 
 void Tracker::confirm(Track& t) {
@@ -245,7 +249,8 @@ std::vector<AffiliationRegion> Tracker::update(const RgbdFrame& frame,
     t.hits = 1;
     t.model = OnlineBoostedClassifier(kAppearanceFeatures, p_.appearance);
     noteBirthMargin(t, people[j]);
-    if (p_.confirmFrames <= 1 && birthEvidenceHolds(t)) confirm(t);
+    // One frame (a single point cloud) has nothing to add to the rejector's judgement.
+    if (p_.confirmFrames <= 1) confirm(t);
     matched.emplace_back(kept.size(), int(j));
     kept.push_back(std::move(t));
   }

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -197,21 +198,27 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
           const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(&src);
           for (std::size_t k = 0; k < r.regions.size(); ++k) {
             const auto& reg = r.regions[k];
-            auto shows = [&] {
-              return simSrc ? whatItShows(simSrc->objectLabels(), r.loc,
-                                          r.loc.people[std::size_t(reg.candidate)])
-                            : std::string();
+            // What its pixels show, counted once, only where it is written.
+            std::optional<std::string> shown;
+            auto shows = [&]() -> const std::string& {
+              if (!shown)
+                shown = simSrc ? whatItShows(simSrc->objectLabels(), r.loc,
+                                             r.loc.people[std::size_t(reg.candidate)])
+                               : std::string();
+              return *shown;
             };
             if (!birthsOut.empty() && reported.insert(reg.id).second) {
               std::ostringstream margins;
-              double sum = 0;
-              std::size_t n = 0;
-              for (const auto& t : r.tracker.tracks())
-                if (t.id == reg.id)
-                  for (float m : t.birthMargins) margins << (n++ ? ";" : "") << m, sum += m;
+              std::string mean;
+              for (const auto& t : r.tracker.tracks()) {
+                if (t.id != reg.id || t.birthMargins.empty()) continue;
+                for (std::size_t m = 0; m < t.birthMargins.size(); ++m)
+                  margins << (m ? ";" : "") << t.birthMargins[m];
+                mean = std::to_string(t.meanBirthMargin());
+              }
               birthsCsv << csvField(sequences[s].name) << ',' << r.frame.index << ',' << reg.id
                         << ',' << shows() << ',' << int(wrong[k]) << ',' << margins.str() << ','
-                        << (n ? std::to_string(sum / double(n)) : std::string()) << '\n';
+                        << mean << '\n';
             }
             if (!wrong[k]) continue;
             std::string what;

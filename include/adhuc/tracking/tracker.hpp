@@ -82,6 +82,7 @@ class Tracker {
     // While tentative, the HOG margins of its last confirmFrames candidates;
     // once confirmed, those it was confirmed on.
     std::vector<float> birthMargins;
+    double meanBirthMargin() const;  // 0 when it holds none
 
     OnlineBoostedClassifier model{kAppearanceFeatures};
   };
