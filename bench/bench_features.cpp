@@ -51,6 +51,17 @@ struct Recorded {
   std::vector<std::vector<tracking::AffiliationRegion>> regions;
 };
 
+// Every run of a stage benchmark times the same frames once each: the
+// recorded frames from kFirstTimedFrame on (the ones before warm the
+// filters past their latency, untimed), so that every representation and
+// repetition is timed on the same frames. (Before, a run took as many
+// frames as its minimum time held, from the first: at the default 0.5 s
+// a 40 ms row some 15 frames, a 12 ms row some 50, so the rows of one
+// table were timed on different frames: docs/benchmarks.md.)
+constexpr std::size_t kRecordedFrames = 120;
+constexpr std::size_t kFirstTimedFrame = 30;  // above every representation's latency + 2
+constexpr int kTimedFrames = int(kRecordedFrames - kFirstTimedFrame);
+
 // 120 frames of the paper preset with 3 players (from frame 45: the first
 // round's activity), localized and tracked once before timing: what the
 // stage receives in the pipeline. The seed is the first from 1 whose
@@ -70,7 +81,7 @@ Recorded record(std::uint64_t seed) {
     if (f->index < 45) continue;
     out.frames.push_back(std::move(*f));
     out.regions.push_back(std::move(regions));
-    if (out.frames.size() == 120) break;
+    if (out.frames.size() == kRecordedFrames) break;
   }
   return out;
 }
@@ -102,18 +113,18 @@ void runStage(benchmark::State& state, const char* device, bool describe,
   for (std::size_t j = 0; j < rec.frames.size(); ++j)
     extractor->process(*backend, rec.frames[j], rec.regions[j]);
   extractor = std::make_unique<features::PersonFeatures>(representation, p);
+  if (std::size_t(extractor->latencyFrames() + 2) > kFirstTimedFrame) {
+    state.SkipWithError("the representation's latency reaches past kFirstTimedFrame");
+    return;
+  }
   std::size_t i = 0;
-  for (; i < std::size_t(extractor->latencyFrames() + 2); ++i)
-    extractor->process(*backend, rec.frames[i], rec.regions[i]);
+  for (; i < kFirstTimedFrame; ++i) extractor->process(*backend, rec.frames[i], rec.regions[i]);
   std::size_t feats = 0, people = 0, timed = 0;
   std::vector<double> perFrame;
   for (auto _ : state) {
-    if (i == rec.frames.size()) {  // start the sequence again, untimed warm-up
-      state.PauseTiming();
-      extractor = std::make_unique<features::PersonFeatures>(representation, p);
-      for (i = 0; i < std::size_t(extractor->latencyFrames() + 2); ++i)
-        extractor->process(*backend, rec.frames[i], rec.regions[i]);
-      state.ResumeTiming();
+    if (i == rec.frames.size()) {  // only if the fixed count were overridden
+      state.SkipWithError("more iterations than the recorded frames");
+      break;
     }
     const auto t0 = std::chrono::steady_clock::now();
     const auto out = extractor->process(*backend, rec.frames[i], rec.regions[i]);
@@ -197,15 +208,16 @@ void BM_WholePipeline_OpenCl(benchmark::State& state) {
               .data());
   };
   for (const auto& f : rec.frames) step(f);  // builds every kernel, untimed
+  // Then the timed pass from a fresh start, as `adhuc run` begins a stream
+  // (the warm pass's tracks and windows would otherwise run on into frame 0).
+  loc = localization::Localizer();
+  tracker.reset();
+  extractor = features::HumanCenteredFeatures(model->features);
+  windows.clear();
   for (auto _ : state) {
-    if (i == rec.frames.size()) {
-      state.PauseTiming();
-      loc = localization::Localizer();
-      tracker.reset();
-      extractor = features::HumanCenteredFeatures(model->features);
-      windows.clear();
-      i = 0;
-      state.ResumeTiming();
+    if (i == rec.frames.size()) {  // only if the fixed count were overridden
+      state.SkipWithError("more iterations than the recorded frames");
+      break;
     }
     const auto t0 = std::chrono::steady_clock::now();
     step(rec.frames[i++]);
@@ -310,14 +322,16 @@ void BM_MemoryCopy_Hog3dTraffic(benchmark::State& s) {
 }  // namespace
 
 // Wall time throughout: PoCL runs the kernels on its own threads.
-BENCHMARK(BM_Features_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_DetectionOnly_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_WholePipeline_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Representation_OpenCl)
-    ->DenseRange(0, int(adhuc::features::allRepresentations().size()) - 1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(BM_Features_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
+// The stage and pipeline rows run a fixed count, one pass over their frames,
+// which overrides --benchmark_min_time (--benchmark_repetitions for more).
+#define ADHUC_ONE_PASS(name, frames) \
+  BENCHMARK(name)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(frames)
+ADHUC_ONE_PASS(BM_Features_OpenCl, kTimedFrames);
+ADHUC_ONE_PASS(BM_DetectionOnly_OpenCl, kTimedFrames);
+ADHUC_ONE_PASS(BM_WholePipeline_OpenCl, int(kRecordedFrames));
+ADHUC_ONE_PASS(BM_Representation_OpenCl, kTimedFrames)
+    ->DenseRange(0, int(adhuc::features::allRepresentations().size()) - 1);
+ADHUC_ONE_PASS(BM_Features_CpuReference, kTimedFrames);
 BENCHMARK(BM_MemoryCopy_ResponseTraffic)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_Response_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Response_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();

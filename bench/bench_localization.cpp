@@ -1,7 +1,13 @@
 // Localization plus tracking per frame (issue 4's target: at most 10 ms per
 // 640x480 frame with 3 people on one core, median). Frames: 90 consecutive
 // frames of the simulator's paper preset with 3 players, rendered before
-// timing; at the end of the stretch the localizer and tracker start afresh.
+// timing. Every run of a benchmark is exactly one pass over the stretch
+// (kStretchIterations), the localizer and tracker new at its start: a
+// run's mean time and its counters are then those of the 90 frames, the
+// same in every repetition. (Before, a run took as many frames as its
+// minimum time allowed and wrapped round mid-stretch at a different frame
+// per variant, so the first frames counted twice and the counters of two
+// variants differed where their work did not: docs/benchmarks.md.)
 // Run: build/bin/adhuc_bench_localization --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
@@ -31,21 +37,25 @@ const std::vector<adhuc::RgbdFrame>& frames() {
   return fs;
 }
 
+constexpr int kStretchIterations = 90;  // one iteration a frame: the whole stretch
+
 template <typename Make>
 void run(benchmark::State& state, Make make, bool track,
          adhuc::tracking::Tracker::Parameters tp = {}) {
   const auto& fs = frames();  // rendered before timing
+  if (fs.size() != std::size_t(kStretchIterations)) {
+    state.SkipWithError("the simulator gave fewer frames than the stretch");
+    return;
+  }
   auto loc = make();
   adhuc::tracking::Tracker tracker(tp);
   std::size_t i = 0, people = 0, reported = 0;
   for (auto _ : state) {
-    if (i % fs.size() == 0) {
-      state.PauseTiming();
-      loc = make();
-      tracker.reset();
-      state.ResumeTiming();
+    if (i == fs.size()) {  // only if the fixed count were overridden
+      state.SkipWithError("more iterations than the stretch's frames");
+      break;
     }
-    const auto& f = fs[i++ % fs.size()];
+    const auto& f = fs[i++];
     const auto r = loc.localize(f);
     people += r.people.size();
     if (track) {
@@ -125,13 +135,17 @@ void BM_BaselineHogSlidingWindows(benchmark::State& state) {
 
 }  // namespace
 
-// One thread, wall and CPU time: the target is per core.
-BENCHMARK(BM_LocalizeAndTrack)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LocalizeAndTrack_NoBodyDepthCut)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LocalizeAndTrack_NoLastPersonMerge)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LocalizeAndTrack_NoSuddenGrowthCut)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LocalizeAndTrack_NoHiddenBirth)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LocalizeAndTrack_NoBirthMargin)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LocalizeOnly)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_BaselineHogSlidingWindows)->Unit(benchmark::kMillisecond);
+// One thread, wall and CPU time: the target is per core. A fixed
+// iteration count (one pass) overrides --benchmark_min_time; use
+// --benchmark_repetitions for more samples.
+#define ADHUC_STRETCH(name) \
+  BENCHMARK(name)->Unit(benchmark::kMillisecond)->Iterations(kStretchIterations)
+ADHUC_STRETCH(BM_LocalizeAndTrack);
+ADHUC_STRETCH(BM_LocalizeAndTrack_NoBodyDepthCut);
+ADHUC_STRETCH(BM_LocalizeAndTrack_NoLastPersonMerge);
+ADHUC_STRETCH(BM_LocalizeAndTrack_NoSuddenGrowthCut);
+ADHUC_STRETCH(BM_LocalizeAndTrack_NoHiddenBirth);
+ADHUC_STRETCH(BM_LocalizeAndTrack_NoBirthMargin);
+ADHUC_STRETCH(BM_LocalizeOnly);
+ADHUC_STRETCH(BM_BaselineHogSlidingWindows);
 BENCHMARK_MAIN();
