@@ -213,6 +213,15 @@ TEST(Cli, EvalTrackingReportsTheScoresAsMarkdownAndJson) {
     EXPECT_GE(std::stod(f[6]), 0.3 - 1e-6) << line;
   }
   EXPECT_FALSE(ids.empty());
+  // A margin above any score the players reach (about 1.5 here) leaves
+  // them tentative: --birth-margin reaches the tracker, and no one is born.
+  const Result none = run("eval-tracking sim:paper:2 --frames 30 --birth-margin 10 --births " +
+                          (dir / "b10.csv").string());
+  ASSERT_EQ(none.status, 0) << none.output;
+  EXPECT_NE(none.output.find("birth margin: 10"), std::string::npos) << none.output;
+  std::ifstream noBirths(dir / "b10.csv");
+  ASSERT_TRUE(std::getline(noBirths, line));
+  EXPECT_FALSE(std::getline(noBirths, line)) << "born despite the margin: " << line;
   std::filesystem::remove_all(dir);
 }
 
