@@ -55,9 +55,9 @@ struct Recorded {
 // recorded frames from kFirstTimedFrame on (the ones before warm the
 // filters past their latency, untimed), so that every representation and
 // repetition is timed on the same frames. (Before, a run took as many
-// frames as its minimum time held, from the first: at the default 0.5 s
-// a 40 ms row some 15 frames, a 12 ms row some 50, so the rows of one
-// table were timed on different frames: docs/benchmarks.md.)
+// frames as Google Benchmark's iteration estimate gave, from the first:
+// a 13 ms row 80 frames, a 31 ms row about 40, so the rows of one table
+// were timed on different frames: docs/recognition.md.)
 constexpr std::size_t kRecordedFrames = 120;
 constexpr std::size_t kFirstTimedFrame = 30;  // above every representation's latency + 2
 constexpr int kTimedFrames = int(kRecordedFrames - kFirstTimedFrame);

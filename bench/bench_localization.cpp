@@ -20,6 +20,8 @@
 
 namespace {
 
+constexpr int kStretchIterations = 90;  // one iteration a frame: the whole stretch
+
 const std::vector<adhuc::RgbdFrame>& frames() {
   static const std::vector<adhuc::RgbdFrame> fs = [] {
     auto cfg = adhuc::sim::SimConfig::preset("paper");
@@ -30,14 +32,12 @@ const std::vector<adhuc::RgbdFrame>& frames() {
     while (auto f = s.next()) {
       if (f->index < 30) continue;  // the players are in place
       out.push_back(std::move(*f));
-      if (out.size() == 90) break;
+      if (out.size() == std::size_t(kStretchIterations)) break;
     }
     return out;
   }();
   return fs;
 }
-
-constexpr int kStretchIterations = 90;  // one iteration a frame: the whole stretch
 
 template <typename Make>
 void run(benchmark::State& state, Make make, bool track,
