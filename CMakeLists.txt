@@ -84,6 +84,8 @@ add_library(adhuc SHARED
   host/recognition/nearest_word_op.cpp
   host/recognition/activity_model.cpp
   host/recognition/instances.cpp
+  host/recognition/training.cpp
+  host/pipeline/pipeline.cpp
   host/saliency/saliency_response_op.cpp
   host/saliency/local_maxima_op.cpp
   host/description/hog3d_op.cpp
@@ -164,6 +166,11 @@ configure_package_config_file(cmake/adhucConfig.cmake.in
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/adhuc)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/adhucConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
+# pkg-config beside the CMake package, relocatable: its prefix is found from
+# where the .pc file lies (${pcfiledir}), so any --prefix works.
+file(RELATIVE_PATH ADHUC_PC_TO_PREFIX "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
+configure_file(cmake/adhuc.pc.in ${CMAKE_CURRENT_BINARY_DIR}/adhuc.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/adhuc.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/adhucConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/adhucConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/adhuc)

@@ -10,17 +10,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
-#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
-#include <tuple>
+#include <thread>
 #include <vector>
 
 #include "adhuc/backend.hpp"
 #include "adhuc/features/feature_extractor.hpp"
 #include "adhuc/features/representation.hpp"
 #include "adhuc/localization/localizer.hpp"
+#include "adhuc/pipeline.hpp"
 #include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/sources/simulator.hpp"
 #include "adhuc/tracking/tracker.hpp"
@@ -162,11 +162,11 @@ void BM_Representation_OpenCl(benchmark::State& s) {
 // Localization, tracking, features, descriptors, word assignment and the
 // one-vs-all decision for every person over a 90-frame window, with the
 // shipped model (issue 6's target: >= 30 frames/s for 3 people at 640x480).
-struct WindowWord {  // a feature's word in a person's window, as `adhuc run` keeps it
-  std::int64_t frame;
-  int word, channel;
-};
-
+// The whole pipeline as `adhuc run` runs it (adhuc::Pipeline with the
+// shipped model): localization, tracking, features, words, windows and
+// decisions, over the recorded frames. Arg: PipelineParameters::threads
+// (2: the front half of frame t+1 beside the back half of frame t). The
+// time per iteration is the wall time per frame of the whole pass.
 void BM_WholePipeline_OpenCl(benchmark::State& state) {
   auto backend = backendOrSkip(state, "opencl");
   if (!backend) return;
@@ -178,55 +178,91 @@ void BM_WholePipeline_OpenCl(benchmark::State& state) {
     return;
   }
   const auto& rec = recorded();
+  PipelineParameters p;
+  p.threads = int(state.range(0));
+  auto pass = [&](Pipeline& pipe) {
+    for (const auto& f : rec.frames) benchmark::DoNotOptimize(pipe.push(f));
+    benchmark::DoNotOptimize(pipe.flush());
+  };
+  {
+    Pipeline warm(*model, *backend, p);  // builds every kernel, untimed
+    pass(warm);
+  }
+  // Then the timed pass from a fresh start, as `adhuc run` begins a stream.
+  Pipeline pipe(*model, *backend, p);
   std::vector<double> perFrame;
   std::size_t i = 0;
-  auto fresh = [&] {
-    return std::make_tuple(localization::Localizer(), tracking::Tracker(),
-                           features::HumanCenteredFeatures(model->features),
-                           std::map<int, std::deque<WindowWord>>());
-  };
-  auto [loc, tracker, extractor, windows] = fresh();
-  auto step = [&](const RgbdFrame& f) {
-    const auto regions = tracker.update(f, loc.localize(f));
-    const auto feats = extractor.process(*backend, f, regions);
-    recognition::DescriptorMatrix d(description::kDescriptorLength);
-    for (const auto& ft : feats) d.add(ft.descriptor);
-    const auto words = recognition::assignWords(*backend, d, model->codebook);
-    for (std::size_t k = 0; k < feats.size(); ++k)
-      windows[feats[k].person].push_back({feats[k].frame, words[k], feats[k].channel});
-    std::vector<std::vector<float>> histograms;
-    for (const auto& r : regions) {
-      auto& w = windows[r.id];
-      while (!w.empty() && w.front().frame <= f.index - 90) w.pop_front();
-      std::vector<int> ws, cs;
-      for (const auto& x : w) ws.push_back(x.word), cs.push_back(x.channel);
-      if (!ws.empty()) histograms.push_back(model->histogram(ws, cs));
-    }
-    if (!histograms.empty())
-      benchmark::DoNotOptimize(
-          model->decisions(*backend, recognition::histogramRows(histograms, model->histogramBins()))
-              .data());
-  };
-  for (const auto& f : rec.frames) step(f);  // builds every kernel, untimed
-  // Then the timed pass from a fresh start, as `adhuc run` begins a stream
-  // (the warm pass's tracks and windows would otherwise run on into frame 0).
-  loc = localization::Localizer();
-  tracker.reset();
-  extractor = features::HumanCenteredFeatures(model->features);
-  windows.clear();
   for (auto _ : state) {
     if (i == rec.frames.size()) {  // only if the fixed count were overridden
       state.SkipWithError("more iterations than the recorded frames");
       break;
     }
+    RgbdFrame frame = rec.frames[i++];  // the copy untimed: `adhuc run` moves its frames in
     const auto t0 = std::chrono::steady_clock::now();
-    step(rec.frames[i++]);
+    benchmark::DoNotOptimize(pipe.push(std::move(frame)));
+    if (i == rec.frames.size()) benchmark::DoNotOptimize(pipe.flush());
     perFrame.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::nth_element(perFrame.begin(), perFrame.begin() + long(perFrame.size() / 2), perFrame.end());
   if (!perFrame.empty()) state.counters["median_ms_per_frame"] = perFrame[perFrame.size() / 2];
+  state.counters["threads"] = double(p.threads);
   state.SetItemsProcessed(state.iterations());
+}
+
+// Many cameras in one process: Arg streams, each its own thread, Backend
+// (the same OpenCL device) and Pipeline with the shipped model, over the
+// same recorded frames, started together. One iteration is the whole run;
+// counters: aggregate frames/s over all streams and each frame's latency
+// (push to its result, median and 99th percentile over every stream).
+void BM_Streams_OpenCl(benchmark::State& state) {
+  const int streams = int(state.range(0));
+  std::optional<recognition::ActivityModel> model;
+  try {
+    model = recognition::ActivityModel::load(ADHUC_DEFAULT_ACTIVITY_MODEL);
+    makeBackend(DeviceSelection::parse("opencl"));
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const auto& rec = recorded();
+  std::vector<std::unique_ptr<Backend>> backends;
+  for (int s = 0; s < streams; ++s) {
+    backends.push_back(makeBackend(DeviceSelection::parse("opencl")));
+    Pipeline warm(*model, *backends.back());  // builds every kernel, untimed
+    for (const auto& f : rec.frames) warm.process(f);
+  }
+  std::vector<double> latencies;
+  double wallS = 0;
+  for (auto _ : state) {
+    std::vector<std::vector<double>> perStream(std::size_t(streams));
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::thread> threads;
+    for (int s = 0; s < streams; ++s)
+      threads.emplace_back([&, s] {
+        Pipeline pipe(*model, *backends[std::size_t(s)]);
+        for (const auto& f : rec.frames) {
+          const auto a = std::chrono::steady_clock::now();
+          benchmark::DoNotOptimize(pipe.process(f));
+          perStream[std::size_t(s)].push_back(
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a)
+                  .count());
+        }
+      });
+    for (auto& t : threads) t.join();
+    wallS += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (const auto& v : perStream) latencies.insert(latencies.end(), v.begin(), v.end());
+  }
+  std::sort(latencies.begin(), latencies.end());
+  auto rank = [&](double q) {
+    return latencies[std::min(latencies.size() - 1, std::size_t(q * double(latencies.size())))];
+  };
+  if (!latencies.empty()) {
+    state.counters["latency_ms_p50"] = rank(0.5);
+    state.counters["latency_ms_p99"] = rank(0.99);
+    state.counters["aggregate_fps"] = double(latencies.size()) / wallS;
+  }
+  state.counters["streams"] = streams;
 }
 
 // ---- each kernel alone ------------------------------------------------------
@@ -328,7 +364,15 @@ void BM_MemoryCopy_Hog3dTraffic(benchmark::State& s) {
   BENCHMARK(name)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(frames)
 ADHUC_ONE_PASS(BM_Features_OpenCl, kTimedFrames);
 ADHUC_ONE_PASS(BM_DetectionOnly_OpenCl, kTimedFrames);
-ADHUC_ONE_PASS(BM_WholePipeline_OpenCl, int(kRecordedFrames));
+ADHUC_ONE_PASS(BM_WholePipeline_OpenCl, int(kRecordedFrames))->ArgName("threads")->Arg(1)->Arg(2);
+BENCHMARK(BM_Streams_OpenCl)
+    ->ArgName("streams")
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 ADHUC_ONE_PASS(BM_Representation_OpenCl, kTimedFrames)
     ->DenseRange(0, int(adhuc::features::allRepresentations().size()) - 1);
 ADHUC_ONE_PASS(BM_Features_CpuReference, kTimedFrames);

@@ -31,6 +31,7 @@ add_executable(adhuc_tests
   test_faults.cpp
   test_frame_feed.cpp
   test_harris3d.cpp
+  test_pipeline.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/targets.cpp
   $<$<BOOL:${ADHUC_WITH_OPENCL}>:test_opencl_runtime.cpp>)
 target_link_libraries(adhuc_tests PRIVATE adhuc::adhuc GTest::gtest GTest::gtest_main)
@@ -89,7 +90,7 @@ gtest_discover_tests(adhuc_conformance_tests
   DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(adhuc_conformance_tests
   TEST_PREFIX "pocl_workitemrepl."
-  TEST_FILTER "Conformance.SaliencySpatialFilter"
+  TEST_FILTER "*ConformanceOf.ByteForByte/saliency_spatial_filter_*"
   PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=workitemrepl;POCL_FULL_REPLICATION_THRESHOLD=256;POCL_KERNEL_CACHE=0"
              LABELS long
   DISCOVERY_TIMEOUT 60)
@@ -102,5 +103,6 @@ if(NOT ADHUC_SANITIZE AND NOT ADHUC_TSAN)
       -DBUILD_DIR=${PROJECT_BINARY_DIR}
       -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_check
+      -DSHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_install.cmake)
 endif()

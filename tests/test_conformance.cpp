@@ -6,6 +6,8 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "adhuc/backend.hpp"
 #include "adhuc/conformance.hpp"
@@ -60,53 +62,39 @@ void expectAllPass(adhuc::Backend& device, adhuc::conformance::Options options,
   EXPECT_GT(cases, 0u) << "no case ran for " << operation;
 }
 
+// One test per operation of the suite's list (conformance::operationNames)
+// and seed: a new operation is tested here as soon as the suite has it.
+struct Run {
+  std::string operation;
+  std::uint64_t seed;
+  int randomCases;
+};
+
+std::vector<Run> runs() {
+  std::vector<Run> out;
+  for (const auto& name : adhuc::conformance::operationNames()) {
+    out.push_back({name, adhuc::conformance::Options{}.seed, adhuc::conformance::Options{}.randomCases});
+    out.push_back({name, 977, 30});  // another seed's random sizes and regions
+  }
+  return out;
+}
+
+class ConformanceOf : public Conformance, public ::testing::WithParamInterface<Run> {};
+
 }  // namespace
 
-TEST_F(Conformance, SaliencySpatialFilter) {
-  expectAllPass(*device_, {}, "saliency.spatial_filter");
-}
-
-TEST_F(Conformance, SaliencySpatialFilterOtherSeed) {
+TEST_P(ConformanceOf, ByteForByte) {
   adhuc::conformance::Options options;
-  options.seed = 977;
-  options.randomCases = 40;
-  expectAllPass(*device_, options, "saliency.spatial_filter");
+  options.seed = GetParam().seed;
+  options.randomCases = GetParam().randomCases;
+  expectAllPass(*device_, options, GetParam().operation);
 }
 
-TEST_F(Conformance, SaliencyResponse) { expectAllPass(*device_, {}, "saliency.response"); }
-
-TEST_F(Conformance, SaliencyResponseOtherSeed) {
-  adhuc::conformance::Options options;
-  options.seed = 977;
-  options.randomCases = 30;
-  expectAllPass(*device_, options, "saliency.response");
-}
-
-TEST_F(Conformance, LocalMaxima) { expectAllPass(*device_, {}, "saliency.local_maxima"); }
-
-TEST_F(Conformance, LocalMaximaOtherSeed) {
-  adhuc::conformance::Options options;
-  options.seed = 977;
-  options.randomCases = 40;
-  expectAllPass(*device_, options, "saliency.local_maxima");
-}
-
-TEST_F(Conformance, Hog3dBinning) { expectAllPass(*device_, {}, "description.hog3d_binning"); }
-
-TEST_F(Conformance, Hog3dBinningOtherSeed) {
-  adhuc::conformance::Options options;
-  options.seed = 977;
-  options.randomCases = 40;
-  expectAllPass(*device_, options, "description.hog3d_binning");
-}
-
-TEST_F(Conformance, NearestWord) { expectAllPass(*device_, {}, "recognition.nearest_word"); }
-
-TEST_F(Conformance, ChiSquared) { expectAllPass(*device_, {}, "recognition.chi_squared"); }
-
-TEST_F(Conformance, ChiSquaredOtherSeed) {
-  adhuc::conformance::Options options;
-  options.seed = 977;
-  options.randomCases = 40;
-  expectAllPass(*device_, options, "recognition.chi_squared");
-}
+// Names such as "saliency_spatial_filter_seed20260613".
+INSTANTIATE_TEST_SUITE_P(Operations, ConformanceOf, ::testing::ValuesIn(runs()),
+                         [](const ::testing::TestParamInfo<Run>& info) {
+                           std::string n = info.param.operation;
+                           for (char& c : n)
+                             if (c == '.') c = '_';
+                           return n + "_seed" + std::to_string(info.param.seed);
+                         });

@@ -15,3 +15,6 @@ adhuc_project_options(adhuc_cli)
 install(TARGETS adhuc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/models/activity_sim.json
         DESTINATION ${CMAKE_INSTALL_DATADIR}/adhuc/models)
+# The installed program finds the installed library from any prefix
+# (RUNPATH $ORIGIN/../lib), without LD_LIBRARY_PATH.
+set_target_properties(adhuc_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

@@ -323,40 +323,19 @@ void cutSuddenGrowth(const Localizer::Parameters& p, const std::vector<Vec3>& la
   for (auto& q : cutOff) candidates.push_back(std::move(q));
 }
 
-}  // namespace
-
-LocalizationResult Localizer::localize(const RgbdFrame& frame) {
-  LocalizationResult res;
-  using Clock = std::chrono::steady_clock;
-  auto mark = Clock::now();
-  auto lap = [&](std::size_t stage) {
-    const auto now = Clock::now();
-    res.stageMs[stage] += std::chrono::duration<double, std::milli>(now - mark).count();
-    mark = now;
-  };
-  OrganizedCloud cloud = OrganizedCloud::fromFrame(frame, p_.gridStep);
-  const PlaneRemoval::Result planes = planes_.apply(cloud);
-  lap(0);
-  res.ground = planes.ground;
-  res.ceiling = planes.ceiling;
-  res.heightSkipped = !planes.ground;
-
-  std::vector<float> depths;
-  depths.reserve(cloud.points.size());
-  for (std::size_t i = 0; i < cloud.points.size(); ++i)
-    if (cloud.points[i][2] > 0 && !planes.removed[i]) depths.push_back(cloud.points[i][2]);
-  res.intervals = doi_.find(depths);
+// Each remaining point joins the depth of interest whose maximum is
+// nearest, if within half the interval's width (intervals may overlap).
+// Returns, per cloud point, its interval or -1.
+std::vector<int> assignToIntervals(const OrganizedCloud& cloud,
+                                   const std::vector<std::uint8_t>& removed,
+                                   const std::vector<DepthInterval>& intervals, float widthM) {
   std::vector<float> centres;
-  for (const auto& d : res.intervals) centres.push_back(d.centreM);
-  lap(1);
-
-  // Each remaining point joins the depth of interest whose maximum is
-  // nearest, if within half the width (intervals may overlap).
+  for (const auto& d : intervals) centres.push_back(d.centreM);
   const std::size_t n = cloud.points.size();
   std::vector<int> doiOf(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
     const float z = cloud.points[i][2];
-    if (!(z > 0) || planes.removed[i]) continue;
+    if (!(z > 0) || removed[i]) continue;
     // Intervals come in increasing depth: the nearest centre is one of the
     // two around z (the lower on a tie).
     const auto it = std::lower_bound(centres.begin(), centres.end(), z);
@@ -364,13 +343,18 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
     if (k == int(centres.size()) || (k > 0 && std::abs(z - centres[std::size_t(k - 1)]) <=
                                                   std::abs(z - centres[std::size_t(k)])))
       --k;
-    if (k >= 0 && std::abs(z - centres[std::size_t(k)]) <= p_.depthOfInterest.widthM / 2)
-      doiOf[i] = k;
+    if (k >= 0 && std::abs(z - centres[std::size_t(k)]) <= widthM / 2) doiOf[i] = k;
   }
-  // Candidates: 8-connected blobs of grid points in one depth of interest
-  // whose neighbours' depths differ by less than the jump. Two passes with
-  // union-find over the four neighbours already seen (left, and the three
-  // above), then blobs numbered in scan order.
+  return doiOf;
+}
+
+// Blob labelling: 8-connected blobs of grid points in one depth of interest
+// whose neighbours' depths differ by less than neighbourJumpM (+2% of z).
+// Two passes with union-find over the four neighbours already seen (left,
+// and the three above), then blobs numbered in scan order (points only).
+std::vector<Candidate> labelBlobs(const OrganizedCloud& cloud, const std::vector<int>& doiOf,
+                                  float neighbourJumpM) {
+  const std::size_t n = cloud.points.size();
   std::vector<int> parent(n, -1);
   auto find = [&](int i) {
     while (parent[std::size_t(i)] != i) {
@@ -387,7 +371,7 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
       if (k < 0) continue;
       parent[std::size_t(i)] = i;
       const float z = cloud.points[std::size_t(i)][2];
-      const float jump = p_.neighbourJumpM + 0.02f * z;
+      const float jump = neighbourJumpM + 0.02f * z;
       const int nb[4][2] = {{-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
       for (const auto& d : nb) {
         const int uu = u + d[0], vv = v + d[1];
@@ -411,92 +395,93 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
     }
     blobs[std::size_t(blobOf[std::size_t(r)])].points.push_back(int(i));
   }
+  return blobs;
+}
 
-  const Vec3 lateral = lateralAxis(res.ground);
-  auto reject = [&](Candidate&& c, Rejector r) {
-    ++res.rejections[std::size_t(r)];
-    res.rejectedBy.push_back(r);
-    res.rejected.push_back(std::move(c));
-  };
-  std::vector<Candidate> queue;
-  for (auto& c : blobs) {
-    if (int(c.points.size()) < p_.minPoints) {
-      reject(std::move(c), Rejector::TooFewPoints);
-      continue;
-    }
-    measure(c, cloud, res.ground, lateral);
-    queue.push_back(std::move(c));
-  }
-  // Blobs wider than one person are people side by side: split them at
-  // their heads (maxima of the height profile across the view).
-  std::vector<Candidate> split;
-  for (auto& c : queue) {
-    // A plane (a wall, a desk front) is never people side by side: its
-    // pieces must not be split into person-sized candidates.
-    if (c.widthM <= p_.maxPersonWidthM || !res.ground || c.planarity < p_.planarityRatio) {
-      split.push_back(std::move(c));
-      continue;
-    }
-    const float bin = 0.05f;
-    float lo = 1e9f;
-    for (int i : c.points) lo = std::min(lo, dot(cloud.points[std::size_t(i)], lateral));
-    const int nb = int(c.widthM / bin) + 1;
-    std::vector<float> prof(std::size_t(nb), -1e9f);
-    for (int i : c.points) {
-      const Vec3& q = cloud.points[std::size_t(i)];
-      const int b = std::clamp(int((dot(q, lateral) - lo) / bin), 0, nb - 1);
-      prof[std::size_t(b)] = std::max(prof[std::size_t(b)], res.ground->distance(q));
-    }
-    // Head peaks: local maxima over +-0.2 m; two neighbouring peaks are two
-    // people only if the profile between them drops by at least
-    // headProminenceM below both (a neck and shoulders), so that a raised
-    // or stretched arm is never a head.
-    std::vector<int> peaks;
-    const int w = 4;  // +-0.2 m
-    for (int b = 0; b < nb; ++b) {
-      bool peak = prof[std::size_t(b)] > 0.5f * c.topHeightM;
-      for (int k = std::max(0, b - w); k <= std::min(nb - 1, b + w) && peak; ++k)
-        peak = k == b || prof[std::size_t(k)] < prof[std::size_t(b)] ||
-               (k > b && prof[std::size_t(k)] == prof[std::size_t(b)]);
-      if (!peak) continue;
-      if (!peaks.empty()) {
-        const int a = peaks.back();
-        float valley = 1e9f;
-        for (int k = a + 1; k < b; ++k) valley = std::min(valley, prof[std::size_t(k)]);
-        const bool apart =
-            (b - a) * bin > 0.2f &&
-            valley < std::min(prof[std::size_t(a)], prof[std::size_t(b)]) - p_.headProminenceM;
-        if (!apart) {  // one person: keep the higher peak
-          if (prof[std::size_t(b)] > prof[std::size_t(a)]) peaks.back() = b;
-          continue;
-        }
+// Head peaks of a height profile across the view (bins of `bin` metres):
+// local maxima over +-0.2 m above half the candidate's height; two
+// neighbouring peaks are two people only if the profile between them drops
+// by at least headProminenceM below both (a neck and shoulders), so that a
+// raised or stretched arm is never a head.
+std::vector<int> headPeaks(const std::vector<float>& prof, float bin, float topHeightM,
+                           float headProminenceM) {
+  const int nb = int(prof.size());
+  std::vector<int> peaks;
+  const int w = 4;  // +-0.2 m
+  for (int b = 0; b < nb; ++b) {
+    bool peak = prof[std::size_t(b)] > 0.5f * topHeightM;
+    for (int k = std::max(0, b - w); k <= std::min(nb - 1, b + w) && peak; ++k)
+      peak = k == b || prof[std::size_t(k)] < prof[std::size_t(b)] ||
+             (k > b && prof[std::size_t(k)] == prof[std::size_t(b)]);
+    if (!peak) continue;
+    if (!peaks.empty()) {
+      const int a = peaks.back();
+      float valley = 1e9f;
+      for (int k = a + 1; k < b; ++k) valley = std::min(valley, prof[std::size_t(k)]);
+      const bool apart =
+          (b - a) * bin > 0.2f &&
+          valley < std::min(prof[std::size_t(a)], prof[std::size_t(b)]) - headProminenceM;
+      if (!apart) {  // one person: keep the higher peak
+        if (prof[std::size_t(b)] > prof[std::size_t(a)]) peaks.back() = b;
+        continue;
       }
-      peaks.push_back(b);
     }
-    std::vector<float> heads;  // lateral positions of head peaks
-    for (int b : peaks) heads.push_back(lo + (float(b) + 0.5f) * bin);
-    if (heads.size() < 2) {
-      split.push_back(std::move(c));
-      continue;
-    }
-    std::vector<Candidate> parts(heads.size());
-    for (int i : c.points) {
-      const float l = dot(cloud.points[std::size_t(i)], lateral);
-      std::size_t best = 0;
-      for (std::size_t h = 1; h < heads.size(); ++h)
-        if (std::abs(l - heads[h]) < std::abs(l - heads[best])) best = h;
-      parts[best].points.push_back(i);
-    }
-    for (auto& p : parts) {
-      if (int(p.points.size()) < p_.minPoints) continue;
-      p.interval = c.interval;
-      measure(p, cloud, res.ground, lateral);
-      split.push_back(std::move(p));
-    }
+    peaks.push_back(b);
   }
-  // Parts of one body: blobs whose centroids nearly coincide on the ground
-  // (a depth jump or an interval edge cut an arm or the legs off) join the
-  // larger one.
+  return peaks;
+}
+
+// Head split: a blob wider than one person (maxPersonWidthM) is people side
+// by side, split at their heads (headPeaks); each point goes to the nearest
+// head across the view, parts of fewer than minPoints points are dropped. A
+// plane (a wall, a desk front) is never people side by side, and without a
+// ground there is no height to find heads by: those stay whole.
+void splitAtHeads(Candidate&& c, const Localizer::Parameters& p, const OrganizedCloud& cloud,
+                  const std::optional<Plane>& ground, const Vec3& lateral,
+                  std::vector<Candidate>& out) {
+  if (c.widthM <= p.maxPersonWidthM || !ground || c.planarity < p.planarityRatio) {
+    out.push_back(std::move(c));
+    return;
+  }
+  const float bin = 0.05f;
+  float lo = 1e9f;
+  for (int i : c.points) lo = std::min(lo, dot(cloud.points[std::size_t(i)], lateral));
+  const int nb = int(c.widthM / bin) + 1;
+  std::vector<float> prof(std::size_t(nb), -1e9f);
+  for (int i : c.points) {
+    const Vec3& q = cloud.points[std::size_t(i)];
+    const int b = std::clamp(int((dot(q, lateral) - lo) / bin), 0, nb - 1);
+    prof[std::size_t(b)] = std::max(prof[std::size_t(b)], ground->distance(q));
+  }
+  std::vector<float> heads;  // lateral positions of head peaks
+  for (int b : headPeaks(prof, bin, c.topHeightM, p.headProminenceM))
+    heads.push_back(lo + (float(b) + 0.5f) * bin);
+  if (heads.size() < 2) {
+    out.push_back(std::move(c));
+    return;
+  }
+  std::vector<Candidate> parts(heads.size());
+  for (int i : c.points) {
+    const float l = dot(cloud.points[std::size_t(i)], lateral);
+    std::size_t best = 0;
+    for (std::size_t h = 1; h < heads.size(); ++h)
+      if (std::abs(l - heads[h]) < std::abs(l - heads[best])) best = h;
+    parts[best].points.push_back(i);
+  }
+  for (auto& part : parts) {
+    if (int(part.points.size()) < p.minPoints) continue;
+    part.interval = c.interval;
+    measure(part, cloud, ground, lateral);
+    out.push_back(std::move(part));
+  }
+}
+
+// Part merging: blobs whose centroids nearly coincide on the ground (within
+// mergeDistanceM: a depth jump or an interval edge cut an arm or the legs
+// off) join the larger one.
+std::vector<Candidate> mergeBodyParts(std::vector<Candidate> split, float mergeDistanceM,
+                                      const OrganizedCloud& cloud,
+                                      const std::optional<Plane>& ground, const Vec3& lateral) {
   std::sort(split.begin(), split.end(), [](const Candidate& a, const Candidate& b) {
     return a.points.size() > b.points.size();
   });
@@ -504,8 +489,7 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   for (auto& c : split) {
     Candidate* into = nullptr;
     for (auto& m : merged) {
-      if (groundDistanceSq(c.centroid, m.centroid, res.ground) <
-          p_.mergeDistanceM * p_.mergeDistanceM) {
+      if (groundDistanceSq(c.centroid, m.centroid, ground) < mergeDistanceM * mergeDistanceM) {
         into = &m;
         break;
       }
@@ -515,19 +499,73 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
       continue;
     }
     into->points.insert(into->points.end(), c.points.begin(), c.points.end());
-    measure(*into, cloud, res.ground, lateral);
+    measure(*into, cloud, ground, lateral);
   }
+  return merged;
+}
+
+// Why the HOG rejector does not run on this frame ("" when it runs).
+std::string hogSkipReason(const HogModel* hog, const RgbdFrame& frame,
+                          const std::optional<Plane>& ground) {
+  if (!hog) return "disabled";
+  if (!frame.hasColor()) return "depth only";
+  if (!ground && hog->window.metresTall > 0) return "no ground";
+  return "";
+}
+
+}  // namespace
+
+// The whole localizer for one frame, in the paper's order: planes, depths
+// of interest, candidates (blob labelling, head split, part merging, the
+// person-aware steps), then the rejector cascade, cheap first.
+LocalizationResult Localizer::localize(const RgbdFrame& frame) {
+  LocalizationResult res;
+  using Clock = std::chrono::steady_clock;
+  auto mark = Clock::now();
+  auto lap = [&](std::size_t stage) {
+    const auto now = Clock::now();
+    res.stageMs[stage] += std::chrono::duration<double, std::milli>(now - mark).count();
+    mark = now;
+  };
+  OrganizedCloud cloud = OrganizedCloud::fromFrame(frame, p_.gridStep);
+  const PlaneRemoval::Result planes = planes_.apply(cloud);
+  lap(0);
+  res.ground = planes.ground;
+  res.ceiling = planes.ceiling;
+  res.heightSkipped = !planes.ground;
+
+  std::vector<float> depths;
+  depths.reserve(cloud.points.size());
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    if (cloud.points[i][2] > 0 && !planes.removed[i]) depths.push_back(cloud.points[i][2]);
+  res.intervals = doi_.find(depths);
+  lap(1);
+
+  std::vector<Candidate> blobs = labelBlobs(
+      cloud, assignToIntervals(cloud, planes.removed, res.intervals, p_.depthOfInterest.widthM),
+      p_.neighbourJumpM);
+  const Vec3 lateral = lateralAxis(res.ground);
+  auto reject = [&](Candidate&& c, Rejector r) {
+    ++res.rejections[std::size_t(r)];
+    res.rejectedBy.push_back(r);
+    res.rejected.push_back(std::move(c));
+  };
+  std::vector<Candidate> split;
+  for (auto& c : blobs) {
+    if (int(c.points.size()) < p_.minPoints) {
+      reject(std::move(c), Rejector::TooFewPoints);
+      continue;
+    }
+    measure(c, cloud, res.ground, lateral);
+    splitAtHeads(std::move(c), p_, cloud, res.ground, lateral, split);
+  }
+  std::vector<Candidate> merged =
+      mergeBodyParts(std::move(split), p_.mergeDistanceM, cloud, res.ground, lateral);
   mergeAroundLastPeople(p_, lastPeople_, merged, cloud, res.ground, lateral);
   cutAtBodyDepth(p_, lastPeople_, merged, cloud, res, lateral, reject);
   cutSuddenGrowth(p_, lastPeople_, lastBodies_, merged, cloud, res, lateral, reject);
   lap(2);
-  // The rejector cascade, cheap first.
-  if (!hog_)
-    res.hogSkipped = "disabled";
-  else if (!frame.hasColor())
-    res.hogSkipped = "depth only";
-  else if (!res.ground && hog_->window.metresTall > 0)
-    res.hogSkipped = "no ground";
+  res.hogSkipped = hogSkipReason(hog_.get(), frame, res.ground);
   // A candidate whose window cannot be formed (it projects behind the
   // camera) is not judged by HOG.
   auto hogAccepts = [&](Candidate& c) {

@@ -1,31 +1,23 @@
 #include "adhuc/recognition/instances.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <map>
 
 #include "adhuc/backend.hpp"
 #include "adhuc/evaluation/tracking_metrics.hpp"
-#include "adhuc/sources/simulator.hpp"
+#include "adhuc/sources/armi_dataset.hpp"
 
 namespace adhuc::recognition {
 
-const armi::SequenceLabels* segmentsOf(const FrameSource& source) {
-  if (const auto* s = dynamic_cast<const armi::SequenceSource*>(&source)) return &s->labels();
-  if (const auto* s = dynamic_cast<const sim::SceneSimulator*>(&source)) return &s->segments();
-  return nullptr;
-}
-
-std::vector<Instance> collectInstances(
-    Backend& backend, FrameSource& source, const std::string& sequence,
-    std::optional<armi::Split> split, const localization::Localizer::Parameters& lp,
-    localization::LocalizerKind kind, const localization::BaselineLocalizer::Parameters& bp,
-    const tracking::Tracker::Parameters& tp, features::Representation representation,
-    const features::HumanCenteredFeatures::Parameters& fp, std::int64_t maxFrames,
-    CollectionStats& stats, const std::function<void(const RgbdFrame&)>& onFrame) {
-  localization::SelectedLocalizer localizer(kind, lp, /*engineOnDepthOnly=*/true, bp);
-  tracking::Tracker tracker(tp);
-  features::PersonFeatures extractor(representation, fp);
+std::vector<Instance> collectInstances(Backend& backend, FrameSource& source,
+                                       const std::string& sequence,
+                                       std::optional<armi::Split> split,
+                                       const PipelineParameters& parameters,
+                                       std::int64_t maxFrames, CollectionStats& stats,
+                                       const std::function<void(const RgbdFrame&)>& onFrame) {
+  PipelineParameters pp = parameters;
+  pp.extractFeatures = true;
+  Pipeline pipeline(backend, pp);
   struct TrackFeature {
     std::int64_t frame;
     std::vector<std::uint16_t> descriptor;
@@ -46,11 +38,10 @@ std::vector<Instance> collectInstances(
     }
     if (onFrame) onFrame(*f);
     lastFrame = f->index;
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto regions = tracker.update(*f, localizer.localize(*f));
-    const auto feats = extractor.process(backend, *f, regions);
-    stats.pipelineMs +=
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const FrameResult r = pipeline.process(*f);
+    const auto& regions = r.regions;
+    const auto& feats = r.features;
+    stats.pipelineMs += r.ms.totalMs();
     ++stats.frames;
     stats.features += std::int64_t(feats.size());
     for (const auto& ft : feats) {
@@ -66,7 +57,7 @@ std::vector<Instance> collectInstances(
       }
   }
   std::vector<Instance> out;
-  const armi::SequenceLabels* labels = segmentsOf(source);
+  const armi::SequenceLabels* labels = source.activityLabels();
   if (!labels) return out;
   for (const auto& person : labels->people)
     for (const auto& seg : person.segments) {
@@ -76,7 +67,7 @@ std::vector<Instance> collectInstances(
       // temporal filter needs the frames after), so a segment ending there is
       // an instance with the features its earlier frames have (UTD-MHAD's
       // segments are whole sequences).
-      if (seg.end > (ended ? lastFrame : lastFrame - extractor.latencyFrames())) continue;
+      if (seg.end > (ended ? lastFrame : lastFrame - pipeline.latencyFrames())) continue;
       Instance in;
       in.sequence = sequence;
       in.split = split;

@@ -136,7 +136,10 @@ int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& dev
   const auto sequences = limit(openSequences(source, o.split), o);
   if (sequences.empty()) usageError("features: '" + source + "' holds no sequence");
   if (!draw.empty()) fs::create_directories(draw);
-  const Localizer::Parameters lp = localizerParameters(o);
+  PipelineParameters pp = pipelineParameters(o, /*localization=*/true);
+  pp.representation = features::Representation::AdHuC;
+  pp.features.describe = describe;
+  pp.features.detection = detection;
   auto backend = makeBackend(device);
   std::cerr << "features: " << backend->description() << "\n";
 
@@ -153,10 +156,6 @@ int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& dev
   std::int64_t frames = 0, personFrames = 0;
   double featureMs = 0, wholeMs = 0, pipelineMs = 0;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
-    features::HumanCenteredFeatures::Parameters fp;
-    fp.describe = describe;
-    fp.detection = detection;
-    features::HumanCenteredFeatures extractor(fp);
     features::WholeFrameCuboidDetector cuboid(detection);
     // What the delayed features need of their frame: truth, objects, picture.
     struct Past {
@@ -166,28 +165,28 @@ int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& dev
     };
     std::deque<Past> past;
     runSequence(
-        sequences[s], o, lp, [](const RgbdFrame&, const FrameSource&) {},
+        sequences[s], o, pp, *backend, [](const RgbdFrame&, const FrameSource&) {},
         [&](const FrameRun& r, const FrameSource& src) {
-          const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(&src);
-          past.push_back(
-              {r.frame, r.regions, simSrc ? std::optional(simSrc->objectLabels()) : std::nullopt});
-          while (past.size() > std::size_t(extractor.latencyFrames() + 1)) past.pop_front();
-          const auto t0 = std::chrono::steady_clock::now();
-          const auto feats = extractor.process(*backend, r.frame, r.regions);
-          const double ms = msSince(t0);
-          const std::int64_t t = r.frame.index - extractor.latencyFrames();
+          const Image<std::int8_t>* objects = src.pixelObjectLabels();
+          const int latency = r.pipeline.latencyFrames();
+          past.push_back({r.frame, r.result.regions,
+                          objects ? std::optional(*objects) : std::nullopt});
+          while (past.size() > std::size_t(latency + 1)) past.pop_front();
+          const auto& feats = r.result.features;
+          const double ms = r.result.ms.featuresMs;
+          const std::int64_t t = r.frame.index - latency;
           const Past* then = nullptr;
           for (const auto& p : past)
             if (p.frame.index == t) then = &p;
           if (then) {
             ++frames;
             featureMs += ms;
-            pipelineMs += ms + r.localizeMs + r.trackMs;
+            pipelineMs += r.result.ms.totalMs();
             personFrames += std::int64_t(then->regions.size());
             const auto* truth = then->frame.truth ? &*then->frame.truth : nullptr;
-            const auto* objects = then->objects ? &*then->objects : nullptr;
+            const auto* thenObjects = then->objects ? &*then->objects : nullptr;
             for (const auto& f : feats) {
-              ours.add(f, truth, objects);
+              ours.add(f, truth, thenObjects);
               if (format == "text")
                 writeText(text, sequences[s].name, f);
               else
@@ -198,7 +197,7 @@ int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& dev
               const auto t1 = std::chrono::steady_clock::now();
               wholeFeats = cuboid.process(*backend, r.frame);
               wholeMs += msSince(t1);
-              for (const auto& f : wholeFeats) whole.add(f, truth, objects);
+              for (const auto& f : wholeFeats) whole.add(f, truth, thenObjects);
             }
             if (!draw.empty()) {
               char name[64];

@@ -1,9 +1,10 @@
 #pragma once
-// What the pipeline commands (track, eval-tracking, train-rejector,
-// features) share: their common options, the localizer choice, and the loop
-// that runs localization and tracking over one sequence.
+// What the pipeline commands share: their common options and how they become
+// the library's PipelineParameters (adhuc/pipeline.hpp, where the frame flow
+// itself lives), and the loop that runs a Pipeline over one sequence.
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <sstream>
@@ -105,102 +106,6 @@ inline std::vector<SequenceOpener> limit(std::vector<SequenceOpener> s, const Pi
   return s;
 }
 
-// A sequence of fewer frames than the confirmation needs (one point cloud)
-// reports what it sees at once.
-inline Tracker::Parameters trackerParameters(const PipelineOptions& o, const SequenceOpener& s) {
-  Tracker::Parameters p;
-  if (o.confirm > 0) p.confirmFrames = o.confirm;
-  if (o.hiddenBirthDepthM) p.hiddenBirthDepthM = *o.hiddenBirthDepthM;
-  // Its default is in the shipped model's score units; other models' scores
-  // have their own scale, so it applies to them only when given.
-  if (o.birthHogMargin)
-    p.birthHogMargin = *o.birthHogMargin;
-  else if (o.rejector != "sim")
-    p.birthHogMargin = 0;
-  if (s.frames && *s.frames < p.confirmFrames)
-    p.confirmFrames = int(std::max<std::int64_t>(1, *s.frames));
-  return p;
-}
-
-// The localizer the options name (--localizer). `engineOnDepthOnly`: as
-// localization::SelectedLocalizer; run passes true (people found as for its
-// model's training), the localization commands false (the baseline as it is).
-// The baseline's parameters (its window model, --baseline-model).
-inline localization::BaselineLocalizer::Parameters baselineParameters(const PipelineOptions& o) {
-  localization::BaselineLocalizer::Parameters p;
-  p.model = localization::windowModelFromSpec(o.baselineModel);
-  return p;
-}
-
-// A model trained on people the baseline found is run with the same window
-// model (eval, run): a different one finds other people, so it is refused,
-// naming both, rather than run quietly. The baseline runs only on frames with
-// color (SelectedLocalizer sends depth-only ones to the engine's localizer),
-// so the refusal is this message, given with the first frame that has color
-// (refuseWhereTheBaselineRuns): on a depth-only input such as UTD-MHAD the
-// window model is never used, and any runs. Nothing when they agree.
-inline std::optional<std::string> baselineModelMismatch(const PipelineOptions& o,
-                                                        const recognition::ActivityModel& m,
-                                                        localization::LocalizerKind used) {
-  if (used != localization::LocalizerKind::Baseline ||
-      m.localizer != localization::LocalizerKind::Baseline)
-    return std::nullopt;
-  const auto given = localization::windowModelFromSpec(o.baselineModel);
-  // By what the windows compute where the model recorded it; older files
-  // recorded only the name.
-  const bool same = m.baselineModelFingerprint.empty()
-                        ? given->name == m.baselineModel
-                        : given->fingerprint() == m.baselineModelFingerprint;
-  if (same) return std::nullopt;
-  auto named = [](const std::string& name, const std::string& fingerprint) {
-    return "'" + name + "'" + (fingerprint.empty() ? "" : " (fingerprint " + fingerprint + ")");
-  };
-  return "the model was trained on people the baseline found with window model " +
-         named(m.baselineModel, m.baselineModelFingerprint) + ", and --baseline-model " +
-         o.baselineModel + " is " + named(given->name, given->fingerprint()) +
-         "; pass the model it was trained with (opencv, sim or its file)";
-}
-
-// Throws InvalidArgument with `mismatch` (baselineModelMismatch) if `frame`,
-// of `sequence`, is one the baseline would run on.
-inline void refuseWhereTheBaselineRuns(const std::optional<std::string>& mismatch,
-                                       const RgbdFrame& frame, const std::string& sequence) {
-  if (mismatch && frame.hasColor())
-    throw InvalidArgument(*mismatch + " (" + sequence + " frame " + std::to_string(frame.index) +
-                          " has color, where the baseline runs)");
-}
-
-inline localization::SelectedLocalizer selectedLocalizer(const PipelineOptions& o,
-                                                         const Localizer::Parameters& p,
-                                                         bool engineOnDepthOnly = false) {
-  return localization::SelectedLocalizer(
-      o.baseline ? localization::LocalizerKind::Baseline : localization::LocalizerKind::AdHuC, p,
-      engineOnDepthOnly,
-      o.baseline ? baselineParameters(o) : localization::BaselineLocalizer::Parameters{});
-}
-
-// A parameter for messages: "0.5 m", "3x", or "off" for 0.
-inline std::string valueOrOff(float v, const char* unit) {
-  if (!(v > 0)) return "off";
-  std::ostringstream s;
-  s << v << unit;
-  return s.str();
-}
-inline std::string metresOrOff(float m) { return valueOrOff(m, " m"); }
-
-inline std::string describe(const localization::SelectedLocalizer& l) {
-  if (const auto* b = l.baseline())
-    return "baseline HOG sliding windows (model: " + b->model().name + ", fingerprint " +
-           b->model().fingerprint() + ", " + std::to_string(b->windowsPerFrame()) +
-           " windows per frame, stride " + std::to_string(b->stride()) + ")";
-  const auto& p = l.engine()->parameters();
-  return std::string("AdHuC, HOG rejector: ") +
-         (l.engine()->hogModel() ? l.engine()->hogModel()->name : "none") +
-         ", body depth cut: " + metresOrOff(p.bodyDepthM) +
-         ", last-person merge: " + metresOrOff(p.lastPersonMergeM) +
-         ", sudden-join cut: " + valueOrOff(p.suddenGrowthFactor, "x");
-}
-
 inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
   Localizer::Parameters p;
   if (o.rejector == "none") {
@@ -212,6 +117,27 @@ inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
   if (o.bodyDepthM) p.bodyDepthM = *o.bodyDepthM;
   if (o.lastPersonMergeM) p.lastPersonMergeM = *o.lastPersonMergeM;
   if (o.suddenGrowthFactor) p.suddenGrowthFactor = *o.suddenGrowthFactor;
+  return p;
+}
+
+// The library's parameters for the options. The localizer is set where
+// --localizer names one (adhuc or baseline), else left to the model (eval,
+// run) or the engine's; `localization`: the localization commands (track,
+// eval-tracking, features, the rejector trainers) run the baseline as it is,
+// on color frames only, where recognition sends depth-only frames to the
+// engine's localizer. A --baseline-model is read at once (a bad file is
+// refused before any work); the default is the library's (the shipped one).
+inline PipelineParameters pipelineParameters(const PipelineOptions& o, bool localization) {
+  PipelineParameters p;
+  p.engine = localizerParameters(o);
+  if (localization || (o.localizerGiven && !o.paperLocalizers))
+    p.localizer = o.baseline ? localization::LocalizerKind::Baseline
+                             : localization::LocalizerKind::AdHuC;
+  if (o.baselineModel != "sim") p.baseline.model = localization::windowModelFromSpec(o.baselineModel);
+  p.engineOnDepthOnly = !localization;
+  if (o.confirm > 0) p.tracker.confirmFrames = o.confirm;
+  if (o.hiddenBirthDepthM) p.tracker.hiddenBirthDepthM = *o.hiddenBirthDepthM;
+  p.birthHogMargin = o.birthHogMargin;
   return p;
 }
 
@@ -250,38 +176,28 @@ inline double msSince(std::chrono::steady_clock::time_point t) {
 struct FrameRun {
   std::int64_t n = 0;  // position in the sequence
   const RgbdFrame& frame;
-  const localization::LocalizationResult& loc;
-  const std::vector<AffiliationRegion>& regions;
-  double localizeMs = 0, trackMs = 0;
-  const Tracker& tracker;  // after this frame
+  const FrameResult& result;
+  const Pipeline& pipeline;  // after this frame
 };
 
-// Opens one sequence, runs the localizer and the tracker over its frames (at
-// most o.maxFrames), and hands each frame to `use`. `check` sees each frame
-// before it is processed (to refuse it). Returns the localizer's description
-// and the tracker's hidden-birth depth and birth margin.
+// Opens one sequence, runs a Pipeline(`p`, its sourceFrames the sequence's)
+// over its frames (at most o.maxFrames), and hands each frame to `use`.
+// `check` sees each frame before it is processed (to refuse it). Returns the
+// pipeline's description (Pipeline::describe).
 template <typename Check, typename Use>
-std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o,
-                        const Localizer::Parameters& lp, Check&& check, Use&& use) {
+std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o, PipelineParameters p,
+                        Backend& backend, Check&& check, Use&& use) {
   auto src = seq.open();
-  auto localizer = selectedLocalizer(o, lp);
-  Tracker tracker(trackerParameters(o, seq));
+  p.sourceFrames = seq.frames;
+  Pipeline pipeline(backend, p);
   for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
     auto f = src->next();
     if (!f) break;
     check(*f, *src);
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto loc = localizer.localize(*f);
-    const auto t1 = std::chrono::steady_clock::now();
-    const auto regions = tracker.update(*f, loc);
-    const double trackMs = msSince(t1);
-    use(FrameRun{n, *f, loc, regions, std::chrono::duration<double, std::milli>(t1 - t0).count(),
-                 trackMs, tracker},
-        *src);
+    const FrameResult r = pipeline.process(*f);
+    use(FrameRun{n, *f, r, pipeline}, *src);
   }
-  return describe(localizer) +
-         ", hidden birth: " + metresOrOff(tracker.parameters().hiddenBirthDepthM) +
-         ", birth margin: " + valueOrOff(tracker.parameters().birthHogMargin, "");
+  return pipeline.describe();
 }
 
 }  // namespace adhuc::cli

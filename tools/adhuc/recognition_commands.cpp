@@ -56,78 +56,6 @@ class ProgressBar {
   std::chrono::steady_clock::time_point last_{};
 };
 
-struct Collected {
-  std::vector<Instance> instances;
-  recognition::CollectionStats stats;
-  int workers = 1;
-};
-
-// Every instance of every sequence, with a progress bar over frames. The
-// sequences are shared among as many workers as the machine has cores, each
-// with its own backend (a Backend serves one thread); results keep the
-// sequences' order, so they do not depend on the number of workers.
-// `baselineMismatch`: refused at the first frame the baseline would run on
-// (refuseWhereTheBaselineRuns).
-Collected collect(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
-                  const PipelineOptions& o, localization::LocalizerKind localizer,
-                  features::Representation representation,
-                  const features::HumanCenteredFeatures::Parameters& fp, unsigned maxWorkers,
-                  const std::optional<std::string>& baselineMismatch = std::nullopt) {
-  std::int64_t total = 0;
-  for (const auto& s : sequences)
-    total += s.frames ? (o.maxFrames >= 0 ? std::min(*s.frames, o.maxFrames) : *s.frames) : 0;
-  const Localizer::Parameters lp = localizerParameters(o);
-  const localization::BaselineLocalizer::Parameters bp =
-      localizer == localization::LocalizerKind::Baseline
-          ? baselineParameters(o)
-          : localization::BaselineLocalizer::Parameters{};
-  std::vector<std::vector<Instance>> parts(sequences.size());
-  std::vector<recognition::CollectionStats> stats(sequences.size());
-  std::atomic<std::size_t> next{0};
-  std::atomic<std::int64_t> frames{0};
-  std::mutex printing;
-  std::exception_ptr failure;
-  ProgressBar bar("features");
-  auto work = [&] {
-    try {
-      auto backend = makeBackend(device);
-      for (std::size_t s; (s = next++) < sequences.size();) {
-        auto src = sequences[s].open();
-        parts[s] = recognition::collectInstances(
-            *backend, *src, sequences[s].name, sequences[s].split, lp, localizer, bp,
-            trackerParameters(o, sequences[s]), representation, fp, o.maxFrames, stats[s],
-            [&](const RgbdFrame& f) {
-              refuseWhereTheBaselineRuns(baselineMismatch, f, sequences[s].name);
-              const auto n = ++frames;
-              std::lock_guard lock(printing);
-              bar.show(n, total, sequences[s].name);
-            });
-      }
-    } catch (...) {
-      std::lock_guard lock(printing);
-      if (!failure) failure = std::current_exception();
-      next = sequences.size();
-    }
-  };
-  const unsigned workers =
-      std::max(1u, std::min<unsigned>(maxWorkers ? maxWorkers : std::thread::hardware_concurrency(),
-                                      unsigned(sequences.size())));
-  std::vector<std::thread> threads;
-  for (unsigned w = 0; w < workers; ++w) threads.emplace_back(work);
-  for (auto& t : threads) t.join();
-  if (failure) std::rethrow_exception(failure);
-  Collected c;
-  for (std::size_t s = 0; s < sequences.size(); ++s) {
-    for (auto& in : parts[s]) c.instances.push_back(std::move(in));
-    c.stats.frames += stats[s].frames;
-    c.stats.pipelineMs += stats[s].pipelineMs;
-    c.stats.features += stats[s].features;
-  }
-  bar.show(c.stats.frames, c.stats.frames);
-  c.workers = int(workers);
-  return c;
-}
-
 // Who finds the people a representation's features are taken from: the
 // engine's localizer unless --localizer says baseline, or paper (Table I's
 // protocol: the whole-frame representations get the baseline).
@@ -143,12 +71,6 @@ std::string localizerLine(localization::LocalizerKind k) {
              : "people found by the engine's localizer";
 }
 
-std::vector<float> histogramOf(Backend& backend, const Instance& in,
-                               const recognition::ActivityModel& model) {
-  return model.histogram(recognition::assignWords(backend, in.descriptors, model.codebook),
-                         in.channels);
-}
-
 struct TrainOptions {
   features::Representation representation = features::Representation::AdHuC;
   std::optional<double> delta;
@@ -161,100 +83,84 @@ struct TrainOptions {
   std::string name;
 };
 
-// Trains a model on `sequences` (their training instances): features,
-// codebook, histograms, SVMs. Progress and the chosen parameters on stderr.
-recognition::ActivityModel trainModel(const DeviceSelection& device,
-                                      const std::vector<SequenceOpener>& sequences,
-                                      const PipelineOptions& o, const TrainOptions& t,
-                                      const std::string& source, double& minutes) {
-  auto backend = makeBackend(device);
-  const localization::LocalizerKind localizer = localizerFor(o, t.representation);
-  std::cerr << "train: " << features::representationName(t.representation) << " features, "
-            << localizerLine(localizer) << ", " << backend->description() << "\n";
-  const auto started = std::chrono::steady_clock::now();
-
-  recognition::ActivityModel model;
-  model.name = t.name.empty() ? "trained on " + source : t.name;
-  model.codebookParameters = t.codebook;
-  model.representation = t.representation;
-  model.localizer = localizer;
-  if (localizer == localization::LocalizerKind::Baseline) {
-    const auto windows = baselineParameters(o).model;
-    model.baselineModel = windows->name;
-    model.baselineModelFingerprint = windows->fingerprint();
+// The library's progress reports as bars and lines on stderr.
+struct Bars {
+  ProgressBar frames{"features"}, seeding{"codebook: k-means++ seeding"},
+      lloyd{"codebook: k-means iterations"};
+  bool barOpen = false;
+  recognition::TrainingProgress progress() {
+    recognition::TrainingProgress p;
+    p.frames = [this](std::int64_t done, std::int64_t total, const std::string& sequence) {
+      frames.show(done, total, sequence);
+    };
+    p.codebook = [this](const std::string& stage, int done, int total) {
+      (stage == "seeding" ? seeding : lloyd).show(done, total);
+      barOpen = done < total;  // k-means may converge before its last iteration
+    };
+    p.log = [this](const std::string& line) {
+      std::cerr << (barOpen ? "\n" : "") << line << "\n";
+      barOpen = false;
+    };
+    return p;
   }
-  model.features = features::representationParameters(t.representation, model.features);
+};
+
+// The training recipe's parameters for the options, checked (usage errors
+// name the option) before any sequence is read.
+recognition::TrainingParameters trainingParameters(const PipelineOptions& o, const TrainOptions& t,
+                                                   const std::string& source) {
+  recognition::TrainingParameters p;
+  p.name = t.name.empty() ? "trained on " + source : t.name;
+  p.representation = t.representation;
+  p.pipeline = pipelineParameters(o, /*localization=*/false);
+  p.pipeline.localizer = localizerFor(o, t.representation);
+  p.codebook = t.codebook;
+  p.svm = t.svm;
+  p.maxFrames = o.maxFrames;
+  p.workers = t.workers;
+  p.features = features::representationParameters(t.representation, p.features);
   if (t.delta) {
     if (!(*t.delta > 0.0) || *t.delta > 8.0) usageError("train: --delta must be in (0, 8] metres");
-    model.features.detection.deltaM = *t.delta;
+    p.features.detection.deltaM = *t.delta;
   }
   if (t.sigma0) {
     if (!(*t.sigma0 > 0.0) || *t.sigma0 > 64.0) usageError("train: --sigma0 must be in (0, 64]");
-    model.features.support.sigma0 = *t.sigma0;
+    p.features.support.sigma0 = *t.sigma0;
   }
   if (t.cuboidSideSigmas) {
     if (!features::representationUsesCuboidSide(t.representation))
       usageError("train: --cuboid-side is for depth-cuboid, color-cuboid and 4d-lst");
     if (!(*t.cuboidSideSigmas > 0.0)) usageError("train: --cuboid-side must be positive");
-    model.features.cuboidSideSigmas = *t.cuboidSideSigmas;
+    p.features.cuboidSideSigmas = *t.cuboidSideSigmas;
   }
   if (t.harrisSideSigmas) {
     if (!features::representationUsesHarrisSide(t.representation))
       usageError("train: --harris-side is for depth-harris3d, color-harris3d and dlmc-stip");
     if (!(*t.harrisSideSigmas > 0.0)) usageError("train: --harris-side must be positive");
-    model.features.harris3dSideSigmas = *t.harrisSideSigmas;
+    p.features.harris3dSideSigmas = *t.harrisSideSigmas;
   }
-  // The stage's own checks (a cuboid wider than HOG3D describes, ...), before
-  // any sequence is read.
+  // The stage's own checks (a cuboid wider than HOG3D describes, ...).
   try {
-    features::PersonFeatures check(model.representation, model.features);
+    recognition::untrainedModel(p);
   } catch (const InvalidArgument& e) {
     usageError(std::string("train: ") + e.what());
   }
-  Collected c =
-      collect(device, sequences, o, localizer, model.representation, model.features, t.workers);
-  std::set<std::string> activities;
-  recognition::DescriptorMatrix all(description::kDescriptorLength);
-  std::size_t used = 0, unmatched = 0, empty = 0;
-  for (const auto& in : c.instances) {
-    if (in.track < 0) {
-      ++unmatched;
-      continue;
-    }
-    if (in.descriptors.rows() == 0) {
-      ++empty;
-      continue;
-    }
-    activities.insert(in.activity);
-    ++used;
-    for (int r = 0; r < in.descriptors.rows(); ++r) all.addQuantized(in.descriptors.row(r));
-  }
-  std::cerr << "train: " << c.instances.size() << " instances, " << used << " with features ("
-            << unmatched << " never matched to a track, " << empty << " matched without features), "
-            << all.rows() << " descriptors\n";
-  if (activities.size() < 2) throw DataError(source + ": fewer than two activities with features");
-  model.activities.assign(activities.begin(), activities.end());
+  return p;
+}
 
-  ProgressBar seeding("codebook: k-means++ seeding"), lloyd("codebook: k-means iterations");
-  model.codebook = recognition::trainCodebook(
-      *backend, all, t.codebook, [&](const std::string& stage, int done, int total) {
-        (stage == "seeding" ? seeding : lloyd).show(done, total);
-      });
-  std::cerr << "\ncodebook: " << model.codebook.words.rows() << " words after "
-            << model.codebook.iterations << " iterations (" << model.codebook.changed
-            << " assignments changed in the last)\n";
-
-  std::vector<std::vector<float>> histograms;
-  std::vector<int> labels;
-  for (const auto& in : c.instances) {
-    if (in.track < 0 || in.descriptors.rows() == 0) continue;
-    histograms.push_back(histogramOf(*backend, in, model));
-    labels.push_back(int(std::find(model.activities.begin(), model.activities.end(), in.activity) -
-                         model.activities.begin()));
-  }
-  recognition::trainSvms(*backend, model,
-                         recognition::histogramRows(histograms, model.histogramBins()), labels,
-                         t.svm, [](const std::string& line) { std::cerr << line << "\n"; });
+// Trains a model on `sequences` (their training instances) with the
+// library's recipe; progress and the chosen parameters on stderr.
+recognition::ActivityModel trainModel(const DeviceSelection& device,
+                                      const std::vector<SequenceOpener>& sequences,
+                                      const PipelineOptions& o, const TrainOptions& t,
+                                      const std::string& source, double& minutes) {
+  const auto p = trainingParameters(o, t, source);
+  std::cerr << "train: " << features::representationName(t.representation) << " features, "
+            << localizerLine(*p.pipeline.localizer) << ", " << makeBackend(device)->description()
+            << "\n";
+  const auto started = std::chrono::steady_clock::now();
+  Bars bars;
+  auto model = recognition::train(device, sequences, p, bars.progress());
   minutes =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() / 60.0;
   return model;
@@ -327,32 +233,8 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
 
 namespace {
 
-// One test instance as scored: who, when, the truth and the answer
-// (empty: never matched to a track).
-struct Outcome {
-  std::string sequence;
-  int person = 0;
-  std::int64_t start = 0, end = 0;
-  std::string truth, predicted;
-  bool correct = false;
-  // The same instance has the same key in every row of a run and in every
-  // run over the same source (evaluation::comparePaired).
-  std::string key() const {
-    return sequence + "/person " + std::to_string(person) + "/frames " + std::to_string(start) +
-           "-" + std::to_string(end);
-  }
-};
-
-struct Evaluation {
-  std::vector<std::string> activities;                     // the model's
-  std::map<std::string, std::pair<int, int>> perActivity;  // correct, total
-  std::vector<std::vector<int>> confusion;  // truth x (predicted, then "never matched")
-  int correct = 0, counted = 0, unmatched = 0, unknown = 0, workers = 1;
-  double overall = 0, fps = 0, pipelineMsPerFrame = 0, classifyMs = 0;
-  std::int64_t frames = 0;
-  localization::LocalizerKind localizer = localization::LocalizerKind::AdHuC;
-  std::vector<Outcome> outcomes;  // in the instances' order
-};
+using recognition::Evaluation;
+using recognition::Outcome;
 
 std::vector<evaluation::ScoredInstance> scored(const Evaluation& e) {
   std::vector<evaluation::ScoredInstance> s;
@@ -373,67 +255,19 @@ nlohmann::json outcomesJson(const Evaluation& e) {
   return list;
 }
 
-// Runs `model` over the test instances of `sequences`, as the engine runs:
-// its own localization and tracking; unmatched instances count wrong.
+// Runs `model` over the test instances of `sequences` with the library's
+// recipe (people found as for training unless --localizer says otherwise).
 Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
                     const PipelineOptions& o, const recognition::ActivityModel& model,
                     unsigned workers) {
-  auto backend = makeBackend(device);
-  // People are found as they were for training unless --localizer says otherwise.
-  const localization::LocalizerKind localizer =
-      o.localizerGiven ? localizerFor(o, model.representation) : model.localizer;
+  PipelineParameters pp = pipelineParameters(o, /*localization=*/false);
+  if (o.localizerGiven) pp.localizer = localizerFor(o, model.representation);
   std::cerr << "eval: " << features::representationName(model.representation) << " features, "
-            << localizerLine(localizer) << ", " << backend->description() << "\n";
-  Collected c = collect(device, sequences, o, localizer, model.representation, model.features,
-                        workers, baselineModelMismatch(o, model, localizer));
-
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::vector<float>> histograms;
-  std::vector<std::size_t> which;
-  for (std::size_t i = 0; i < c.instances.size(); ++i)
-    if (c.instances[i].track >= 0) {
-      histograms.push_back(histogramOf(*backend, c.instances[i], model));
-      which.push_back(i);
-    }
-  std::vector<int> predicted(c.instances.size(), -1);
-  if (!histograms.empty()) {
-    const auto p =
-        model.predict(*backend, recognition::histogramRows(histograms, model.histogramBins()));
-    for (std::size_t k = 0; k < which.size(); ++k) predicted[which[k]] = p[k];
-  }
-  Evaluation e;
-  e.localizer = localizer;
-  e.classifyMs =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  e.activities = model.activities;
-  const auto& acts = model.activities;
-  const int n = int(acts.size());
-  e.confusion.assign(std::size_t(n), std::vector<int>(std::size_t(n) + 1, 0));
-  for (std::size_t i = 0; i < c.instances.size(); ++i) {
-    const auto& in = c.instances[i];
-    const auto it = std::find(acts.begin(), acts.end(), in.activity);
-    if (it == acts.end()) ++e.unknown;  // an activity the model never learnt: always wrong
-    const int truth = int(it - acts.begin());
-    const bool ok = it != acts.end() && predicted[i] == truth;
-    e.outcomes.push_back({in.sequence, in.person, in.start, in.end, in.activity,
-                          predicted[i] < 0 ? std::string() : acts[std::size_t(predicted[i])], ok});
-    auto& pa = e.perActivity[in.activity];
-    pa.first += ok;
-    pa.second += 1;
-    e.correct += ok;
-    ++e.counted;
-    e.unmatched += in.track < 0;
-    if (it != acts.end())
-      e.confusion[std::size_t(truth)]
-                 [predicted[i] < 0 ? std::size_t(n) : std::size_t(predicted[i])] += 1;
-  }
-  e.overall = e.counted ? double(e.correct) / double(e.counted) : 0.0;
-  const double totalMs = c.stats.pipelineMs + e.classifyMs;
-  e.fps = totalMs > 0 ? double(c.stats.frames) / (totalMs / 1000.0) : 0.0;
-  e.frames = c.stats.frames;
-  e.workers = c.workers;
-  e.pipelineMsPerFrame = c.stats.frames ? c.stats.pipelineMs / double(c.stats.frames) : 0.0;
-  return e;
+            << localizerLine(pp.localizer.value_or(model.localizer)) << ", "
+            << makeBackend(device)->description() << "\n";
+  Bars bars;
+  return recognition::evaluate(device, sequences, model, pp, o.maxFrames, workers,
+                               bars.progress());
 }
 
 // Accuracy per activity of `columns` (null where no test instance had it).
@@ -523,7 +357,8 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
   if (!jsonOut.empty()) {
     nlohmann::json conf = nlohmann::json::array();
     for (const auto& row : confusion) conf.push_back(row);
-    const nlohmann::json doc{{"source", source},
+    const nlohmann::json doc{{"format", "adhuc-eval/1"},
+                             {"source", source},
                              {"model", modelFile},
                              {"representation", features::representationName(model.representation)},
                              {"localizer", localization::localizerKindName(e.localizer)},
@@ -709,7 +544,8 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
       list.push_back(std::move(r));
     }
     for (const auto& [name, why] : skipped) skip.push_back({{"name", name}, {"why", why}});
-    const nlohmann::json doc{{"source", source},
+    const nlohmann::json doc{{"format", "adhuc-compare/1"},
+                             {"source", source},
                              {"training_sequences", train.size()},
                              {"test_sequences", test.size()},
                              {"words", t.codebook.words},

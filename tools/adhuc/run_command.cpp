@@ -55,6 +55,9 @@ std::string defaultActivityModel() {
              "; set ADHUC_ACTIVITY_MODEL or pass --model MODEL)");
 }
 
+// The JSON lines' format key: a reader checks it (docs/formats.md).
+constexpr const char* kRunLineFormat = "adhuc-run/2";
+
 struct RunOptions {
   std::string source, model, draw, video, jsonOut, stats;
   int window = 90;                // frames of features per decision: 3 s at 30 Hz
@@ -62,39 +65,8 @@ struct RunOptions {
   std::size_t queue = 4;          // --queue: FrameFeed::Parameters::capacity
   double statsEveryS = 10.0;      // --stats-every
   std::int64_t totalFrames = -1;  // --total-frames
+  int threads = 1;                // --threads: PipelineParameters::threads
   PipelineOptions pipeline;
-};
-
-struct PersonState {
-  struct Word {
-    std::int64_t frame;
-    int word, channel;  // channel: Feature::channel
-  };
-  std::deque<Word> words;  // in the window
-  std::string activity;
-  std::vector<double> scores;
-  std::int64_t lastSeen = 0;
-};
-
-// People are found as they were for the model's training, unless
-// --localizer says otherwise.
-PipelineOptions withModelsLocalizer(PipelineOptions o, const recognition::ActivityModel& model) {
-  if (!o.localizerGiven) o.baseline = model.localizer == localization::LocalizerKind::Baseline;
-  return o;
-}
-
-// What runs on the frames of one stream: a sequence, or in a live run the
-// whole input.
-struct StreamPipeline {
-  StreamPipeline(const RunOptions& o, const Localizer::Parameters& lp, const SequenceOpener& seq,
-                 const recognition::ActivityModel& model)
-      : localizer(selectedLocalizer(withModelsLocalizer(o.pipeline, model), lp, true)),
-        tracker(trackerParameters(o.pipeline, seq)),
-        extractor(model.representation, model.features) {}
-  localization::SelectedLocalizer localizer;
-  Tracker tracker;
-  features::PersonFeatures extractor;
-  std::map<int, PersonState> people;
 };
 
 // Nearest rank, as LatencyHistogram: the smallest value with at least q of
@@ -192,24 +164,116 @@ class StatsLog {
   std::uint64_t features_ = 0;
 };
 
-// Streams the source: prints a JSON line per frame, draws if asked. A live
-// source (a sensor, or --pace) is one stream whose frames are dropped, and
-// counted, when the engine falls behind (FrameFeed); a recording is read as
-// fast as the engine goes, sequence by sequence, and nothing is dropped.
-int runStream(const RunOptions& o, const DeviceSelection& device) {
-  const auto model = recognition::ActivityModel::load(o.model);
-  // The window model is read before any source opens (a bad file is refused
-  // at once); if it is not the model's, the refusal comes where the baseline
-  // runs.
-  const PipelineOptions withModels = withModelsLocalizer(o.pipeline, model);
-  if (withModels.baseline) baselineParameters(withModels);
-  const auto mismatch =
-      baselineModelMismatch(withModels, model,
-                            withModels.baseline ? localization::LocalizerKind::Baseline
-                                                : localization::LocalizerKind::AdHuC);
-  auto sequences = limit(openSequences(o.source, o.pipeline.split), o.pipeline);
-  if (sequences.empty()) usageError("run: '" + o.source + "' holds no sequence");
-  const bool live = o.paceHz > 0 || isLiveSource(o.source);
+// One frame's JSON line (docs/formats.md, "adhuc run"): every person in
+// view with their activity (null until their window holds a feature) and
+// the model's score per activity.
+nlohmann::json frameLine(const FrameResult& r, const std::string& sequence, const Pipeline& pipe,
+                         std::optional<std::int64_t> dropped) {
+  nlohmann::json line{{"format", kRunLineFormat},
+                      {"sequence", sequence},
+                      {"frame", r.frame},
+                      {"people", nlohmann::json::array()}};
+  if (dropped) line["dropped"] = *dropped;  // so far
+  for (const auto& person : r.people) {
+    if (person.region < 0) continue;
+    const auto& reg = r.regions[std::size_t(person.region)];
+    const auto& a = *person.activity;
+    nlohmann::json j{{"id", reg.id},
+                     {"box", {reg.box.x, reg.box.y, reg.box.width, reg.box.height}},
+                     {"center", {reg.centroid[0], reg.centroid[1], reg.centroid[2]}},
+                     {"activity", a.label.empty() ? nullptr : nlohmann::json(a.label)}};
+    if (!a.scores.empty()) {
+      nlohmann::json sc = nlohmann::json::object();
+      for (std::size_t k = 0; k < a.scores.size(); ++k) sc[pipe.activities()[k]] = a.scores[k];
+      j["scores"] = sc;
+    }
+    j["window_features"] = a.windowFeatures;
+    j["window_fill"] = a.windowFill;
+    line["people"].push_back(j);
+  }
+  return line;
+}
+
+// The annotated picture of a frame: its features (of an earlier frame, drawn
+// where they were), each person's box, id and activity.
+cv::Mat annotated(const RgbdFrame& frame, const FrameResult& r) {
+  cv::Mat img = frameImage(frame);
+  for (const auto& f : r.features)
+    cv::circle(img, cv::Point(f.x, f.y), std::max(2, f.region.side / 2), idColor(f.person), 1,
+               cv::LINE_AA);
+  for (const auto& person : r.people) {
+    if (person.region < 0) continue;
+    const auto& reg = r.regions[std::size_t(person.region)];
+    const cv::Scalar c = idColor(reg.id);
+    cv::rectangle(img, cv::Rect(reg.box.x, reg.box.y, reg.box.width, reg.box.height), c, 2);
+    const std::string& activity = person.activity->label;
+    std::ostringstream label;
+    label << "#" << reg.id << " " << (activity.empty() ? "..." : activity.c_str());
+    cv::putText(img, label.str(), cv::Point(reg.box.x + 2, std::max(14, reg.box.y - 5)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.6, c, 2);
+  }
+  cv::putText(img, "frame " + std::to_string(frame.index), cv::Point(6, img.rows - 8),
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1);
+  return img;
+}
+
+// Where a run's results go: JSON lines (stdout or --json), pictures
+// (--draw), the video (--video), each written as the frames come.
+class RunWriter {
+ public:
+  explicit RunWriter(const RunOptions& o) : o_(o) {
+    if (!o.draw.empty()) fs::create_directories(o.draw);
+    // --json: written as it goes (a live run may last for days), and in
+    // place only when the run ends well.
+    if (!o.jsonOut.empty()) json_.emplace(o.jsonOut);
+  }
+  void write(const nlohmann::json& line, const RgbdFrame& frame, const FrameResult& r,
+             std::size_t sequence) {
+    if (json_)
+      json_->write(line.dump() + "\n");
+    else
+      std::cout << line.dump() << "\n";
+    if (o_.draw.empty() && o_.video.empty()) return;
+    const cv::Mat img = annotated(frame, r);
+    if (!o_.draw.empty()) {
+      char name[64];
+      std::snprintf(name, sizeof name, "s%03zu_%06lld.png", sequence,
+                    static_cast<long long>(frame.index));
+      const auto file = fs::path(o_.draw) / name;
+      if (!cv::imwrite(file.string(), img)) throw Error(file.string() + ": cannot write");
+    }
+    if (o_.video.empty()) return;
+    if (!video_.isOpened()) {
+      video_.open(partialVideo().string(), cv::CAP_OPENCV_MJPEG,
+                  cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                  frame.camera.fps > 0 ? frame.camera.fps : 30.0, img.size());
+      if (!video_.isOpened()) throw Error(o_.video + ": cannot write the video");
+    }
+    video_.write(img);
+  }
+  void commit() {
+    if (video_.isOpened()) {
+      video_.release();
+      fs::rename(partialVideo(), o_.video);  // the finished video appears at once
+    }
+    if (json_) json_->commit();
+  }
+
+ private:
+  fs::path partialVideo() const {
+    return fs::path(o_.video).parent_path() /
+           ("." + fs::path(o_.video).filename().string() + ".partial.avi");
+  }
+  const RunOptions& o_;
+  std::optional<AtomicFileWriter> json_;
+  cv::VideoWriter video_;
+};
+
+// The frame feed's parameters: a live source (a sensor, or --pace) is one
+// stream whose frames are dropped, and counted, when the engine falls
+// behind; a recording is read as fast as the engine goes, and nothing is
+// dropped.
+FrameFeed::Parameters feedParameters(const RunOptions& o, bool live) {
   FrameFeed::Parameters fp;
   fp.capacity = o.queue;
   fp.paceHz = o.paceHz;
@@ -217,152 +281,11 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
   fp.continuous = live;
   fp.framesPerSequence = o.pipeline.maxFrames;
   fp.totalFrames = o.totalFrames;
-  auto backend = makeBackend(device);
-  std::cerr << "run: " << backend->description() << "; model " << model.name << "\n";
-  if (live)
-    std::cerr << "run: a live stream"
-              << (o.paceHz > 0 ? " played at " + std::to_string(o.paceHz) + " frames/s" : "")
-              << ": when the engine falls behind, the queued frames (at most " << o.queue
-              << ") are dropped and counted\n";
-  if (!o.draw.empty()) fs::create_directories(o.draw);
-  StatsLog stats(o.stats, o.statsEveryS);
-  cv::VideoWriter video;
-  // --json: written as it goes (a live run may last for days), and in place
-  // only when the run ends well.
-  std::optional<AtomicFileWriter> jsonFile;
-  if (!o.jsonOut.empty()) jsonFile.emplace(o.jsonOut);
-  std::int64_t frames = 0;
-  double ms = 0;
-  LatencyHistogram latencies;
-  const Localizer::Parameters lp = localizerParameters(o.pipeline);
-  FrameFeed feed(sequences, fp);
-  std::optional<StreamPipeline> pipe;
-  std::size_t current = 0;
-  while (auto arrival = feed.next()) {
-    const std::size_t s = arrival->sequence;
-    if (!pipe || (!live && s != current)) pipe.emplace(o, lp, sequences[s], model);
-    current = s;
-    const RgbdFrame& frame = arrival->frame;
-    refuseWhereTheBaselineRuns(mismatch, frame, sequences[s].name);
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto loc = pipe->localizer.localize(frame);
-    const auto regions = pipe->tracker.update(frame, loc);
-    const auto feats = pipe->extractor.process(*backend, frame, regions);
-    recognition::DescriptorMatrix d(description::kDescriptorLength);
-    for (const auto& f : feats) d.add(f.descriptor);
-    const auto words = recognition::assignWords(*backend, d, model.codebook);
-    auto& people = pipe->people;
-    for (std::size_t i = 0; i < feats.size(); ++i)
-      people[feats[i].person].words.push_back({feats[i].frame, words[i], feats[i].channel});
-    // Decide for everyone in view from their window.
-    std::vector<std::vector<float>> histograms;
-    std::vector<int> ids;
-    for (const auto& reg : regions) {
-      auto& p = people[reg.id];
-      p.lastSeen = frame.index;
-      while (!p.words.empty() && p.words.front().frame <= frame.index - o.window)
-        p.words.pop_front();
-      if (p.words.empty()) continue;
-      std::vector<int> w, c;
-      for (const auto& x : p.words) w.push_back(x.word), c.push_back(x.channel);
-      histograms.push_back(model.histogram(w, c));
-      ids.push_back(reg.id);
-    }
-    // A live stream forgets who has been out of view for a whole window: it
-    // may run for days and meet many people. (A recording's sequence keeps
-    // everyone it met, as it always did; it ends.)
-    for (auto it = people.begin(); live && it != people.end();)
-      it = it->second.lastSeen < frame.index - o.window - pipe->extractor.latencyFrames()
-               ? people.erase(it)
-               : std::next(it);
-    if (!histograms.empty()) {
-      const auto dec =
-          model.decisions(*backend, recognition::histogramRows(histograms, model.histogramBins()));
-      for (std::size_t k = 0; k < ids.size(); ++k) {
-        auto& p = people[ids[k]];
-        p.scores.assign(std::size_t(dec.width()), 0.0);
-        int best = 0;
-        for (int a = 0; a < dec.width(); ++a) {
-          p.scores[std::size_t(a)] = dec.at(a, int(k));
-          if (dec.at(a, int(k)) > dec.at(best, int(k))) best = a;
-        }
-        p.activity = model.activities[std::size_t(best)];
-      }
-    }
-    const double processMs = msSince(t0);
-    ms += processMs;
-    ++frames;
-    nlohmann::json line{{"sequence", sequences[s].name},
-                        {"frame", frame.index},
-                        {"people", nlohmann::json::array()}};
-    if (live) line["dropped"] = feed.counts().dropped;  // so far
-    for (const auto& reg : regions) {
-      const auto& p = people[reg.id];
-      nlohmann::json j{{"id", reg.id},
-                       {"box", {reg.box.x, reg.box.y, reg.box.width, reg.box.height}},
-                       {"center", {reg.centroid[0], reg.centroid[1], reg.centroid[2]}},
-                       {"activity", p.activity.empty() ? nullptr : nlohmann::json(p.activity)}};
-      if (!p.scores.empty()) {
-        nlohmann::json sc = nlohmann::json::object();
-        for (std::size_t a = 0; a < p.scores.size(); ++a) sc[model.activities[a]] = p.scores[a];
-        j["scores"] = sc;
-      }
-      line["people"].push_back(j);
-    }
-    if (jsonFile)
-      jsonFile->write(line.dump() + "\n");
-    else
-      std::cout << line.dump() << "\n";
-    if (!o.draw.empty() || !o.video.empty()) {
-      cv::Mat img = frameImage(frame);
-      for (const auto& f : feats)  // features are of an earlier frame: drawn where they were
-        cv::circle(img, cv::Point(f.x, f.y), std::max(2, f.region.side / 2), idColor(f.person), 1,
-                   cv::LINE_AA);
-      for (const auto& reg : regions) {
-        const cv::Scalar c = idColor(reg.id);
-        cv::rectangle(img, cv::Rect(reg.box.x, reg.box.y, reg.box.width, reg.box.height), c, 2);
-        const auto& p = people[reg.id];
-        const std::string label = "#" + std::to_string(reg.id) + " " +
-                                  (p.activity.empty() ? std::string("...") : p.activity);
-        cv::putText(img, label, cv::Point(reg.box.x + 2, std::max(14, reg.box.y - 5)),
-                    cv::FONT_HERSHEY_SIMPLEX, 0.6, c, 2);
-      }
-      cv::putText(img, "frame " + std::to_string(frame.index), cv::Point(6, img.rows - 8),
-                  cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1);
-      if (!o.draw.empty()) {
-        char name[64];
-        std::snprintf(name, sizeof name, "s%03zu_%06lld.png", s,
-                      static_cast<long long>(frame.index));
-        const auto file = fs::path(o.draw) / name;
-        if (!cv::imwrite(file.string(), img)) throw Error(file.string() + ": cannot write");
-      }
-      if (!o.video.empty()) {
-        if (!video.isOpened()) {
-          const auto tmp = fs::path(o.video).parent_path() /
-                           ("." + fs::path(o.video).filename().string() + ".partial.avi");
-          video.open(tmp.string(), cv::CAP_OPENCV_MJPEG,
-                     cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                     frame.camera.fps > 0 ? frame.camera.fps : 30.0, img.size());
-          if (!video.isOpened()) throw Error(o.video + ": cannot write the video");
-        }
-        video.write(img);
-      }
-    }
-    // From the frame's arrival to its answer: queueing included.
-    const double latencyMs = msSince(arrival->arrived);
-    latencies.add(latencyMs);
-    stats.frame(latencyMs, processMs, feats.size());
-    stats.maybeWrite(feed, pipe->people.size());
-  }
-  stats.maybeWrite(feed, pipe ? pipe->people.size() : 0, true);
-  if (video.isOpened()) {
-    video.release();
-    const auto tmp = fs::path(o.video).parent_path() /
-                     ("." + fs::path(o.video).filename().string() + ".partial.avi");
-    fs::rename(tmp, o.video);  // the finished video appears at once
-  }
-  if (jsonFile) jsonFile->commit();
-  const auto c = feed.counts();
+  return fp;
+}
+
+void printSummary(std::int64_t frames, double ms, bool live, const LatencyHistogram& latencies,
+                  const FrameFeed::Counts& c) {
   std::cerr << "run: " << frames << " frames, " << std::fixed << std::setprecision(2)
             << (frames ? ms / double(frames) : 0.0) << " ms per frame ("
             << (ms > 0 ? 1000.0 * double(frames) / ms : 0.0) << " frames/s), the whole pipeline";
@@ -374,6 +297,69 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
               << " of " << c.read << " frames dropped";
   if (c.late) std::cerr << "; " << c.late << " frames came from the source after their time";
   std::cerr << "\n";
+}
+
+// Streams the source through the library's Pipeline (one per sequence of a
+// recording, one for a live stream): a JSON line per frame, pictures if
+// asked. With --threads 2 a result comes out one frame after its frame went
+// in; the lines are the same.
+int runStream(const RunOptions& o, const DeviceSelection& device) {
+  const auto model = recognition::ActivityModel::load(o.model);
+  PipelineParameters pp = pipelineParameters(o.pipeline, /*localization=*/false);
+  pp.windowFrames = o.window;
+  pp.threads = o.threads;
+  auto sequences = limit(openSequences(o.source, o.pipeline.split), o.pipeline);
+  if (sequences.empty()) usageError("run: '" + o.source + "' holds no sequence");
+  const bool live = o.paceHz > 0 || isLiveSource(o.source);
+  pp.forgetUnseen = live;
+  auto backend = makeBackend(device);
+  std::cerr << "run: " << backend->description() << "; model " << model.name
+            << (o.threads > 1 ? "; " + std::to_string(o.threads) + " threads" : "") << "\n";
+  if (live)
+    std::cerr << "run: a live stream"
+              << (o.paceHz > 0 ? " played at " + std::to_string(o.paceHz) + " frames/s" : "")
+              << ": when the engine falls behind, the queued frames (at most " << o.queue
+              << ") are dropped and counted\n";
+  RunWriter writer(o);
+  StatsLog stats(o.stats, o.statsEveryS);
+  std::int64_t frames = 0;
+  double ms = 0;
+  LatencyHistogram latencies;
+  FrameFeed feed(sequences, feedParameters(o, live));
+  std::optional<Pipeline> pipe;
+  std::size_t current = 0, people = 0;  // people: the tracks of the last frame
+  // The frames in flight (threads = 2): their arrival and sequence.
+  std::deque<std::pair<std::chrono::steady_clock::time_point, std::size_t>> inFlight;
+  auto emit = [&](std::optional<FrameResult> r) {
+    if (!r) return;
+    const auto [arrived, s] = inFlight.front();
+    inFlight.pop_front();
+    ms += r->ms.totalMs();
+    ++frames;
+    const auto dropped = live ? std::optional(feed.counts().dropped) : std::nullopt;
+    writer.write(frameLine(*r, sequences[s].name, *pipe, dropped), *r->input, *r, s);
+    // From the frame's arrival to its answer: queueing included.
+    const double latencyMs = msSince(arrived);
+    latencies.add(latencyMs);
+    stats.frame(latencyMs, r->ms.totalMs(), r->features.size());
+    people = r->people.size();
+    stats.maybeWrite(feed, people);
+  };
+  while (auto arrival = feed.next()) {
+    const std::size_t s = arrival->sequence;
+    if (!pipe || (!live && s != current)) {
+      if (pipe) emit(pipe->flush());
+      pp.sourceFrames = sequences[s].frames;
+      pipe.emplace(model, *backend, pp);
+    }
+    current = s;
+    inFlight.emplace_back(arrival->arrived, s);
+    emit(pipe->push(std::move(arrival->frame)));
+  }
+  if (pipe) emit(pipe->flush());
+  stats.maybeWrite(feed, people, true);
+  writer.commit();
+  printSummary(frames, ms, live, latencies, feed.counts());
   return 0;
 }
 
@@ -406,7 +392,11 @@ int cmdRun(const std::vector<std::string>& args, const DeviceSelection& device) 
       o.paceHz = double(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 10000));
     else if (a == "--queue")
       o.queue = std::size_t(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 1000));
-    else if (a == "--window")
+    else if (a == "--threads") {
+      const auto n = parseNumber(a, value());
+      if (n < 1 || n > 2) usageError("run: --threads needs 1 or 2");
+      o.threads = int(n);
+    } else if (a == "--window")
       o.window = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 100000));
     else if (!a.starts_with("-") && o.source.empty())
       o.source = a;

@@ -101,7 +101,8 @@ int cmdTrack(const std::vector<std::string>& args) {
   const auto sequences = limit(openSequences(source, o.split), o);
   if (sequences.empty()) usageError("track: '" + source + "' holds no sequence");
   if (!draw.empty()) fs::create_directories(draw);
-  const Localizer::Parameters lp = localizerParameters(o);
+  const PipelineParameters pp = pipelineParameters(o, /*localization=*/true);
+  auto backend = makeCpuReferenceBackend();  // localization and tracking only: host code
   nlohmann::json doc{
       {"format", "adhuc-tracks/1"}, {"source", source}, {"sequences", nlohmann::json::array()}};
   std::int64_t frames = 0;
@@ -109,21 +110,22 @@ int cmdTrack(const std::vector<std::string>& args) {
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     nlohmann::json seq{{"name", sequences[s].name}, {"frames", nlohmann::json::array()}};
     const std::string described = runSequence(
-        sequences[s], o, lp, [](const RgbdFrame&, const FrameSource&) {},
+        sequences[s], o, pp, *backend, [](const RgbdFrame&, const FrameSource&) {},
         [&](const FrameRun& r, const FrameSource&) {
-          ms += r.localizeMs + r.trackMs;
+          const auto& loc = r.result.localization;
+          ms += r.result.ms.localizeMs + r.result.ms.trackMs;
           ++frames;
-          if (r.n == 0 && !r.loc.hogSkipped.empty() && r.loc.hogSkipped != "disabled")
+          if (r.n == 0 && !loc.hogSkipped.empty() && loc.hogSkipped != "disabled")
             std::cerr << "track: " << sequences[s].name << ": HOG rejector skipped ("
-                      << r.loc.hogSkipped << ")\n";
+                      << loc.hogSkipped << ")\n";
           nlohmann::json people = nlohmann::json::array();
-          for (const auto& a : r.regions) people.push_back(regionJson(a));
+          for (const auto& a : r.result.regions) people.push_back(regionJson(a));
           seq["frames"].push_back({{"frame", r.frame.index}, {"people", people}});
           if (!draw.empty()) {
             char name[64];
             std::snprintf(name, sizeof name, "s%03zu_%06lld.png", s,
                           static_cast<long long>(r.frame.index));
-            drawFrame(r.frame, r.regions, r.loc, fs::path(draw) / name);
+            drawFrame(r.frame, r.result.regions, loc, fs::path(draw) / name);
           }
         });
     std::cerr << "track: " << sequences[s].name << ": " << described << "\n";
@@ -159,7 +161,8 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
   if (source.empty()) usageError("eval-tracking: needs an ARMI dataset or a sim: source");
   const auto sequences = limit(openSequences(source, o.split), o);
   if (sequences.empty()) usageError("eval-tracking: '" + source + "' holds no sequence");
-  const Localizer::Parameters lp = localizerParameters(o);
+  const PipelineParameters pp = pipelineParameters(o, /*localization=*/true);
+  auto backend = makeCpuReferenceBackend();  // localization and tracking only: host code
   evaluation::TrackingEvaluator eval;
   std::array<std::int64_t, localization::kRejectorCount> rejections{};
   std::array<double, 5> stageMs{};
@@ -186,45 +189,48 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
                         ": no ground truth persons to evaluate against");
     };
     hogName =
-        runSequence(sequences[s], o, lp, needTruth, [&](const FrameRun& r, const FrameSource& src) {
-          const double all = r.localizeMs + r.trackMs;
-          trackMs += r.trackMs;
+        runSequence(sequences[s], o, pp, *backend, needTruth, [&](const FrameRun& fr,
+                                                                   const FrameSource& src) {
+          const FrameResult& r = fr.result;
+          const auto& loc = r.localization;
+          const double all = r.ms.localizeMs + r.ms.trackMs;
+          trackMs += r.ms.trackMs;
           totalMs += all;
           frameMs.push_back(all);
-          for (std::size_t k = 0; k < 5; ++k) stageMs[k] += r.loc.stageMs[k];
-          for (std::size_t k = 0; k < rejections.size(); ++k) rejections[k] += r.loc.rejections[k];
-          hogSkipped += !r.loc.hogSkipped.empty() && r.loc.hogSkipped != "disabled";
-          const std::vector<bool> wrong = eval.addFrame(*r.frame.truth, r.regions);
-          const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(&src);
+          for (std::size_t k = 0; k < 5; ++k) stageMs[k] += loc.stageMs[k];
+          for (std::size_t k = 0; k < rejections.size(); ++k) rejections[k] += loc.rejections[k];
+          hogSkipped += !loc.hogSkipped.empty() && loc.hogSkipped != "disabled";
+          const std::vector<bool> wrong = eval.addFrame(*fr.frame.truth, r.regions);
+          const Image<std::int8_t>* objects = src.pixelObjectLabels();
           for (std::size_t k = 0; k < r.regions.size(); ++k) {
             const auto& reg = r.regions[k];
             // What its pixels show, counted once, only where it is written.
             std::optional<std::string> shown;
             auto shows = [&]() -> const std::string& {
               if (!shown)
-                shown = simSrc ? whatItShows(simSrc->objectLabels(), r.loc,
-                                             r.loc.people[std::size_t(reg.candidate)])
-                               : std::string();
+                shown = objects ? whatItShows(*objects, loc,
+                                              loc.people[std::size_t(reg.candidate)])
+                                : std::string();
               return *shown;
             };
             if (!birthsOut.empty() && reported.insert(reg.id).second) {
               std::ostringstream margins;
               std::string mean;
-              for (const auto& t : r.tracker.tracks()) {
+              for (const auto& t : fr.pipeline.tracker().tracks()) {
                 if (t.id != reg.id || t.birthMargins.empty()) continue;
                 for (std::size_t m = 0; m < t.birthMargins.size(); ++m)
                   margins << (m ? ";" : "") << t.birthMargins[m];
                 mean = std::to_string(t.meanBirthMargin());
               }
-              birthsCsv << csvField(sequences[s].name) << ',' << r.frame.index << ',' << reg.id
+              birthsCsv << csvField(sequences[s].name) << ',' << fr.frame.index << ',' << reg.id
                         << ',' << shows() << ',' << int(wrong[k]) << ',' << margins.str() << ','
                         << mean << '\n';
             }
             if (!wrong[k]) continue;
             std::string what;
-            if (simSrc) ++falseBy[what = shows()];
+            if (objects) ++falseBy[what = shows()];
             if (!falseOut.empty())
-              falseCsv << csvField(sequences[s].name) << ',' << r.frame.index << ',' << reg.id
+              falseCsv << csvField(sequences[s].name) << ',' << fr.frame.index << ',' << reg.id
                        << ',' << what << ',' << reg.box.x << ',' << reg.box.y << ','
                        << reg.box.width << ',' << reg.box.height << ',' << reg.centroid[0] << ','
                        << reg.centroid[1] << ',' << reg.centroid[2] << ',' << reg.heightM << '\n';
@@ -353,10 +359,10 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
     auto src = sequences[s].open();
     // The simulator knows what each pixel shows: with --negatives-beside-people
     // the room and furniture beside people become negatives too.
-    const auto* simSrc = dynamic_cast<const sim::SceneSimulator*>(src.get());
+    const FrameSource* labelled = src->pixelObjectLabels() ? src.get() : nullptr;
     localization::PixelLabels labels;
-    if (simSrc && besidePeople) labels = [simSrc] { return &simSrc->objectLabels(); };
-    if (besidePeople && !simSrc)
+    if (labelled && besidePeople) labels = [labelled] { return labelled->pixelObjectLabels(); };
+    if (besidePeople && !labelled)
       usageError(
           "train-rejector: --negatives-beside-people needs a simulated source (sim:...), "
           "which says what each pixel shows; " +

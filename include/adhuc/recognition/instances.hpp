@@ -11,14 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "adhuc/features/feature_extractor.hpp"
-#include "adhuc/features/representation.hpp"
-#include "adhuc/localization/baseline_localizer.hpp"
-#include "adhuc/localization/localizer.hpp"
+#include "adhuc/pipeline.hpp"
 #include "adhuc/recognition/codebook.hpp"
 #include "adhuc/sources/armi_dataset.hpp"
 #include "adhuc/sources/frame_source.hpp"
-#include "adhuc/tracking/tracker.hpp"
 
 namespace adhuc {
 class Backend;
@@ -37,30 +33,26 @@ struct Instance {
   std::vector<int> channels;  // each descriptor's histogram channel (Feature::channel)
 };
 
-// The segments a source knows (ARMI datasets, the simulator), else null.
-const armi::SequenceLabels* segmentsOf(const FrameSource& source);
-
 struct CollectionStats {
   std::int64_t frames = 0;
   double pipelineMs = 0;  // localization + tracking + features, summed
   std::int64_t features = 0;
 };
 
-// Runs the front half of the pipeline over one source and returns its
-// instances: every segment the run saw to its end. A run stopped at
-// `maxFrames` leaves out the segments whose features would still come out
-// (within the features' latency of the last frame read); at the end of the
-// source, a segment ending in its last frames keeps the features its earlier
-// frames have. `maxFrames` < 0: all. `onFrame` (if set) is called with each
-// frame as it is read, before it is processed; what it throws stops the run.
-// People are found by `kind`: the baseline's HOG windows need color, so on
-// a depth-only frame the engine's localizer (with `localizer`) finds them.
-std::vector<Instance> collectInstances(
-    Backend& backend, FrameSource& source, const std::string& sequence,
-    std::optional<armi::Split> split, const localization::Localizer::Parameters& localizer,
-    localization::LocalizerKind kind, const localization::BaselineLocalizer::Parameters& baseline,
-    const tracking::Tracker::Parameters& tracker, features::Representation representation,
-    const features::HumanCenteredFeatures::Parameters& feats, std::int64_t maxFrames,
-    CollectionStats& stats, const std::function<void(const RgbdFrame&)>& onFrame = {});
+// Runs a Pipeline(`parameters`) without a model (the front half and the
+// features) over one source and returns its instances: every segment the
+// run saw to its end. A run stopped at `maxFrames` leaves out the segments
+// whose features would still come out (within the features' latency of the
+// last frame read); at the end of the source, a segment ending in its last
+// frames keeps the features its earlier frames have. `maxFrames` < 0: all.
+// `onFrame` (if set) is called with each frame as it is read, before it is
+// processed; what it throws stops the run. A source without activity labels
+// (FrameSource::activityLabels) gives no instance.
+std::vector<Instance> collectInstances(Backend& backend, FrameSource& source,
+                                       const std::string& sequence,
+                                       std::optional<armi::Split> split,
+                                       const PipelineParameters& parameters,
+                                       std::int64_t maxFrames, CollectionStats& stats,
+                                       const std::function<void(const RgbdFrame&)>& onFrame = {});
 
 }  // namespace adhuc::recognition

@@ -75,6 +75,7 @@ class SequenceSource final : public FrameSource {
   std::int64_t frameCount() const noexcept { return frameCount_; }
   bool hasColor() const noexcept { return hasColor_; }
   const SequenceLabels& labels() const noexcept { return labels_; }
+  const SequenceLabels* activityLabels() const override { return &labels_; }
   // Decodes frame `index` (0 <= index < frameCount()).
   RgbdFrame frame(std::int64_t index) const;
 

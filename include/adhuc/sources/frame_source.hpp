@@ -8,8 +8,13 @@
 #include <string>
 
 #include "adhuc/frame.hpp"
+#include "adhuc/image.hpp"
 
 namespace adhuc {
+
+namespace armi {
+struct SequenceLabels;
+}
 
 // A defect in input data. what() names the file, the frame and the field:
 // "s0001/labels.json: frames[3].people[0].box: expected 4 numbers, got 3".
@@ -31,6 +36,14 @@ class FrameSource {
   // depth (and color, if any) the camera's size. The DataError names the
   // source and the frame.
   std::optional<RgbdFrame> next();
+
+  // What the source knows beyond its frames, for training and evaluation.
+  // Each person's activity segments (ARMI datasets, the simulator), else null.
+  virtual const armi::SequenceLabels* activityLabels() const { return nullptr; }
+  // What each pixel of the last frame from next() shows (the simulator's
+  // sim::ObjectLabel values, for scoring false reports by what they are),
+  // else null.
+  virtual const Image<std::int8_t>* pixelObjectLabels() const { return nullptr; }
 
  protected:
   // What a source implements: its next frame, or nullopt at the end.

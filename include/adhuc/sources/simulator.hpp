@@ -72,6 +72,8 @@ class SceneSimulator final : public FrameSource {
   // What each pixel of the last frame from next() shows (ObjectLabel); for
   // scoring false detections by what they are.
   const Image<std::int8_t>& objectLabels() const;
+  const armi::SequenceLabels* activityLabels() const override { return &segments(); }
+  const Image<std::int8_t>* pixelObjectLabels() const override { return &objectLabels(); }
 
  private:
   struct Impl;

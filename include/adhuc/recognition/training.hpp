@@ -1,0 +1,117 @@
+#pragma once
+// Training and evaluation on labelled sequences (METHOD.md sec. 5, the
+// paper's Table I protocol; docs/recognition.md): every sequence runs the
+// engine's Pipeline (its own localization, tracking and features), each
+// (sequence, person, segment) becomes an instance with the features of the
+// track matched to it, then a codebook and one-vs-all chi-squared SVMs are
+// trained on the training instances, or a model is scored on the test ones.
+// Sequences are shared among workers, each with its own Backend; results
+// keep the sequences' order, so they do not depend on the number of workers.
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "adhuc/device.hpp"
+#include "adhuc/pipeline.hpp"
+#include "adhuc/recognition/activity_model.hpp"
+#include "adhuc/recognition/instances.hpp"
+#include "adhuc/sources/open.hpp"
+
+namespace adhuc::recognition {
+
+// Progress reports; any may be empty. What a callback throws stops the work.
+struct TrainingProgress {
+  // Frames run so far over all sequences, and their total where the
+  // sequences' lengths are known (0 otherwise), with the current sequence.
+  std::function<void(std::int64_t done, std::int64_t total, const std::string& sequence)> frames;
+  // The codebook's stages (trainCodebook's callback).
+  std::function<void(const std::string& stage, int done, int total)> codebook;
+  // Lines for a log: counts, the SVMs' cross-validation.
+  std::function<void(const std::string& line)> log;
+};
+
+struct Collection {
+  std::vector<Instance> instances;  // in the sequences' order
+  CollectionStats stats;
+  int workers = 1;
+};
+
+// Every instance of `sequences` (at most `maxFrames` frames of each; < 0:
+// all), each sequence on a fresh Pipeline(`parameters`) whose sourceFrames is
+// the sequence's length. `trainedWith`: the model the instances are for; one
+// trained on the baseline's people is refused at the first frame where the
+// baseline would run with another window model (InvalidArgument naming the
+// sequence and frame). `workers` 0: one per core.
+Collection collect(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
+                   const PipelineParameters& parameters, std::int64_t maxFrames, unsigned workers,
+                   const TrainingProgress& progress = {}, const ActivityModel* trainedWith = nullptr);
+
+struct TrainingParameters {
+  std::string name;  // the model's; empty: "trained on <source>" is the caller's to give
+  features::Representation representation = features::Representation::AdHuC;
+  // AdHuC's parameters (representationParameters adapts them to the
+  // representation).
+  features::HumanCenteredFeatures::Parameters features;
+  // Who finds the people, and how (parameters.localizer unset: the engine's).
+  PipelineParameters pipeline;
+  CodebookParameters codebook;
+  SvmParameters svm;
+  std::int64_t maxFrames = -1;  // per sequence
+  unsigned workers = 0;         // 0: one per core
+};
+
+struct TrainingSummary {
+  std::size_t instances = 0, used = 0, unmatched = 0, withoutFeatures = 0;
+  int descriptors = 0;
+  CollectionStats stats;
+  int workers = 1;
+};
+
+// The model's fields before training (name, representation, localizer and
+// its window model, feature parameters), checked: InvalidArgument for
+// parameters the feature stage refuses, before any sequence is read.
+ActivityModel untrainedModel(const TrainingParameters& p);
+
+// Trains on the training instances of `sequences`: features, codebook,
+// histograms, SVMs. DataError if fewer than two activities have features.
+ActivityModel train(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
+                    const TrainingParameters& p, const TrainingProgress& progress = {},
+                    TrainingSummary* summary = nullptr);
+
+// One test instance as scored: who, when, the truth and the answer
+// (empty: never matched to a track).
+struct Outcome {
+  std::string sequence;
+  int person = 0;
+  std::int64_t start = 0, end = 0;
+  std::string truth, predicted;
+  bool correct = false;
+  // The same instance has the same key in every row of a run and in every
+  // run over the same source (evaluation::comparePaired).
+  std::string key() const;
+};
+
+struct Evaluation {
+  std::vector<std::string> activities;                     // the model's
+  std::map<std::string, std::pair<int, int>> perActivity;  // correct, total
+  std::vector<std::vector<int>> confusion;  // truth x (predicted, then "never matched")
+  int correct = 0, counted = 0, unmatched = 0, unknown = 0, workers = 1;
+  double overall = 0, fps = 0, pipelineMsPerFrame = 0, classifyMs = 0;
+  std::int64_t frames = 0;
+  localization::LocalizerKind localizer = localization::LocalizerKind::AdHuC;
+  std::vector<Outcome> outcomes;  // in the instances' order
+};
+
+// Runs `model` over the test instances of `sequences` as the engine runs:
+// its own localization and tracking (parameters.localizer unset: the
+// model's); instances never matched to a track count wrong, and so do those
+// of activities the model does not know.
+Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
+                    const ActivityModel& model, const PipelineParameters& parameters,
+                    std::int64_t maxFrames = -1, unsigned workers = 0,
+                    const TrainingProgress& progress = {});
+
+}  // namespace adhuc::recognition
