@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 
-add_executable(adhuc_bench_kernels bench_saliency_spatial.cpp)
+add_executable(adhuc_bench_kernels bench_spatial_filter.cpp)
 target_link_libraries(adhuc_bench_kernels PRIVATE adhuc::adhuc benchmark::benchmark)
 target_include_directories(adhuc_bench_kernels PRIVATE ${PROJECT_SOURCE_DIR}/host)
 adhuc_project_options(adhuc_bench_kernels)

@@ -25,7 +25,7 @@
 #include "adhuc/sources/simulator.hpp"
 #include "adhuc/tracking/tracker.hpp"
 #include "conformance/compare.hpp"
-#include "description/hog3d_op.hpp"
+#include "description/hog3d_binning_op.hpp"
 #include "recognition/nearest_word_op.hpp"
 #include "saliency/local_maxima_op.hpp"
 #include "saliency/saliency_response_op.hpp"
@@ -71,13 +71,14 @@ Recorded record(std::uint64_t seed) {
   cfg.players = 3;
   cfg.rounds = 1;
   sim::SceneSimulator s(cfg, seed);
-  localization::Localizer loc;
-  tracking::Tracker tracker;
+  auto cpu = makeCpuReferenceBackend();
+  PipelineParameters p;
+  p.extractFeatures = false;  // the front half: localization and tracking
+  Pipeline front(*cpu, p);
   Recorded out;
   out.seed = seed;
   while (auto f = s.next()) {
-    const auto result = loc.localize(*f);
-    auto regions = tracker.update(*f, result);
+    auto regions = front.process(*f).regions;
     if (f->index < 45) continue;
     out.frames.push_back(std::move(*f));
     out.regions.push_back(std::move(regions));
@@ -235,7 +236,7 @@ void BM_Streams_OpenCl(benchmark::State& state) {
   std::vector<double> latencies;
   double wallS = 0;
   for (auto _ : state) {
-    std::vector<std::vector<double>> perStream(std::size_t(streams));
+    std::vector<std::vector<double>> perStream(static_cast<std::size_t>(streams));
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::thread> threads;
     for (int s = 0; s < streams; ++s)
@@ -281,8 +282,8 @@ const saliency::LocalMaximaOp::Problem& maximaProblem() {
 }
 
 // Three people's worth of supports: 60 regions of the sizes people at 1.5-5 m give.
-const description::Hog3dOp::Problem& hog3dProblem() {
-  static const auto p = description::Hog3dOp::makeProblem(640, 480, 60, 8, 27, true, 44);
+const description::Hog3dBinningOp::Problem& hog3dProblem() {
+  static const auto p = description::Hog3dBinningOp::makeProblem(640, 480, 60, 8, 27, true, 44);
   return p;
 }
 
@@ -318,10 +319,10 @@ void BM_LocalMaxima_CpuReference(benchmark::State& s) {
   runOp<saliency::LocalMaximaOp>(s, "cpu", maximaProblem());
 }
 void BM_Hog3d_OpenCl(benchmark::State& s) {
-  runOp<description::Hog3dOp>(s, "opencl", hog3dProblem());
+  runOp<description::Hog3dBinningOp>(s, "opencl", hog3dProblem());
 }
 void BM_Hog3d_CpuReference(benchmark::State& s) {
-  runOp<description::Hog3dOp>(s, "cpu", hog3dProblem());
+  runOp<description::Hog3dBinningOp>(s, "cpu", hog3dProblem());
 }
 
 const recognition::NearestWordOp::Problem& wordProblem(int words) {
@@ -352,7 +353,7 @@ void BM_MemoryCopy_ResponseTraffic(benchmark::State& s) {
   memcpyOf(s, saliency::ResponseOp::bytesMoved(responseProblem()));
 }
 void BM_MemoryCopy_Hog3dTraffic(benchmark::State& s) {
-  memcpyOf(s, description::Hog3dOp::bytesMoved(hog3dProblem()));
+  memcpyOf(s, description::Hog3dBinningOp::bytesMoved(hog3dProblem()));
 }
 
 }  // namespace

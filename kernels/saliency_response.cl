@@ -8,7 +8,7 @@
  * capacity) uploaded once per frame and shared by every person. Plane
  * layout: plane-major, `height` rows of `pitch` ints (radius + stride +
  * radius rounded up to VW), zero outside the region (the border rule), as
- * in saliency_spatial.cl; each
+ * in spatial_filter.cl; each
  * spatial work-item computes ADHUC_SPATIAL_VECTOR_WIDTH adjacent outputs.
  *
  * The reference is host/saliency/saliency_response.cpp. Integer sums in any

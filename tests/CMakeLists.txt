@@ -82,15 +82,18 @@ target_link_libraries(adhuc_conformance_tests PRIVATE adhuc::adhuc GTest::gtest 
 adhuc_project_options(adhuc_conformance_tests)
 gtest_discover_tests(adhuc_conformance_tests
   TEST_PREFIX "pocl_loopvec."
+  NO_PRETTY_VALUES
   PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=loopvec;POCL_KERNEL_CACHE=0"
   DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(adhuc_conformance_tests
   TEST_PREFIX "pocl_loopvec_width1."
+  NO_PRETTY_VALUES
   PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=loopvec;POCL_VECTORIZER_FORCE_VECTOR_WIDTH=1;POCL_KERNEL_CACHE=0"
   DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(adhuc_conformance_tests
   TEST_PREFIX "pocl_workitemrepl."
-  TEST_FILTER "*ConformanceOf.ByteForByte/saliency_spatial_filter_*"
+  NO_PRETTY_VALUES
+  TEST_FILTER "*ConformanceOf.ByteForByte/saliency_spatial_filter_seed20260613"
   PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=workitemrepl;POCL_FULL_REPLICATION_THRESHOLD=256;POCL_KERNEL_CACHE=0"
              LABELS long
   DISCOVERY_TIMEOUT 60)

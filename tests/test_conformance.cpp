@@ -79,6 +79,8 @@ std::vector<Run> runs() {
   return out;
 }
 
+void PrintTo(const Run& r, std::ostream* os) { *os << r.operation << " seed " << r.seed; }
+
 class ConformanceOf : public Conformance, public ::testing::WithParamInterface<Run> {};
 
 }  // namespace

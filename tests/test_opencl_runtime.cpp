@@ -58,12 +58,12 @@ TEST_F(OpenClContext, BuildFailureCarriesTheCompilerLog) {
 }
 
 TEST_F(OpenClContext, ProgramsAreBuiltOncePerContext) {
-  const cl_program a = ctx_->embeddedProgram("saliency_spatial");
-  const cl_program b = ctx_->embeddedProgram("saliency_spatial");
+  const cl_program a = ctx_->embeddedProgram("spatial_filter");
+  const cl_program b = ctx_->embeddedProgram("spatial_filter");
   EXPECT_EQ(a, b);
   EXPECT_EQ(ctx_->cachedProgramCount(), 1u);
-  EXPECT_EQ(ctx_->kernel("saliency_spatial", "saliency_spatial_x"),
-            ctx_->kernel("saliency_spatial", "saliency_spatial_x"));
+  EXPECT_EQ(ctx_->kernel("spatial_filter", "spatial_filter_x"),
+            ctx_->kernel("spatial_filter", "spatial_filter_x"));
   EXPECT_THROW(ctx_->embeddedProgram("no_such_program"), Error);
-  EXPECT_THROW(ctx_->kernel("saliency_spatial", "no_such_kernel"), OpenClError);
+  EXPECT_THROW(ctx_->kernel("spatial_filter", "no_such_kernel"), OpenClError);
 }

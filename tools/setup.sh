@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Installs every Debian package the engine needs (only those missing; silent
-# when all are there), then configures and builds it in build/ (or
-# $ADHUC_BUILD_DIR). Run from anywhere; idempotent.
+# Installs every Debian package the engine needs (only those missing), then
+# configures and builds it in build/ (or $ADHUC_BUILD_DIR), saying what it
+# does, a build progress line and how long it took; the full output goes to
+# BUILD_DIR/setup.log, whose last lines are shown on a failure. Run from
+# anywhere; idempotent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,25 +20,54 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev             # tests, benchmarks
 )
 
+started=$SECONDS
+elapsed() { local t=$((SECONDS - started)); printf '%dm%02ds' $((t / 60)) $((t % 60)); }
+
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if ((${#missing[@]})); then
-  echo "setup: installing ${missing[*]}"
+  echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}"
   sudo=""
   [ "$(id -u)" -eq 0 ] || sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends \
     "${missing[@]}" >/dev/null
+  echo "setup: packages installed ($(elapsed))"
+else
+  echo "setup: every Debian package is installed"
 fi
 
 build_dir="${ADHUC_BUILD_DIR:-build}"
 mkdir -p "$build_dir"
 log="$build_dir/setup.log"
-if ! { cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "$@" &&
-       cmake --build "$build_dir" -j"$(nproc)"; } >"$log" 2>&1; then
-  tail -n 60 "$log"
-  echo "setup: build failed; full log in $log" >&2
+fail() {
+  echo >&2
+  tail -n 60 "$log" >&2
+  echo "setup: $1 failed after $(elapsed); the last lines are above, the full log is $log" >&2
   exit 1
-fi
+}
+echo "setup: configuring $build_dir${*:+ ($*)}"
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "$@" >"$log" 2>&1 || fail "configuring"
+# The build's own progress ("[ 42%] Building ... foo.cpp") as one line that
+# updates in place on a terminal, a line every 10% in a log; all of it in $log.
+echo "setup: building with $(nproc) jobs (a first build takes about 15 minutes on 2 cores)"
+last=-10
+set +e
+cmake --build "$build_dir" -j"$(nproc)" 2>&1 | tee -a "$log" | while IFS= read -r line; do
+  if [[ "$line" =~ ^\[\ *([0-9]+)%\]\ (.*)$ ]]; then
+    pct=${BASH_REMATCH[1]}
+    if [ -t 1 ]; then
+      printf '\rsetup: build %3d%% %s' "$pct" "$(elapsed)"
+    elif ((pct >= last + 10)); then
+      echo "setup: build ${pct}% ($(elapsed))"
+      last=$pct
+    fi
+  fi
+done
+rc=${PIPESTATUS[0]}
+set -e
+[ -t 1 ] && echo
+((rc == 0)) || fail "the build"
+echo "setup: built in $build_dir ($(elapsed) in all)"

@@ -209,16 +209,16 @@ Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::Spatial
         "clEnqueueWriteBuffer");
 
   const cl_int cw = w, ch = h, cstride = cl_int(stride), radius = in.taps.radius;
-  cl_kernel km = ctx_.kernel("saliency_spatial", "saliency_spatial_mask");
+  cl_kernel km = ctx_.kernel("spatial_filter", "spatial_filter_mask");
   setArgs(km, channel, depth, cw, ch, cstride, cl_float(in.window.nearM), cl_float(in.window.farM),
           radius, masked);
   enqueue2d(ctx_, km, stride + 2 * r, std::size_t(h));
 
-  cl_kernel kx = ctx_.kernel("saliency_spatial", "saliency_spatial_x");
+  cl_kernel kx = ctx_.kernel("spatial_filter", "spatial_filter_x");
   setArgs(kx, masked, ch, cstride, taps, radius, rows);
   enqueue2d(ctx_, kx, stride / vw, std::size_t(h) + 2 * r);
 
-  cl_kernel ky = ctx_.kernel("saliency_spatial", "saliency_spatial_y");
+  cl_kernel ky = ctx_.kernel("spatial_filter", "spatial_filter_y");
   setArgs(ky, rows, ch, cstride, taps, radius, result);
   enqueue2d(ctx_, ky, stride / vw, std::size_t(h));
 
@@ -365,7 +365,7 @@ Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& i
                count = cl_int(in.supports.size()), threshold = description::neighbourThresholdQ10(),
                color = ring.color ? 1 : 0;
   cl_mem intensity = ring.color ? ring.intensity.get() : ring.depthCm.get();
-  cl_kernel k = ctx_.kernel("hog3d", "hog3d_binning");
+  cl_kernel k = ctx_.kernel("hog3d_binning", "hog3d_binning");
   setArgs(k, intensity, ring.depthCm.get(), ring.depthM.get(), fw, fh, cap, supports, count,
           normalBuf, threshold, color, bins);
   enqueue3d(ctx_, k, ADHUC_HOG3D_CELLS, in.supports.size(), 2, {16, 1, 1});
@@ -428,7 +428,7 @@ Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInp
   Image<std::int64_t> partial(2 * used, rows);
   cl_mem result = nearest_.get(ctx_, partial.sizeBytes());
   const cl_int crows = rows, cdims = dims, ck = k, cpadded = padded, cchunk = chunkWords;
-  cl_kernel kn = ctx_.kernel("words", "nearest_word");
+  cl_kernel kn = ctx_.kernel("nearest_word", "nearest_word");
   setArgs(kn, descriptors_.get(), crows, cdims, words, firstWord, wordNorms, ck, cpadded, cchunk,
           result);
   enqueue3d(ctx_, kn, std::size_t(rows), std::size_t(used), 1, {64, 1, 1});

@@ -4,7 +4,7 @@
 
 #include "adhuc/backend.hpp"
 #include "conformance/compare.hpp"
-#include "description/hog3d_op.hpp"
+#include "description/hog3d_binning_op.hpp"
 #include "recognition/nearest_word_op.hpp"
 #include "saliency/local_maxima_op.hpp"
 #include "saliency/saliency_response_op.hpp"
@@ -60,7 +60,7 @@ OperationReport runOperation(
 
 std::vector<std::string> operationNames() {
   return {saliency::SpatialFilterOp::kName,  saliency::ResponseOp::kName,
-          saliency::LocalMaximaOp::kName,    description::Hog3dOp::kName,
+          saliency::LocalMaximaOp::kName,    description::Hog3dBinningOp::kName,
           recognition::NearestWordOp::kName, recognition::ChiSquaredOp::kName};
 }
 
@@ -75,7 +75,7 @@ std::vector<OperationReport> run(
       runOperation<saliency::SpatialFilterOp>(device, options, onCase),
       runOperation<saliency::ResponseOp>(device, options, onCase),
       runOperation<saliency::LocalMaximaOp>(device, options, onCase),
-      runOperation<description::Hog3dOp>(device, options, onCase),
+      runOperation<description::Hog3dBinningOp>(device, options, onCase),
       runOperation<recognition::NearestWordOp>(device, options, onCase),
       runOperation<recognition::ChiSquaredOp>(device, options, onCase)};
   if (!options.operation.empty())

@@ -7,7 +7,7 @@
 namespace adhuc::opencl {
 
 struct EmbeddedKernelSource {
-  std::string_view name;  // file stem: "saliency_spatial"
+  std::string_view name;  // file stem: "spatial_filter"
   std::string_view source;
 };
 

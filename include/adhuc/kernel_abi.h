@@ -30,7 +30,7 @@ typedef int64_t adhuc_i64;
 #define ADHUC_SPATIAL_ROUND ((adhuc_i64)1 << (ADHUC_SPATIAL_SHIFT - 1))
 /* Taps are -radius..radius; the radius is ceil(3 sigma), at most this. */
 /* Adjacent outputs one OpenCL work-item computes; device row strides are a
- * multiple of it (kernels/saliency_spatial.cl). */
+ * multiple of it (kernels/spatial_filter.cl). */
 #define ADHUC_SPATIAL_VECTOR_WIDTH 8
 #define ADHUC_MAX_SPATIAL_RADIUS 127
 
@@ -117,7 +117,7 @@ static inline adhuc_i32 adhuc_isqrt(adhuc_i32 v)
  * |x|^2 + |c|^2 - 2 x . c an exact int64, whatever the summation order. The
  * nearest word is the one of least distance, the lowest index on a tie.
  * The device keeps descriptors row-major and words dimension-major padded
- * to a multiple of ADHUC_WORD_BLOCK (kernels/words.cl).                   */
+ * to a multiple of ADHUC_WORD_BLOCK (kernels/nearest_word.cl).                   */
 #define ADHUC_WORD_FRAC_BITS 8
 #define ADHUC_MAX_WORD_VALUE 1000
 #define ADHUC_MAX_WORD_DIMS 1920

@@ -19,7 +19,7 @@ struct Hog3dProblem {
   Hog3dInput input() const { return {history, supports}; }
 };
 
-struct Hog3dOp {
+struct Hog3dBinningOp {
   static constexpr const char* kName = "description.hog3d_binning";
   using Problem = Hog3dProblem;
   using Output = Image<std::int64_t>;

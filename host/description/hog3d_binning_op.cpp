@@ -1,4 +1,4 @@
-#include "description/hog3d_op.hpp"
+#include "description/hog3d_binning_op.hpp"
 
 #include <random>
 
@@ -6,7 +6,7 @@
 
 namespace adhuc::description {
 
-Hog3dProblem Hog3dOp::makeProblem(int width, int height, int count, int minSide, int maxSide,
+Hog3dProblem Hog3dBinningOp::makeProblem(int width, int height, int count, int minSide, int maxSide,
                                   bool color, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -33,7 +33,7 @@ Hog3dProblem Hog3dOp::makeProblem(int width, int height, int count, int minSide,
   return p;
 }
 
-std::vector<Hog3dProblem> Hog3dOp::conformanceProblems(const conformance::Options& options) {
+std::vector<Hog3dProblem> Hog3dBinningOp::conformanceProblems(const conformance::Options& options) {
   std::vector<Problem> problems;
   std::uint64_t seed = options.seed + 11000;
   auto add = [&](int w, int h, int count, int lo, int hi, bool color) {
@@ -56,13 +56,13 @@ std::vector<Hog3dProblem> Hog3dOp::conformanceProblems(const conformance::Option
   return problems;
 }
 
-double Hog3dOp::bytesMoved(const Problem& p) {
+double Hog3dBinningOp::bytesMoved(const Problem& p) {
   double bytes = 0;
   for (const auto& s : p.supports) bytes += double(s.side) * s.side * s.frames * 2.0 * 6.0;
   return bytes + double(p.supports.size()) * ADHUC_HOG3D_ROW_VALUES * 8.0;
 }
 
-double Hog3dOp::operations(const Problem& p) {
+double Hog3dBinningOp::operations(const Problem& p) {
   double voxels = 0;
   for (const auto& s : p.supports) voxels += double(s.side) * s.side * s.frames * 2.0;
   return voxels * (3 + 5 + 12 + ADHUC_HOG3D_BINS * 5);

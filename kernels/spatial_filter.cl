@@ -29,7 +29,7 @@
 /* eq. (1)-(2): masked samples into a buffer of `height` rows of
  * radius + stride + radius ints, zero outside the region. One work-item per
  * element (the mask is cheap; the passes below carry the cost). */
-__kernel void saliency_spatial_mask(__global const ushort* restrict channel,
+__kernel void spatial_filter_mask(__global const ushort* restrict channel,
                                     __global const float* restrict depth,
                                     const int width, const int height, const int stride,
                                     const float near_m, const float far_m,
@@ -52,7 +52,7 @@ __kernel void saliency_spatial_mask(__global const ushort* restrict channel,
 /* The x pass of eq. (3), exact int32: 2 t_k <= 2^15 - t_0, so each folded
  * product t_k (a + b) stays below 2^31, and so does the sum. Output: rows of
  * `stride` ints, with `radius` zero rows above and below. */
-__kernel void saliency_spatial_x(__global const int* restrict masked,
+__kernel void spatial_filter_x(__global const int* restrict masked,
                                  const int height, const int stride,
                                  __constant int* taps, const int radius,
                                  __global int* restrict rows)
@@ -72,7 +72,7 @@ __kernel void saliency_spatial_x(__global const int* restrict masked,
 }
 
 /* The y pass of eq. (3), exact int64, then the one rounding to Q8. */
-__kernel void saliency_spatial_y(__global const int* restrict rows,
+__kernel void spatial_filter_y(__global const int* restrict rows,
                                  const int height, const int stride,
                                  __constant int* taps, const int radius,
                                  __global int* restrict out)
