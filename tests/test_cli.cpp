@@ -714,3 +714,37 @@ TEST(Cli, ALiveStreamAnswersOrCountsEveryFrame) {
   EXPECT_EQ(f[3], std::to_string(120 - lines));
   std::filesystem::remove_all(dir);
 }
+
+// `run --threads 2` overlaps localization of the next frame with features of
+// this one: its JSON lines are those of one thread, every line of the
+// documented format (docs/formats.md); other counts are refused.
+TEST(Cli, RunWithTwoThreadsWritesTheOneThreadLines) {
+  const auto dir = cliTemp("threads");
+  const std::string common = "run sim:paper:3 --frames 45 --json ";
+  const Result one = run(common + (dir / "one.jsonl").string());
+  ASSERT_EQ(one.status, 0) << one.output;
+  const Result two = run(common + (dir / "two.jsonl").string() + " --threads 2");
+  ASSERT_EQ(two.status, 0) << two.output;
+  EXPECT_NE(two.output.find("2 threads"), std::string::npos) << two.output;
+  auto lines = [](const std::filesystem::path& p) {
+    std::vector<std::string> out;
+    std::ifstream in(p);
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+  };
+  const auto a = lines(dir / "one.jsonl"), b = lines(dir / "two.jsonl");
+  ASSERT_EQ(a.size(), 45u);
+  EXPECT_EQ(a, b);
+  bool activity = false;
+  for (const auto& l : a) {
+    const auto j = nlohmann::json::parse(l);
+    EXPECT_EQ(j.at("format"), "adhuc-run/2");
+    for (const auto& p : j.at("people")) {
+      EXPECT_TRUE(p.contains("window_fill") && p.contains("window_features")) << l;
+      activity = activity || !p.at("activity").is_null();
+    }
+  }
+  EXPECT_TRUE(activity) << "nobody's activity in 45 frames of sim:paper:3";
+  EXPECT_EQ(run("run sim:paper:3 --frames 2 --threads 3").status, 64);
+  std::filesystem::remove_all(dir);
+}
