@@ -51,18 +51,21 @@ fail() {
 echo "setup: configuring $build_dir${*:+ ($*)}"
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "$@" >"$log" 2>&1 || fail "configuring"
 # The build's own progress ("[ 42%] Building ... foo.cpp") as one line that
-# updates in place on a terminal, a line every 10% in a log; all of it in $log.
+# updates in place on a terminal; elsewhere (a log, CI) a line every 10% or
+# every 30 s, whichever comes first. All of the build's output is in $log.
 echo "setup: building with $(nproc) jobs (a first build takes about 15 minutes on 2 cores)"
 last=-10
+said=$SECONDS
 set +e
 cmake --build "$build_dir" -j"$(nproc)" 2>&1 | tee -a "$log" | while IFS= read -r line; do
   if [[ "$line" =~ ^\[\ *([0-9]+)%\]\ (.*)$ ]]; then
     pct=${BASH_REMATCH[1]}
     if [ -t 1 ]; then
       printf '\rsetup: build %3d%% %s' "$pct" "$(elapsed)"
-    elif ((pct >= last + 10)); then
-      echo "setup: build ${pct}% ($(elapsed))"
+    elif ((pct >= last + 10 || SECONDS - said >= 30)); then
+      echo "setup: build ${pct}% ($(elapsed)): ${BASH_REMATCH[2]##*/}"
       last=$pct
+      said=$SECONDS
     fi
   fi
 done

@@ -1,8 +1,14 @@
 #pragma once
 // The backend contract: one interface, two implementations that agree byte for
 // byte. The CPU reference is plain scalar C++ and defines the right answer;
-// the OpenCL backend runs kernels/*.cl. A Backend is not thread-safe: use one
-// per thread.
+// the OpenCL backend runs kernels/*.cl.
+//
+// Threads: a Backend is used by one thread at a time (its buffers and, for
+// OpenCL, its command queue are its own). Several Backends may run at once
+// in one process, on the same OpenCL device or not: each OpenCL Backend has
+// its own context, queue and compiled programs, and the OpenCL driver
+// shares the device between them. So one camera's Pipeline gets its own
+// Backend (docs/library.md); tests/test_pipeline.cpp runs four at once.
 #include <functional>
 #include <memory>
 #include <string>
