@@ -194,6 +194,9 @@ TEST(Pipeline, RefusesFramesOfAnotherSizeOrWithoutDepth) {
   const std::string size = errorOf([&] { pipe.process(small); });
   EXPECT_NE(size.find("frame 1 is 320x240"), std::string::npos) << size;
   EXPECT_NE(size.find("640x480"), std::string::npos) << size;
+  // Frames come in order.
+  const std::string order = errorOf([&] { pipe.process(frames[0]); });
+  EXPECT_NE(order.find("frame 0 after frame 0"), std::string::npos) << order;
   // After reset() it is a new stream, of any size.
   pipe.reset();
   EXPECT_EQ(errorOf([&] { pipe.process(small); }), "");

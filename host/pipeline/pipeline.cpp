@@ -110,6 +110,7 @@ struct Pipeline::Impl {
   std::map<int, PersonWindow> people;
   std::optional<std::string> mismatch;
   std::optional<std::pair<int, int>> size;  // the first frame's
+  std::optional<std::int64_t> lastIndex;    // the last frame's RgbdFrame::index
   // threads = 2: the frame whose front half is running or done, waiting
   // for its back half.
   struct InFlight {
@@ -173,6 +174,9 @@ void Pipeline::Impl::check(const RgbdFrame& f) {
                           std::to_string(f.color.width()) + "x" + std::to_string(f.color.height()) +
                           ", depth " + std::to_string(f.depthM.width()) + "x" +
                           std::to_string(f.depthM.height()));
+  if (lastIndex && f.index <= *lastIndex)
+    throw InvalidArgument("pipeline: frame " + std::to_string(f.index) + " after frame " +
+                          std::to_string(*lastIndex) + ": frames must come in order");
   const std::pair<int, int> wh{f.depthM.width(), f.depthM.height()};
   if (!size) size = wh;
   if (*size != wh)
@@ -181,6 +185,7 @@ void Pipeline::Impl::check(const RgbdFrame& f) {
                           ", the stream's first frame " + std::to_string(size->first) + "x" +
                           std::to_string(size->second) + " (one Pipeline per stream; reset() " +
                           "for a new one)");
+  lastIndex = f.index;
   if (mismatch && f.hasColor() && localizer.baseline())
     throw InvalidArgument("frame " + std::to_string(f.index) +
                           " has color, where the baseline runs: " + *mismatch);
@@ -358,6 +363,7 @@ void Pipeline::reset() {
     m.extractor.emplace(*m.p.representation, m.model ? m.model->features : m.p.features);
   m.people.clear();
   m.size.reset();
+  m.lastIndex.reset();
   m.broken = false;
 }
 
