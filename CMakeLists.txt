@@ -174,3 +174,6 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/adhuc.pc DESTINATION ${CMAKE_INSTALL_L
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/adhucConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/adhucConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/adhuc)
+
+# ---- the Debian package (cpack -G DEB) -------------------------------------------
+include(cmake/AdhucPackage.cmake)

@@ -108,4 +108,11 @@ if(NOT ADHUC_SANITIZE AND NOT ADHUC_TSAN)
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_check
       -DSHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_install.cmake)
+  # The Debian package (cmake/AdhucPackage.cmake): made, unpacked, run.
+  add_test(NAME debian_package
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DCPACK=${CMAKE_CPACK_COMMAND}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_check
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_deb.cmake)
 endif()

@@ -18,6 +18,7 @@ PACKAGES=(
   libmatio-dev libsvm-dev nlohmann-json3-dev             # UTD-MHAD .mat, SVM, JSON
   zlib1g-dev                                             # deflated arrays in model files
   libgtest-dev libgmock-dev libbenchmark-dev             # tests, benchmarks
+  dpkg-dev                                               # the Debian package (dpkg-shlibdeps)
 )
 
 started=$SECONDS
