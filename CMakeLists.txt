@@ -115,11 +115,25 @@ add_library(adhuc SHARED
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_window_model.cpp)
 add_library(adhuc::adhuc ALIAS adhuc)
+# What the fuzz programs reach (fuzz/targets.cpp): the file readers and the
+# model loaders, instrumented for libFuzzer's coverage when ADHUC_FUZZ is on.
+file(GLOB ADHUC_FUZZED_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/sources/*.cpp)
+list(APPEND ADHUC_FUZZED_SOURCES host/error.cpp host/recognition/activity_model.cpp
+                                 host/recognition/codebook.cpp host/localization/hog_rejector.cpp)
+adhuc_fuzz_coverage(${ADHUC_FUZZED_SOURCES})
 target_include_directories(adhuc
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/host)
 adhuc_project_options(adhuc)
+adhuc_precompile(adhuc <opencv2/core.hpp>)
+# The embedded files need none of it (and GCC 12 sees false bounds errors in
+# their long string literals when it is there).
+set_source_files_properties(
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_window_model.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp
+  PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc opencv_objdetect nlohmann_json::nlohmann_json
                                     PkgConfig::MATIO PkgConfig::OPENNI2 ${PCL_LIBRARIES} Threads::Threads ZLIB::ZLIB
                                     ${LIBSVM_LIBRARY})

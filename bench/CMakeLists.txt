@@ -25,15 +25,23 @@ adhuc_project_options(adhuc_bench_features)
 set_target_properties(adhuc_bench_features PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 if(ADHUC_BUILD_TESTS)
-  # Only that it runs and its self-check passes; the figures are in docs/benchmarks.md.
+  # Only that it runs and its self-checks pass (a benchmark whose result
+  # differs from the reference stops with SkipWithError, which Google
+  # Benchmark prints as "ERROR OCCURRED" but does not turn into an exit
+  # status); the figures are in docs/benchmarks.md. The features program's
+  # stage rows each run a whole recorded pass, so its smoke runs every
+  # benchmark function once, on the OpenCL device.
   add_test(NAME bench_kernels_smoke
     COMMAND adhuc_bench_kernels --benchmark_min_time=0.01)
   add_test(NAME bench_sources_smoke
     COMMAND adhuc_bench_sources --benchmark_min_time=0.01)
   add_test(NAME bench_features_smoke
-    COMMAND adhuc_bench_features --benchmark_min_time=0.01 --benchmark_filter=OpenCl)
+    COMMAND adhuc_bench_features --benchmark_min_time=0.01
+      "--benchmark_filter=^BM_(Features|DetectionOnly)_OpenCl|^BM_WholePipeline_OpenCl/threads:2/|^BM_Streams_OpenCl/streams:2/|^BM_Representation_OpenCl/0/|^BM_(Response|LocalMaxima|Hog3d|NearestWord)_OpenCl")
   add_test(NAME bench_localization_smoke
     COMMAND adhuc_bench_localization --benchmark_min_time=0.01)
+  set_tests_properties(bench_kernels_smoke bench_sources_smoke bench_features_smoke
+                       bench_localization_smoke PROPERTIES FAIL_REGULAR_EXPRESSION "ERROR OCCURRED")
 endif()
 
 # AdHuC's localizer against PCL's people detector (docs/localization.md).

@@ -12,7 +12,9 @@ function(adhuc_project_options target)
   endif()
 endfunction()
 
-if(ADHUC_SANITIZE)
+# AddressSanitizer + UBSan (tools/test.sh's build-asan/, with clang); the fuzz
+# programs need them too, so ADHUC_FUZZ implies them.
+if(ADHUC_SANITIZE OR ADHUC_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
@@ -27,10 +29,29 @@ if(ADHUC_TSAN)
   add_link_options(-fsanitize=thread)
 endif()
 
-# The fuzz build (tools/fuzz.sh): everything instrumented for libFuzzer's
-# coverage, with ASan + UBSan; the fuzz programs add -fsanitize=fuzzer.
-if(ADHUC_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
-                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
-  add_link_options(-fsanitize=address,undefined)
-endif()
+# The fuzz programs (fuzz/, tools/fuzz.sh; clang): libFuzzer's coverage
+# instrumentation on the readers they fuzz only (ADHUC_FUZZED_SOURCES in
+# CMakeLists.txt), so that the test suite built in the same tree (tools/test.sh
+# builds one tree for both) does not pay for it elsewhere.
+# (Their flags differ from the target's, so they do not take its precompiled
+# header.)
+function(adhuc_fuzz_coverage)
+  if(ADHUC_FUZZ)
+    set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link
+                                                   SKIP_PRECOMPILE_HEADERS ON)
+  endif()
+endfunction()
+
+# Precompiled headers: the standard and third-party headers that most of a
+# target's units parse, parsed once per target (nlohmann/json alone takes
+# about 1.5 s a unit here). Cost: a header of 50 to 150 MB per target in the
+# build tree, and a unit that forgets one of these includes still compiles
+# here (-DADHUC_PCH=OFF shows it). docs/quality.md has the build times.
+option(ADHUC_PCH "Precompiled headers for the heavy standard and third-party headers" ON)
+set(ADHUC_PCH_COMMON <algorithm> <cmath> <cstdint> <filesystem> <fstream> <functional> <map>
+                     <memory> <optional> <random> <sstream> <string> <vector> <nlohmann/json.hpp>)
+function(adhuc_precompile target)
+  if(ADHUC_PCH)
+    target_precompile_headers(${target} PRIVATE ${ADHUC_PCH_COMMON} ${ARGN})
+  endif()
+endfunction()

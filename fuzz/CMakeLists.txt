@@ -1,16 +1,23 @@
 # libFuzzer programs, one per reader (targets.hpp), and the seed writer.
-# Built only with -DADHUC_FUZZ=ON and clang (tools/fuzz.sh); the library is
-# then compiled with coverage instrumentation and ASan + UBSan
+# Built only with -DADHUC_FUZZ=ON and clang (tools/fuzz.sh, or the ASan tree
+# of tools/test.sh, which builds the tests beside them); the readers are then
+# compiled with coverage instrumentation, everything with ASan + UBSan
 # (cmake/AdhucCompileOptions.cmake).
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "ADHUC_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++, "
                       "or run tools/fuzz.sh")
 endif()
 
+# The targets, compiled once for every program.
+add_library(adhuc_fuzz_targets OBJECT targets.cpp)
+target_link_libraries(adhuc_fuzz_targets PRIVATE adhuc::adhuc)
+adhuc_project_options(adhuc_fuzz_targets)
+adhuc_fuzz_coverage(targets.cpp)
+
 set(ADHUC_FUZZ_TARGETS armi_dataset armi_camera armi_labels armi_frame_png pcd utd_mat
     oni oni_frame activity_model hog_model)
 foreach(t IN LISTS ADHUC_FUZZ_TARGETS)
-  add_executable(adhuc_fuzz_${t} fuzz_main.cpp targets.cpp)
+  add_executable(adhuc_fuzz_${t} fuzz_main.cpp $<TARGET_OBJECTS:adhuc_fuzz_targets>)
   target_compile_definitions(adhuc_fuzz_${t} PRIVATE ADHUC_FUZZ_TARGET="${t}")
   target_link_libraries(adhuc_fuzz_${t} PRIVATE adhuc::adhuc)
   target_link_options(adhuc_fuzz_${t} PRIVATE -fsanitize=fuzzer)

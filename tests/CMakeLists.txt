@@ -56,6 +56,7 @@ if(ADHUC_WITH_OPENCL)
 endif()
 add_dependencies(adhuc_tests adhuc_cli)
 adhuc_project_options(adhuc_tests)
+adhuc_precompile(adhuc_tests <gtest/gtest.h>)
 gtest_discover_tests(adhuc_tests TEST_FILTER "-*Long.*:OpenNi2.*" DISCOVERY_TIMEOUT 60)
 # OpenNI2's file player (Debian's 2.2.0.33) misses frames on a loaded
 # machine (then seeks, upstream OpenNI/OpenNI2 issue 51) and crashes now and
@@ -85,6 +86,10 @@ gtest_discover_tests(adhuc_conformance_tests
   NO_PRETTY_VALUES
   PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=loopvec;POCL_KERNEL_CACHE=0"
   DISCOVERY_TIMEOUT 60)
+# Under the sanitizers the host code is what is checked, and it is the same
+# whatever PoCL makes of the kernels (PoCL's compiled kernels are not
+# instrumented): there the suite runs once, under loopvec.
+if(NOT ADHUC_SANITIZE AND NOT ADHUC_TSAN)
 gtest_discover_tests(adhuc_conformance_tests
   TEST_PREFIX "pocl_loopvec_width1."
   NO_PRETTY_VALUES
@@ -97,10 +102,11 @@ gtest_discover_tests(adhuc_conformance_tests
   PROPERTIES ENVIRONMENT "POCL_WORK_GROUP_METHOD=workitemrepl;POCL_FULL_REPLICATION_THRESHOLD=256;POCL_KERNEL_CACHE=0"
              LABELS long
   DISCOVERY_TIMEOUT 60)
+endif()
 
 # The installed package works for a project outside this tree. Not in the
-# sanitizer builds, whose static library needs the sanitizer runtime to link.
-if(NOT ADHUC_SANITIZE AND NOT ADHUC_TSAN)
+# sanitizer builds, whose library needs the sanitizer runtime to link.
+if(NOT ADHUC_SANITIZE AND NOT ADHUC_TSAN AND NOT ADHUC_FUZZ)
   add_test(NAME install_and_consume_package
     COMMAND ${CMAKE_COMMAND}
       -DBUILD_DIR=${PROJECT_BINARY_DIR}

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "adhuc/conformance.hpp"
 #include "adhuc/device.hpp"
 #include "adhuc/evaluation/paired_comparison.hpp"
 #include "adhuc/localization/baseline_localizer.hpp"
@@ -56,10 +57,22 @@ TEST(Cli, DevicesListsEveryOpenClDevice) {
 
 TEST(Cli, ConformancePassesOnTheDevice) {
   if (!haveOpenCl()) GTEST_SKIP() << "no OpenCL device";
-  const Result r = run("conformance --random-cases 4");
+  // Up to oclgrind's limit: the command, not the device (the whole frames run
+  // in test_conformance.cpp and in tools/test.sh's conformance step).
+  const Result r = run("conformance --random-cases 4 --max-operations 3000000");
   EXPECT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("PASS saliency.spatial_filter"), std::string::npos) << r.output;
+  for (const auto& name : adhuc::conformance::operationNames())
+    EXPECT_NE(r.output.find("PASS " + name), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("over --max-operations skipped"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("device:    OpenCL"), std::string::npos) << r.output;
+}
+
+TEST(Cli, ConformanceListsTheOperations) {
+  const Result r = run("conformance --list");
+  EXPECT_EQ(r.status, 0) << r.output;
+  std::string expected;
+  for (const auto& name : adhuc::conformance::operationNames()) expected += name + "\n";
+  EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
 }
 
 TEST(Cli, ConformanceOnAMissingDeviceFailsNamingTheDevicesThatExist) {

@@ -67,10 +67,17 @@ class OffByOneBackend final : public Backend {
 };
 }  // namespace
 
+// The harness's verdicts do not depend on a case's size: these two run the
+// cases up to oclgrind's limit (every fixed shape, border, one-pixel and empty
+// region, and the small random ones), not the 640x480 whole frames, which the
+// OpenCL conformance tests run (test_conformance.cpp).
+constexpr double kHarnessMaxOperations = 3e6;
+
 TEST(ConformanceRun, ReportsEveryWrongCaseAndPassesOnlyEmptyOnes) {
   OffByOneBackend wrong;
   conformance::Options options;
   options.randomCases = 2;
+  options.maxOperations = kHarnessMaxOperations;
   const auto reports = conformance::run(wrong, options);
   ASSERT_EQ(reports.size(), conformance::operationNames().size());
   for (const auto& op : reports) {
@@ -87,7 +94,11 @@ TEST(ConformanceRun, TheReferenceAgreesWithItself) {
   auto cpu = makeCpuReferenceBackend();
   conformance::Options options;
   options.randomCases = 2;
-  for (const auto& op : conformance::run(*cpu, options)) EXPECT_TRUE(op.passed()) << op.operation;
+  options.maxOperations = kHarnessMaxOperations;
+  for (const auto& op : conformance::run(*cpu, options)) {
+    EXPECT_TRUE(op.passed()) << op.operation;
+    EXPECT_FALSE(op.cases.empty()) << op.operation;
+  }
 }
 
 TEST(ConformanceRun, CasesOverTheOperationLimitAreSkippedAndCounted) {
@@ -96,7 +107,7 @@ TEST(ConformanceRun, CasesOverTheOperationLimitAreSkippedAndCounted) {
     conformance::Options all, limited;
     all.randomCases = limited.randomCases = 0;
     all.operation = limited.operation = operation;
-    limited.maxOperations = 3e6;  // what tools/oclgrind.sh runs
+    limited.maxOperations = kHarnessMaxOperations;  // what tools/oclgrind.sh runs
     const auto full = conformance::run(*cpu, all);
     const auto small = conformance::run(*cpu, limited);
     ASSERT_EQ(full.size(), 1u);

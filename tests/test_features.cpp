@@ -285,17 +285,24 @@ bool insideAnyBox(const std::vector<PersonTruth>& truth, int x, int y) {
   return false;
 }
 
-SceneRun runScene(const sim::SimConfig& cfg, std::uint64_t seed, int frames, bool whole,
-                  features::HumanCenteredFeatures::Parameters fp = {}, bool depthOnly = false) {
+// One simulated scene through the localizer and tracker, and through one
+// human-centred extractor per parameter set (the same frames and regions for
+// each, so runs with different parameters compare like with like).
+std::vector<SceneRun> runScenes(const sim::SimConfig& cfg, std::uint64_t seed, int frames,
+                                bool whole,
+                                const std::vector<features::HumanCenteredFeatures::Parameters>& fps,
+                                bool depthOnly = false) {
   auto backend = fastestBackend();
   sim::SceneSimulator s(cfg, seed);
   localization::Localizer loc;
   tracking::Tracker tracker;
-  features::HumanCenteredFeatures extractor(fp);
+  std::vector<features::HumanCenteredFeatures> extractors(fps.begin(), fps.end());
+  std::size_t keep = 1;
+  for (const auto& e : extractors) keep = std::max(keep, std::size_t(e.latencyFrames() + 1));
   features::WholeFrameCuboidDetector cuboid;
   std::deque<std::pair<RgbdFrame, Image<std::int8_t>>> past;
   std::deque<std::vector<tracking::AffiliationRegion>> pastRegions;
-  SceneRun run;
+  std::vector<SceneRun> runs(extractors.size());
   for (int n = 0; n < frames; ++n) {
     auto f = s.next();
     if (!f) break;
@@ -303,33 +310,45 @@ SceneRun runScene(const sim::SimConfig& cfg, std::uint64_t seed, int frames, boo
     const auto regions = tracker.update(*f, loc.localize(*f));
     past.emplace_back(*f, s.objectLabels());
     pastRegions.push_back(regions);
-    if (past.size() > std::size_t(extractor.latencyFrames() + 1)) {
+    if (past.size() > keep) {
       past.pop_front();
       pastRegions.pop_front();
     }
-    const auto feats = extractor.process(*backend, *f, regions);
-    const auto& then = past.front();
-    if (!feats.empty()) {
-      EXPECT_EQ(feats.front().frame, then.first.index);
-    }
-    for (const auto& ft : feats) {
-      ++run.ours;
-      run.oursInBox += insideAnyBox(*then.first.truth, ft.x, ft.y);
-      for (const auto& r : pastRegions.front())
-        if (r.id == ft.person)
-          run.supportBounds.emplace_back(r.center[2] - r.size[2] / 2, r.center[2] + r.size[2] / 2);
-      run.features.push_back(ft);
-    }
-    if (whole) {
-      const auto wf = cuboid.process(*backend, *f);
-      for (const auto& ft : wf) {
-        ++run.whole;
-        run.wholeInBox += insideAnyBox(*then.first.truth, ft.x, ft.y);
-        run.wholeOnPerson += then.second.at(ft.x, ft.y) >= 0;
+    for (std::size_t k = 0; k < extractors.size(); ++k) {
+      // The frame the extractor's features belong to: its latency back.
+      const auto lat = std::size_t(extractors[k].latencyFrames());
+      const std::size_t at = past.size() > lat ? past.size() - 1 - lat : 0;
+      const auto& then = past[at];
+      SceneRun& run = runs[k];
+      const auto feats = extractors[k].process(*backend, *f, regions);
+      if (!feats.empty()) {
+        EXPECT_EQ(feats.front().frame, then.first.index);
+      }
+      for (const auto& ft : feats) {
+        ++run.ours;
+        run.oursInBox += insideAnyBox(*then.first.truth, ft.x, ft.y);
+        for (const auto& r : pastRegions[at])
+          if (r.id == ft.person)
+            run.supportBounds.emplace_back(r.center[2] - r.size[2] / 2,
+                                           r.center[2] + r.size[2] / 2);
+        run.features.push_back(ft);
+      }
+      if (whole && k == 0) {
+        const auto wf = cuboid.process(*backend, *f);
+        for (const auto& ft : wf) {
+          ++run.whole;
+          run.wholeInBox += insideAnyBox(*then.first.truth, ft.x, ft.y);
+          run.wholeOnPerson += then.second.at(ft.x, ft.y) >= 0;
+        }
       }
     }
   }
-  return run;
+  return runs;
+}
+
+SceneRun runScene(const sim::SimConfig& cfg, std::uint64_t seed, int frames, bool whole,
+                  features::HumanCenteredFeatures::Parameters fp = {}, bool depthOnly = false) {
+  return runScenes(cfg, seed, frames, whole, {fp}, depthOnly).front();
 }
 
 }  // namespace
@@ -400,17 +419,17 @@ double meanSide(const SceneRun& run) {
 // size differs by the depth ratio, and descriptors closer to each other than
 // with a fixed support size.
 TEST(HumanCenteredFeatures, AdaptiveSupportFollowsDepthAndKeepsDescriptorsAlike) {
-  const SceneRun near = runScene(alone(2.0), 77, 160, false);
-  const SceneRun far = runScene(alone(4.0), 77, 160, false);
+  features::HumanCenteredFeatures::Parameters adaptiveSupport, fixed;
+  fixed.support.fixedSupportDepthM = 3.0;  // the same pixel size at both depths
+  const auto nearRuns = runScenes(alone(2.0), 77, 160, false, {adaptiveSupport, fixed});
+  const auto farRuns = runScenes(alone(4.0), 77, 160, false, {adaptiveSupport, fixed});
+  const SceneRun &near = nearRuns[0], &nearFixed = nearRuns[1];
+  const SceneRun &far = farRuns[0], &farFixed = farRuns[1];
   ASSERT_GT(near.features.size(), 20u);
   ASSERT_GT(far.features.size(), 20u);
   const double ratio = meanSide(near) / meanSide(far);
   EXPECT_NEAR(ratio, 2.0, 0.2) << "support side " << meanSide(near) << " px at 2 m, "
                                << meanSide(far) << " px at 4 m";
-  features::HumanCenteredFeatures::Parameters fixed;
-  fixed.support.fixedSupportDepthM = 3.0;  // the same pixel size at both depths
-  const SceneRun nearFixed = runScene(alone(2.0), 77, 160, false, fixed);
-  const SceneRun farFixed = runScene(alone(4.0), 77, 160, false, fixed);
   const double adaptive = chiSquared(meanDescriptor(near), meanDescriptor(far));
   const double fixedSize = chiSquared(meanDescriptor(nearFixed), meanDescriptor(farFixed));
   std::cout << "[ measured ] support side ratio 2 m / 4 m: " << ratio

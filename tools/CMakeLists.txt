@@ -12,6 +12,7 @@ target_compile_definitions(adhuc_cli PRIVATE
   ADHUC_DEFAULT_ACTIVITY_MODEL="${PROJECT_SOURCE_DIR}/models/activity_sim.json"
   ADHUC_INSTALLED_MODELS="${CMAKE_INSTALL_DATADIR}/adhuc/models")
 adhuc_project_options(adhuc_cli)
+adhuc_precompile(adhuc_cli <opencv2/core.hpp>)
 install(TARGETS adhuc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/models/activity_sim.json
         DESTINATION ${CMAKE_INSTALL_DATADIR}/adhuc/models)

@@ -1,21 +1,44 @@
 #!/usr/bin/env bash
 # The whole test suite: set up and build, run every test (conformance under
 # each PoCL work-group method included), show the conformance verdict with the
-# device it ran on, then rebuild with AddressSanitizer + UBSan and run the
-# suite again (without the tests labelled "long", which ran in build/).
+# device it ran on, every kernel under oclgrind, then build again with clang,
+# AddressSanitizer + UBSan, fuzz every reader and run the suite again there
+# (without the tests labelled "long", which ran in build/). Each step says how
+# long it took.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="$(nproc)"
 
+# "== NAME" per step; at the end (or on a failure) each step's time.
+started=$SECONDS
+step_name=""
+step_start=$SECONDS
+times=()
+step() {
+  [ -z "$step_name" ] || times+=("$(printf '%5ds  %s' $((SECONDS - step_start)) "$step_name")")
+  step_name=$1
+  step_start=$SECONDS
+  [ -z "$1" ] || echo "== $1"
+}
+summary() {
+  local rc=$?
+  step ""
+  echo "== time per step (s)"
+  printf '%s\n' "${times[@]}"
+  printf '%5ds  in all%s\n' $((SECONDS - started)) "$( ((rc == 0)) || echo ", FAILED")"
+}
+trap summary EXIT
+
+step "set-up and the Release build (build/)"
 tools/setup.sh
 # PoCL is installed by setup, so a missing OpenCL device is a failure here,
 # not a skip (ADHUC_REQUIRE_OPENCL=0 to allow it).
 export ADHUC_REQUIRE_OPENCL="${ADHUC_REQUIRE_OPENCL:-1}"
 
-echo "== tests (build/)"
+step "tests (build/)"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
-echo "== adhuc conformance, per PoCL work-group method"
+step "adhuc conformance, per PoCL work-group method"
 # Debian 12's PoCL 3.1 knows loopvec and workitemrepl (not cbs, PoCL 4); a
 # method it does not know falls back to "auto" with a warning, which fails
 # this step so that a method is never claimed without having run.
@@ -30,15 +53,19 @@ for method in loopvec workitemrepl; do
   fi
 done
 
-echo "== every OpenCL kernel under oclgrind (out-of-bounds accesses, data races, API errors)"
+step "every OpenCL kernel under oclgrind (out-of-bounds accesses, data races, API errors)"
 tools/oclgrind.sh build
 
-echo "== every reader fuzzed for 30 s (libFuzzer, ASan + UBSan; docs/reliability.md)"
-tools/fuzz.sh 30
+# One clang tree for both: the tests and the fuzz programs, everything under
+# ASan + UBSan, the readers also with libFuzzer's coverage (ADHUC_FUZZ).
+step "the AddressSanitizer + UBSan build, with the fuzz programs (build-asan/, clang)"
+ADHUC_BUILD_DIR=build-asan CC=clang CXX=clang++ tools/setup.sh -DADHUC_SANITIZE=ON \
+  -DADHUC_FUZZ=ON -DADHUC_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
 
-echo "== tests under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)"
-ADHUC_BUILD_DIR=build-asan tools/setup.sh -DADHUC_SANITIZE=ON -DADHUC_BUILD_BENCH=OFF \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo
+step "every reader fuzzed for 30 s (libFuzzer, ASan + UBSan; docs/reliability.md)"
+ADHUC_FUZZ_BUILD_DIR=build-asan tools/fuzz.sh 30
+
+step "tests under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)"
 # LeakSanitizer is on (ASan's default here), with suppressions for leaks
 # inside OpenNI2's drivers only (tests/lsan.supp); PoCL's kernels themselves
 # are compiled by PoCL and not instrumented.
@@ -60,6 +87,6 @@ UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
 # ThreadSanitizer over the threaded parts: a third full build, so not in the
 # default run (docs/reliability.md, "Threads").
 if [ "${ADHUC_TEST_TSAN:-0}" = 1 ]; then
-  echo "== the threaded parts under ThreadSanitizer (build-tsan/)"
+  step "the threaded parts under ThreadSanitizer (build-tsan/)"
   tools/tsan.sh
 fi

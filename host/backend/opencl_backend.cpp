@@ -332,8 +332,8 @@ Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& i
   in.validate();
   Image<std::int64_t> out(ADHUC_HOG3D_ROW_VALUES, int(in.supports.size()));
   if (in.supports.empty()) return out;
-  std::int64_t first = std::numeric_limits<std::int64_t>::max(), last = first + 1;
-  last = std::numeric_limits<std::int64_t>::min();
+  std::int64_t first = std::numeric_limits<std::int64_t>::max();
+  std::int64_t last = std::numeric_limits<std::int64_t>::min();
   for (const auto& s : in.supports) {
     first = std::min(first, s.firstFrame - 1);
     last = std::max(last, s.firstFrame + s.frames);

@@ -163,10 +163,12 @@ class Mat5Layout {
       if (out.size() >= cap) break;
       const std::size_t have = out.size();
       out.resize(std::min(cap, std::max<std::size_t>(have * 2, 1 << 16)));
+      const std::size_t room = out.size() - have;
       z.next_out = reinterpret_cast<Bytef*>(out.data() + have);
-      z.avail_out = uInt(out.size() - have);
+      z.avail_out = uInt(room);
       rc = ::inflate(&z, Z_NO_FLUSH);
-      out.resize(out.size() - z.avail_out);
+      // What inflate left unwritten, dropped (erase: it never grows the string).
+      out.erase(have + (room - std::min<std::size_t>(z.avail_out, room)));
     }
     inflateEnd(&z);
     if (rc != Z_STREAM_END) fail("a compressed element is damaged or truncated");

@@ -24,6 +24,7 @@ commands:
                           run every operation on the CPU reference and on the OpenCL
                           device, compare whole outputs byte for byte; exit 1 on any
                           difference, 2 when no OpenCL device can be used
+  conformance --list      the operations' names, one a line
   dataset check DIR       read a whole ARMI dataset (every frame decoded), print a
                           summary; exit 1 naming the file and field of the first defect
   import utd-mhad DEPTH_FOLDER OUT [--train-subjects 1,3,5,7] [--test-subjects 2,4,6,8]
@@ -262,6 +263,9 @@ int cmdConformance(const Args& a) {
       options.operation = a.rest[++i];
     } else if (s == "--max-operations" && i + 1 < a.rest.size()) {
       options.maxOperations = double(parseNumber(s, a.rest[++i]));
+    } else if (s == "--list" && a.rest.size() == 1) {
+      for (const auto& name : adhuc::conformance::operationNames()) std::cout << name << "\n";
+      return 0;
     } else {
       usageError("conformance: unknown option '" + s + "'");
     }
@@ -310,7 +314,8 @@ int cmdDataset(const Args& a) {
             << (s.depthOnly ? "depth only" : "color + depth") << "\n";
   std::size_t total = 0;
   std::cout << "instances per activity (train / test / unsplit):\n";
-  for (const auto& [activity, bySplit] : s.instances) {
+  for (const auto& [activity, splits] : s.instances) {
+    const auto& bySplit = splits;  // clang 14 cannot capture a structured binding
     auto count = [&](const char* k) {
       auto it = bySplit.find(k);
       return it == bySplit.end() ? std::size_t{0} : it->second;
