@@ -90,6 +90,7 @@ add_library(adhuc SHARED
   host/saliency/local_maxima_op.cpp
   host/description/hog3d_binning_op.cpp
   host/sources/files.cpp
+  host/sources/staging.cpp
   host/sources/frame_source.cpp
   host/sources/frame_feed.cpp
   host/sources/armi_dataset.cpp

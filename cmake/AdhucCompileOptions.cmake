@@ -46,7 +46,9 @@ endfunction()
 # target's units parse, parsed once per target (nlohmann/json alone takes
 # about 1.5 s a unit here). Cost: a header of 50 to 150 MB per target in the
 # build tree, and a unit that forgets one of these includes still compiles
-# here (-DADHUC_PCH=OFF shows it). docs/quality.md has the build times.
+# here (-DADHUC_PCH=OFF shows it). Measured gain: none beyond noise in GCC's
+# Release tree (one fresh build each: 6 min 21 s without, 6 min 41 s with);
+# docs/experiments/2026-12-20-ci-time.md.
 option(ADHUC_PCH "Precompiled headers for the heavy standard and third-party headers" ON)
 set(ADHUC_PCH_COMMON <algorithm> <cmath> <cstdint> <filesystem> <fstream> <functional> <map>
                      <memory> <optional> <random> <sstream> <string> <vector> <nlohmann/json.hpp>)

@@ -43,8 +43,9 @@ target_include_directories(adhuc_tests PRIVATE ${PROJECT_SOURCE_DIR}/host)
 target_include_directories(adhuc_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(adhuc_tests PRIVATE pcl_io pcl_common)
 target_compile_definitions(adhuc_tests PRIVATE ${PCL_DEFINITIONS})
-# OpenCV's JPEG encoder makes the JPEG frames the .oni check walks (test_oni_check.cpp).
-target_link_libraries(adhuc_tests PRIVATE opencv_core opencv_imgcodecs)
+# OpenCV's JPEG encoder makes the JPEG frames the .oni check walks (test_oni_check.cpp);
+# matio writes the MAT variants the UTD-MHAD reader must refuse (test_utd_mhad.cpp).
+target_link_libraries(adhuc_tests PRIVATE opencv_core opencv_imgcodecs PkgConfig::MATIO)
 target_compile_definitions(adhuc_tests PRIVATE
   ADHUC_CLI_PATH="$<TARGET_FILE:adhuc_cli>"
   ADHUC_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

@@ -761,3 +761,87 @@ TEST(Cli, RunWithTwoThreadsWritesTheOneThreadLines) {
   EXPECT_EQ(run("run sim:paper:3 --frames 2 --threads 3").status, 64);
   std::filesystem::remove_all(dir);
 }
+
+// ---- the whole command line, checked before any work -----------------------------
+
+namespace {
+
+std::string bytesOf(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+}  // namespace
+
+// An output that resolves to an input (the same name, "..", a symlink, a hard
+// link), a file inside an input folder, or a folder that holds an input: a
+// usage error naming both, before anything is read or written, and the input
+// left as it was.
+TEST(Cli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
+  namespace fs = std::filesystem;
+  const auto dir = cliTemp("outin");
+  const fs::path in = dir / "in.pcd", model = dir / "model.json", folder = dir / "frames";
+  std::ofstream(in) << "the user's cloud";
+  std::ofstream(model) << "the user's model";
+  fs::create_directories(folder / "sub");
+  std::ofstream(folder / "frame_1.pcd") << "a frame";
+  fs::create_symlink(in, dir / "link.pcd");
+  fs::create_hard_link(in, dir / "hard.pcd");
+  struct Case {
+    std::string args, expect;
+  };
+  const std::string d = dir.string();
+  for (const Case& c : std::vector<Case>{
+           {"track " + d + "/in.pcd --out " + d + "/in.pcd", "is the input"},
+           {"track " + d + "/in.pcd --out " + d + "/frames/../in.pcd", "is the input"},
+           {"track " + d + "/in.pcd --out " + d + "/link.pcd", "is the input"},
+           {"track " + d + "/in.pcd --out " + d + "/hard.pcd", "is the input"},
+           {"eval sim:easy:1 --model " + d + "/model.json --json " + d + "/model.json",
+            "is the input"},
+           {"track " + d + "/frames --out " + d + "/frames/sub/tracks.json", "lies inside the input"},
+           {"features " + d + "/frames --draw " + d + "/frames/pictures", "lies inside the input"},
+           {"import utd-mhad " + d + "/frames " + d, "holds the input"},
+       }) {
+    SCOPED_TRACE(c.args);
+    const Result r = run(c.args);
+    EXPECT_EQ(r.status, 64) << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("refusing"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(bytesOf(in), "the user's cloud");
+  EXPECT_EQ(bytesOf(model), "the user's model");
+  EXPECT_TRUE(fs::is_symlink(dir / "link.pcd"));
+  EXPECT_EQ(bytesOf(folder / "frame_1.pcd"), "a frame");
+  EXPECT_FALSE(fs::exists(folder / "sub" / "tracks.json"));
+  EXPECT_FALSE(fs::exists(folder / "pictures"));
+  // Beside the input is fine (the check is not a refusal of every output).
+  const Result ok = run("track sim:easy:1 --frames 2 --out " + d + "/tracks.json");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+}
+
+// Results on a full standard output are an error, not an exit 0 with nothing.
+TEST(Cli, AFullStandardOutputIsAnError) {
+  for (const std::string args : {"version", "track sim:easy:1 --frames 2"}) {
+    SCOPED_TRACE(args);
+    // stderr to the pipe first, then stdout to the full device.
+    const std::string cmd = std::string(ADHUC_CLI_PATH) + " " + args + " 2>&1 >/dev/full";
+    FILE* p = ::popen(cmd.c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string out;
+    char buf[4096];
+    while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+    const int st = ::pclose(p);
+    ASSERT_TRUE(WIFEXITED(st)) << out;
+    EXPECT_EQ(WEXITSTATUS(st), 1) << out;
+    EXPECT_NE(out.find("writing to standard output failed"), std::string::npos) << out;
+  }
+}
+
+// An argument that is not UTF-8 (a path's bytes) is refused at the start,
+// naming it, instead of failing in the JSON writer after all the work.
+TEST(Cli, AnArgumentThatIsNotUtf8IsRefusedNamingIt) {
+  const Result r = run("track \"$(printf 'caf\\351.pcd')\" --out /dev/null");
+  EXPECT_EQ(r.status, 64) << r.output;
+  EXPECT_NE(r.output.find("argument 2 ('caf\\xe9.pcd') is not UTF-8"), std::string::npos)
+      << r.output;
+}

@@ -168,6 +168,95 @@ TEST(KilledWriter, TheFileIsTheOldOrTheNewNeverHalf) {
   EXPECT_GT(sawOld, 0) << sawNew << " of 8 writers finished before the kill";
 }
 
+// An interrupted writer (SIGINT, SIGTERM: Ctrl-C, a service stopped) leaves
+// no staging behind: `adhuc sim --out` stopped while it writes its hidden
+// `.NAME.partial-PID` folder ends by the signal with the folder gone, and
+// the output never appears. A writer killed with SIGKILL cannot clean up:
+// the next writer of the same output removes the stale folder.
+namespace {
+
+bool anyStartsWith(const fs::path& dir, const std::string& prefix) {
+  for (const auto& n : namesIn(dir))
+    if (n.starts_with(prefix)) return true;
+  return false;
+}
+
+pid_t startSim(const fs::path& out) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::freopen("/dev/null", "w", stdout);
+    ::freopen("/dev/null", "w", stderr);
+    ::execl(ADHUC_CLI_PATH, "adhuc", "sim", "--preset", "easy", "--seed", "3", "--out",
+            out.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+}  // namespace
+
+TEST(InterruptedWriter, LeavesNoStagingFolderBehind) {
+  for (int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig);
+    TempDir tmp;
+    const fs::path out = tmp.path / "scene";
+    const pid_t pid = startSim(out);
+    // Interrupted once its staging folder holds frames.
+    bool writing = false;
+    for (int i = 0; i < 1200 && !writing; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      for (const auto& n : namesIn(tmp.path)) {
+        if (!n.starts_with(".scene.partial-")) continue;
+        std::error_code ec;
+        for (fs::recursive_directory_iterator it(tmp.path / n, ec), end; !ec && it != end;
+             it.increment(ec))
+          writing = writing || it->path().extension() == ".png";
+      }
+    }
+    ASSERT_TRUE(writing) << "the simulator never started writing frames";
+    ::kill(pid, sig);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << status;
+    EXPECT_FALSE(anyStartsWith(tmp.path, ".scene.partial-"));
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+TEST(InterruptedWriter, TheNextWriterRemovesAKilledWritersStagingFolder) {
+  TempDir tmp;
+  const fs::path out = tmp.path / "scene";
+  const pid_t pid = startSim(out);
+  for (int i = 0; i < 1200 && !anyStartsWith(tmp.path, ".scene.partial-"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(anyStartsWith(tmp.path, ".scene.partial-"));  // what SIGKILL leaves
+  const std::string killed = [&] {
+    for (const auto& n : namesIn(tmp.path))
+      if (n.starts_with(".scene.partial-")) return n;
+    return std::string();
+  }();
+  // A live process's staging is not touched: a sleeping child's.
+  const pid_t sleeper = ::fork();
+  if (sleeper == 0) {
+    ::pause();
+    ::_exit(0);
+  }
+  const std::string live = ".scene.partial-" + std::to_string(sleeper);
+  fs::create_directories(tmp.path / live);
+  { armi::DatasetWriter w(out, {"wave"}); }  // a second writer of the same output
+  ::kill(sleeper, SIGKILL);
+  ::waitpid(sleeper, &status, 0);
+  EXPECT_FALSE(fs::exists(tmp.path / killed)) << killed;
+  EXPECT_TRUE(fs::exists(tmp.path / live));
+  std::vector<std::string> left;
+  for (const auto& n : namesIn(tmp.path))
+    if (n.starts_with(".scene.partial-") && n != live) left.push_back(n);
+  EXPECT_TRUE(left.empty()) << left.front();
+}
+
 // A source that misbehaves: whatever it is, FrameSource::next() refuses
 // frames out of order, repeated, with a bad timestamp or of the wrong size,
 // naming the source and the frame.

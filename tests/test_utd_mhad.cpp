@@ -1,8 +1,12 @@
 // UTD-MHAD: the importer on the real files, and damaged files.
 #include <gtest/gtest.h>
+#include <matio.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "adhuc/sources/utd_mhad.hpp"
 #include "shared_data.hpp"
@@ -13,6 +17,18 @@ using namespace adhuc;
 
 namespace {
 const char* kDepth = "utd-mhad-a1-a13/Depth";
+
+// readDepthMat(p) refuses p with a DataError naming it and saying `expect`.
+void expectRefusedNaming(const fs::path& p, const std::string& expect) {
+  try {
+    utd::readDepthMat(p);
+    ADD_FAILURE() << "accepted";
+  } catch (const DataError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(p.string()), std::string::npos) << m;
+    EXPECT_NE(m.find(expect), std::string::npos) << m;
+  }
+}
 }  // namespace
 
 TEST(UtdMhad, FileNamesAndActions) {
@@ -76,16 +92,66 @@ TEST(UtdMhad, DamagedFilesAreErrorsNamingTheFile) {
     SCOPED_TRACE(c.name);
     const fs::path p = tmp.path / c.name;
     std::ofstream(p, std::ios::binary) << c.content;
-    try {
-      utd::readDepthMat(p);
-      ADD_FAILURE() << "accepted";
-    } catch (const DataError& e) {
-      const std::string m = e.what();
-      EXPECT_NE(m.find(p.string()), std::string::npos) << m;
-      EXPECT_NE(m.find(c.expect), std::string::npos) << m;
-    }
+    expectRefusedNaming(p, c.expect);
   }
   EXPECT_THROW(utd::readDepthMat(tmp.path / "absent.mat"), DataError);
+}
+
+namespace {
+
+// A d_depth of 240 x 320 x 1 written by matio, of the class, type and flags given.
+void writeMat(const fs::path& p, matio_classes cls, matio_types type, int flags) {
+  std::size_t dims[3] = {240, 320, 1};
+  const std::size_t n = 240 * 320;
+  std::vector<std::uint16_t> u16(n, 2000), u16im(n, 7);
+  std::vector<double> f64(n, 2000.0), f64im(n, 7.0);
+  std::vector<std::uint8_t> u8(n, 1);
+  void* re = type == MAT_T_UINT16 ? static_cast<void*>(u16.data())
+             : type == MAT_T_DOUBLE ? static_cast<void*>(f64.data())
+                                    : static_cast<void*>(u8.data());
+  void* im = type == MAT_T_UINT16 ? static_cast<void*>(u16im.data()) : f64im.data();
+  mat_complex_split_t z{re, im};
+  mat_t* mat = Mat_CreateVer(p.c_str(), nullptr, MAT_FT_MAT5);
+  ASSERT_NE(mat, nullptr);
+  matvar_t* var = Mat_VarCreate("d_depth", cls, type, 3, dims,
+                                (flags & MAT_F_COMPLEX) ? static_cast<void*>(&z) : re,
+                                flags | MAT_F_DONT_COPY_DATA);
+  ASSERT_NE(var, nullptr);
+  ASSERT_EQ(Mat_VarWrite(mat, var, MAT_COMPRESSION_NONE), 0);
+  Mat_VarFree(var);
+  Mat_Close(mat);
+}
+
+}  // namespace
+
+// A depth variable that is complex (its data would be matio's pair of
+// pointers, read as numbers past their end: a heap over-read) or not numeric
+// depth is refused, naming the file, before its data is read.
+TEST(UtdMhad, ComplexOrLogicalDepthIsRefusedNamingTheFile) {
+  TempDir tmp;
+  struct Case {
+    const char* name;
+    matio_classes cls;
+    matio_types type;
+    int flags;
+    const char* expect;
+  };
+  for (const Case& c : {Case{"complex_uint16.mat", MAT_C_UINT16, MAT_T_UINT16, MAT_F_COMPLEX,
+                             "d_depth: complex"},
+                        Case{"complex_double.mat", MAT_C_DOUBLE, MAT_T_DOUBLE, MAT_F_COMPLEX,
+                             "d_depth: complex"},
+                        Case{"logical.mat", MAT_C_UINT8, MAT_T_UINT8, MAT_F_LOGICAL,
+                             "expected uint16 depth"}}) {
+    SCOPED_TRACE(c.name);
+    const fs::path p = tmp.path / c.name;
+    writeMat(p, c.cls, c.type, c.flags);
+    expectRefusedNaming(p, c.expect);
+  }
+  // The same writer's real uint16 file is read.
+  writeMat(tmp.path / "real.mat", MAT_C_UINT16, MAT_T_UINT16, 0);
+  const auto frames = utd::readDepthMat(tmp.path / "real.mat");
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].at(10, 10), 2000);
 }
 
 // The whole shared folder: 415 sequences, 13 classes, the standard split.

@@ -54,7 +54,7 @@ cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "$@" >"$log" 2>&1 || fail 
 # The build's own progress ("[ 42%] Building ... foo.cpp") as one line that
 # updates in place on a terminal; elsewhere (a log, CI) a line every 10% or
 # every 30 s, whichever comes first. All of the build's output is in $log.
-echo "setup: building with $(nproc) jobs (a first build takes about 15 minutes on 2 cores)"
+echo "setup: building with $(nproc) jobs (a first build takes about 7 minutes on 2 cores)"
 last=-10
 said=$SECONDS
 set +e

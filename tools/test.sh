@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The whole test suite: set up and build, run every test (conformance under
 # each PoCL work-group method included), show the conformance verdict with the
-# device it ran on, every kernel under oclgrind, then build again with clang,
-# AddressSanitizer + UBSan, fuzz every reader and run the suite again there
-# (without the tests labelled "long", which ran in build/). Each step says how
-# long it took.
+# device it ran on, every kernel under oclgrind, fuzz every reader (a clang
+# tree), then build again with AddressSanitizer + UBSan and run the suite
+# again there.
+# Tests labelled "long" run only with ADHUC_TEST_LONG=1 (in build/). Each step
+# says how long it took.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="$(nproc)"
@@ -35,35 +36,62 @@ tools/setup.sh
 # not a skip (ADHUC_REQUIRE_OPENCL=0 to allow it).
 export ADHUC_REQUIRE_OPENCL="${ADHUC_REQUIRE_OPENCL:-1}"
 
-step "tests (build/)"
-ctest --test-dir build --output-on-failure -j"$jobs"
+# Tests labelled "long" take minutes each (docs/quality.md lists them): left
+# out unless ADHUC_TEST_LONG=1, and said so.
+long_tests=$(ctest --test-dir build -N -L long | sed -n 's/^Total Tests: //p')
+if [ "${ADHUC_TEST_LONG:-0}" = 1 ]; then
+  step "tests (build/), the $long_tests labelled long included"
+  ctest --test-dir build --output-on-failure -j"$jobs"
+else
+  step "tests (build/), without the $long_tests labelled long (ADHUC_TEST_LONG=1 tools/test.sh, or ctest --test-dir build -L long, runs them)"
+  ctest --test-dir build --output-on-failure -j"$jobs" -LE long
+fi
 
 step "adhuc conformance, per PoCL work-group method"
 # Debian 12's PoCL 3.1 knows loopvec and workitemrepl (not cbs, PoCL 4); a
 # method it does not know falls back to "auto" with a warning, which fails
-# this step so that a method is never claimed without having run.
+# this step so that a method is never claimed without having run. One process
+# per operation, as many at once as there are cores (PoCL compiles each
+# program afresh, POCL_KERNEL_CACHE=0, and full replication compiles slowly).
+mapfile -t operations < <(build/bin/adhuc conformance --list)
 for method in loopvec workitemrepl; do
   echo "-- POCL_WORK_GROUP_METHOD=$method"
-  out=$(POCL_WORK_GROUP_METHOD=$method POCL_FULL_REPLICATION_THRESHOLD=256 POCL_KERNEL_CACHE=0 \
-        build/bin/adhuc conformance --device opencl 2>&1) || { echo "$out"; exit 1; }
-  echo "$out"
-  if grep -q "Unknown work group generation method" <<<"$out"; then
-    echo "PoCL does not know POCL_WORK_GROUP_METHOD=$method" >&2
-    exit 1
-  fi
+  dir="build/conformance-$method"
+  rm -rf "$dir"
+  mkdir -p "$dir"
+  printf '%s\n' "${operations[@]}" |
+    POCL_WORK_GROUP_METHOD=$method POCL_FULL_REPLICATION_THRESHOLD=256 POCL_KERNEL_CACHE=0 \
+    xargs -P "$jobs" -I{} sh -c \
+      'build/bin/adhuc conformance --device opencl --operation "$1" >"$2/$1.out" 2>&1; echo $? >"$2/$1.rc"' \
+      _ {} "$dir"
+  failed=0
+  for op in "${operations[@]}"; do
+    if [ "$op" = "${operations[0]}" ]; then grep -E "^(reference|device|seed):" "$dir/$op.out" || true; fi
+    grep -E "^(PASS|FAIL|  FAIL)" "$dir/$op.out" || true
+    if [ "$(cat "$dir/$op.rc")" != 0 ]; then
+      echo "conformance of $op under $method failed ($dir/$op.out):" >&2
+      tail -n 20 "$dir/$op.out" >&2
+      failed=1
+    fi
+    if grep -q "Unknown work group generation method" "$dir/$op.out"; then
+      echo "PoCL does not know POCL_WORK_GROUP_METHOD=$method" >&2
+      failed=1
+    fi
+  done
+  ((failed == 0)) || exit 1
 done
 
 step "every OpenCL kernel under oclgrind (out-of-bounds accesses, data races, API errors)"
 tools/oclgrind.sh build
 
-# One clang tree for both: the tests and the fuzz programs, everything under
-# ASan + UBSan, the readers also with libFuzzer's coverage (ADHUC_FUZZ).
-step "the AddressSanitizer + UBSan build, with the fuzz programs (build-asan/, clang)"
-ADHUC_BUILD_DIR=build-asan CC=clang CXX=clang++ tools/setup.sh -DADHUC_SANITIZE=ON \
-  -DADHUC_FUZZ=ON -DADHUC_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+step "every reader fuzzed for 30 s (build-fuzz/: clang, libFuzzer, ASan + UBSan; docs/reliability.md)"
+tools/fuzz.sh 30
 
-step "every reader fuzzed for 30 s (libFuzzer, ASan + UBSan; docs/reliability.md)"
-ADHUC_FUZZ_BUILD_DIR=build-asan tools/fuzz.sh 30
+# The suite's own sanitizer tree is GCC's: clang's ASan + UBSan ran the suite
+# about twice as slowly here (docs/experiments/2026-12-20-ci-time.md).
+step "the AddressSanitizer + UBSan build (build-asan/)"
+ADHUC_BUILD_DIR=build-asan tools/setup.sh -DADHUC_SANITIZE=ON -DADHUC_BUILD_BENCH=OFF \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo
 
 step "tests under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)"
 # LeakSanitizer is on (ASan's default here), with suppressions for leaks

@@ -2,10 +2,12 @@
 #include "adhuc/sources/armi_dataset.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <stdio.h>  // renameat2
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -361,6 +363,27 @@ DatasetSummary check(const fs::path& root) {
 
 // ---- writer ------------------------------------------------------------------
 
+namespace {
+
+// Staging folders `PREFIX<pid>` in `parent` left by a writer whose process is
+// gone (killed with SIGKILL, or a crash): removed.
+void removeStaleStaging(const fs::path& parent, const std::string& prefix) {
+  std::error_code ec;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (!n.starts_with(prefix) || n.size() == prefix.size() || n.size() > prefix.size() + 9)
+      continue;
+    const std::string digits = n.substr(prefix.size());
+    if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const auto pid = static_cast<pid_t>(std::stol(digits));
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+    std::error_code rec;
+    fs::remove_all(it->path(), rec);
+  }
+}
+
+}  // namespace
+
 DatasetWriter::DatasetWriter(fs::path root, std::vector<std::string> activities)
     : root_(std::move(root)) {
   if (activities.empty()) throw InvalidArgument("dataset writer: no activities");
@@ -376,9 +399,11 @@ DatasetWriter::DatasetWriter(fs::path root, std::vector<std::string> activities)
   name += ".partial-";
   name += std::to_string(::getpid());
   staging_ = parent / name;
+  removeStaleStaging(parent, name.substr(0, name.size() - std::to_string(::getpid()).size()));
   fs::remove_all(staging_, ec);
   if (!fs::create_directories(staging_, ec))
     throw Error(staging_.string() + ": cannot create: " + ec.message());
+  stagingGuard_ = std::make_unique<StagingGuard>(staging_);
 }
 
 DatasetWriter::~DatasetWriter() {

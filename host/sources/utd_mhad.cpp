@@ -279,14 +279,24 @@ std::vector<Image<std::uint16_t>> readDepthMat(const fs::path& file) {
   if (rows != 240 || cols != 320 || n == 0 || n > 100000)
     throw DataError(where + ": d_depth: " + std::to_string(rows) + " x " + std::to_string(cols) +
                     " x " + std::to_string(n) + ", expected 240 x 320 x N");
+  // Everything matio says of the variable is checked before its data is read:
+  // a complex variable's data is a pair of pointers (mat_complex_split_t),
+  // not the numbers, and reading it as numbers reads past it.
   if (f.var->class_type != MAT_C_UINT16 && f.var->class_type != MAT_C_DOUBLE)
     throw DataError(where + ": d_depth: class " + std::to_string(int(f.var->class_type)) +
                     ", expected uint16 depth in mm");
+  if (f.var->isComplex)
+    throw DataError(where + ": d_depth: complex (it has an imaginary part), expected real "
+                            "uint16 depth in mm");
+  if (f.var->isLogical)
+    throw DataError(where + ": d_depth: logical, expected uint16 depth in mm");
   lastMatioMessage.clear();
   // matio reports a truncated zlib stream only through its log, so any message
   // while reading the data is a failure.
+  const std::size_t valueBytes = f.var->class_type == MAT_C_UINT16 ? 2 : 8;
   if (Mat_VarReadDataAll(f.mat, f.var) != 0 || !f.var->data || !lastMatioMessage.empty() ||
-      f.var->nbytes < rows * cols * n * std::size_t(f.var->data_size))
+      f.var->isComplex || std::size_t(f.var->data_size) != valueBytes ||
+      f.var->nbytes < rows * cols * n * valueBytes)
     throw DataError(where + ": d_depth: cannot read the data (truncated or damaged)" +
                     (lastMatioMessage.empty() ? "" : ": " + lastMatioMessage));
   std::vector<Image<std::uint16_t>> frames;

@@ -15,6 +15,15 @@ double parseReal(const std::string& option, const std::string& value);  // finit
 // included, so that the caller's parser names a missing item.
 std::vector<std::string> splitList(const std::string& value);
 
+// Before any work (tools/adhuc/arguments.cpp): a usage error (exit 64) for an
+// argument that is not UTF-8, naming it; and for an output (--out, -o, --json,
+// --video, --draw, ... and the last `positionalOutputs` positional arguments)
+// that resolves to one of the inputs (symlinks, "..", hard links), lies inside
+// an input folder, or is a folder holding an input.
+void checkArgumentsAreUtf8(const std::vector<std::string>& args);
+void refuseOutputsOverInputs(const std::string& command, const std::vector<std::string>& args,
+                             std::size_t positionalOutputs = 0);
+
 int cmdSim(const std::vector<std::string>& args);
 int cmdTrack(const std::vector<std::string>& args);
 int cmdEvalTracking(const std::vector<std::string>& args);

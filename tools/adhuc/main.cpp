@@ -1,4 +1,5 @@
 // adhuc: the engine's command-line program, built on the public API only.
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -371,30 +372,52 @@ int cmdImport(const Args& a) {
 
 }  // namespace
 
+namespace {
+
+int dispatch(const Args& a) {
+  if (a.command == "devices") return cmdDevices(a);
+  if (a.command == "conformance") return cmdConformance(a);
+  if (a.command == "dataset") return cmdDataset(a);
+  if (a.command == "import") return cmdImport(a);
+  if (a.command == "sim") return adhuc::cli::cmdSim(a.rest);
+  if (a.command == "track") return adhuc::cli::cmdTrack(a.rest);
+  if (a.command == "eval-tracking") return adhuc::cli::cmdEvalTracking(a.rest);
+  if (a.command == "train-rejector") return adhuc::cli::cmdTrainRejector(a.rest);
+  if (a.command == "train-baseline") return adhuc::cli::cmdTrainBaseline(a.rest);
+  if (a.command == "features") return adhuc::cli::cmdFeatures(a.rest, selection(a));
+  if (a.command == "train") return adhuc::cli::cmdTrain(a.rest, selection(a));
+  if (a.command == "eval") return adhuc::cli::cmdEval(a.rest, selection(a));
+  if (a.command == "compare") return adhuc::cli::cmdCompare(a.rest, selection(a));
+  if (a.command == "paired") return adhuc::cli::cmdPaired(a.rest);
+  if (a.command == "run") return adhuc::cli::cmdRun(a.rest, selection(a));
+  if (a.command == "demo") return adhuc::cli::cmdDemo(a.rest, selection(a));
+  if (a.command == "version") {
+    std::cout << "adhuc " << adhuc::kVersionString << "\n";
+    return 0;
+  }
+  usageError("unknown command '" + a.command + "'");
+}
+
+// What a command wrote to standard output must have reached it: a full disk or
+// a closed pipe is an error (exit 1), not a silent loss.
+int checkedStdout(const std::string& command, int rc) {
+  std::cout.flush();
+  if (std::cout.good() && std::fflush(stdout) == 0 && !std::ferror(stdout)) return rc;
+  const int err = errno;
+  std::cerr << "adhuc " << command << ": writing to standard output failed"
+            << (err ? std::string(" (") + std::strerror(err) + ")" : std::string()) << "\n";
+  return rc == 0 ? 1 : rc;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  adhuc::removeStagingOnInterrupt();  // an interrupted writer leaves no staging behind
+  adhuc::cli::checkArgumentsAreUtf8(std::vector<std::string>(argv + 1, argv + argc));
   const Args a = parseArgs(argc, argv);
   try {
-    if (a.command == "devices") return cmdDevices(a);
-    if (a.command == "conformance") return cmdConformance(a);
-    if (a.command == "dataset") return cmdDataset(a);
-    if (a.command == "import") return cmdImport(a);
-    if (a.command == "sim") return adhuc::cli::cmdSim(a.rest);
-    if (a.command == "track") return adhuc::cli::cmdTrack(a.rest);
-    if (a.command == "eval-tracking") return adhuc::cli::cmdEvalTracking(a.rest);
-    if (a.command == "train-rejector") return adhuc::cli::cmdTrainRejector(a.rest);
-    if (a.command == "train-baseline") return adhuc::cli::cmdTrainBaseline(a.rest);
-    if (a.command == "features") return adhuc::cli::cmdFeatures(a.rest, selection(a));
-    if (a.command == "train") return adhuc::cli::cmdTrain(a.rest, selection(a));
-    if (a.command == "eval") return adhuc::cli::cmdEval(a.rest, selection(a));
-    if (a.command == "compare") return adhuc::cli::cmdCompare(a.rest, selection(a));
-    if (a.command == "paired") return adhuc::cli::cmdPaired(a.rest);
-    if (a.command == "run") return adhuc::cli::cmdRun(a.rest, selection(a));
-    if (a.command == "demo") return adhuc::cli::cmdDemo(a.rest, selection(a));
-    if (a.command == "version") {
-      std::cout << "adhuc " << adhuc::kVersionString << "\n";
-      return 0;
-    }
-    usageError("unknown command '" + a.command + "'");
+    adhuc::cli::refuseOutputsOverInputs(a.command, a.rest, a.command == "import" ? 1 : 0);
+    return checkedStdout(a.command, dispatch(a));
   } catch (const adhuc::DeviceNotFound& e) {
     std::cerr << "adhuc " << a.command << ": " << e.what() << "\n";
     return 2;

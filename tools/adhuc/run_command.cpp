@@ -64,6 +64,7 @@ struct RunOptions {
   double paceHz = 0;              // --pace: play the source live at this rate
   std::size_t queue = 4;          // --queue: FrameFeed::Parameters::capacity
   double statsEveryS = 10.0;      // --stats-every
+  bool progress = false;          // a line on stderr every 100 frames (demo)
   std::int64_t totalFrames = -1;  // --total-frames
   int threads = 1;                // --threads: PipelineParameters::threads
   PipelineOptions pipeline;
@@ -222,6 +223,9 @@ cv::Mat annotated(const RgbdFrame& frame, const FrameResult& r) {
 class RunWriter {
  public:
   explicit RunWriter(const RunOptions& o) : o_(o) {
+    std::error_code ec;
+    if (!o.video.empty() && fs::is_directory(o.video, ec))
+      throw InvalidArgument("--video " + o.video + ": is a folder; give the video's file name");
     if (!o.draw.empty()) fs::create_directories(o.draw);
     // --json: written as it goes (a live run may last for days), and in
     // place only when the run ends well.
@@ -244,6 +248,7 @@ class RunWriter {
     }
     if (o_.video.empty()) return;
     if (!video_.isOpened()) {
+      videoStaging_.emplace(partialVideo());
       video_.open(partialVideo().string(), cv::CAP_OPENCV_MJPEG,
                   cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
                   frame.camera.fps > 0 ? frame.camera.fps : 30.0, img.size());
@@ -254,10 +259,25 @@ class RunWriter {
   void commit() {
     if (video_.isOpened()) {
       video_.release();
-      fs::rename(partialVideo(), o_.video);  // the finished video appears at once
+      std::error_code ec;
+      fs::rename(partialVideo(), o_.video, ec);  // the finished video appears at once
+      if (ec) {
+        fs::remove(partialVideo(), ec);
+        throw Error(o_.video + ": cannot write the video (" + ec.message() + ")");
+      }
+      videoStaging_.reset();
     }
     if (json_) json_->commit();
   }
+  // A run that ends with an error leaves no partial video behind.
+  ~RunWriter() {
+    if (!videoStaging_) return;
+    if (video_.isOpened()) video_.release();
+    std::error_code ec;
+    fs::remove(partialVideo(), ec);
+  }
+  RunWriter(const RunWriter&) = delete;
+  RunWriter& operator=(const RunWriter&) = delete;
 
  private:
   fs::path partialVideo() const {
@@ -267,6 +287,7 @@ class RunWriter {
   const RunOptions& o_;
   std::optional<AtomicFileWriter> json_;
   cv::VideoWriter video_;
+  std::optional<StagingGuard> videoStaging_;  // removed on SIGINT/SIGTERM/SIGHUP too
 };
 
 // The frame feed's parameters: a live source (a sensor, or --pace) is one
@@ -330,6 +351,7 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
   std::size_t current = 0, people = 0;  // people: the tracks of the last frame
   // The frames in flight (threads = 2): their arrival and sequence.
   std::deque<std::pair<std::chrono::steady_clock::time_point, std::size_t>> inFlight;
+  const auto started = std::chrono::steady_clock::now();
   auto emit = [&](std::optional<FrameResult> r) {
     if (!r) return;
     const auto [arrived, s] = inFlight.front();
@@ -344,6 +366,9 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
     stats.frame(latencyMs, r->ms.totalMs(), r->features.size());
     people = r->people.size();
     stats.maybeWrite(feed, people);
+    if (o.progress && frames % 100 == 0)
+      std::cerr << "run: " << frames << " frames (" << std::lround(msSince(started) / 1000.0)
+                << " s)\n";
   };
   while (auto arrival = feed.next()) {
     const std::size_t s = arrival->sequence;
@@ -414,6 +439,7 @@ int cmdDemo(const std::vector<std::string>& args, const DeviceSelection& device)
   o.video = "adhuc_demo.avi";
   o.jsonOut = "adhuc_demo.jsonl";
   o.pipeline.maxFrames = 600;  // 20 s
+  o.progress = true;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if ((a == "--model" || a == "--video" || a == "--source" || a == "--json") &&

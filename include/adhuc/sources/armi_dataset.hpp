@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "adhuc/files.hpp"
 #include "adhuc/frame.hpp"
 #include "adhuc/sources/frame_source.hpp"
 
@@ -131,6 +132,7 @@ class DatasetWriter {
   std::optional<bool> color_;
   int pngCompression_ = 3;
   bool committed_ = false;
+  std::unique_ptr<StagingGuard> stagingGuard_;  // removed on SIGINT/SIGTERM/SIGHUP
 };
 
 }  // namespace adhuc::armi

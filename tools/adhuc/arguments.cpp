@@ -1,0 +1,114 @@
+// Checks of the whole command line made before any command starts its work:
+// every argument is UTF-8 text, and no output names one of the inputs.
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+
+namespace adhuc::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+bool isUtf8(const std::string& s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (n == 0 || i + n > s.size()) return false;
+    for (std::size_t k = 1; k < n; ++k)
+      if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return false;
+    if (n == 2 && c < 0xC2) return false;  // overlong
+    i += n;
+  }
+  return true;
+}
+
+std::string escaped(const std::string& s) {
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (unsigned char c : s)
+    if (c >= 0x20 && c < 0x7f) {
+      out += char(c);
+    } else {
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  return out;
+}
+
+// The options whose value is a file or folder the command writes.
+const std::set<std::string>& outputOptions() {
+  static const std::set<std::string> o{"--out",    "-o",      "--json",          "--video",
+                                       "--draw",   "--chart", "--confusion",     "--false-reports",
+                                       "--births", "--stats", "--preview"};
+  return o;
+}
+
+// p made absolute and normal, with symlinks resolved as far as it exists.
+fs::path resolved(const fs::path& p) {
+  std::error_code ec;
+  fs::path r = fs::weakly_canonical(fs::absolute(p, ec), ec);
+  return ec ? fs::absolute(p).lexically_normal() : r;
+}
+
+bool inside(const fs::path& p, const fs::path& dir) {
+  const auto rel = p.lexically_relative(dir);
+  return !rel.empty() && *rel.begin() != "..";
+}
+
+}  // namespace
+
+void checkArgumentsAreUtf8(const std::vector<std::string>& args) {
+  for (std::size_t i = 0; i < args.size(); ++i)
+    if (!isUtf8(args[i]))
+      usageError("argument " + std::to_string(i + 1) + " ('" + escaped(args[i]) +
+                 "') is not UTF-8: the engine writes the paths it is given into its JSON "
+                 "outputs, which are UTF-8 text; give the file a UTF-8 name (or a link with one)");
+}
+
+void refuseOutputsOverInputs(const std::string& command, const std::vector<std::string>& args,
+                             std::size_t positionalOutputs) {
+  std::vector<std::pair<std::string, std::string>> outputs;  // (what, path)
+  std::vector<std::string> inputs, positional;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (outputOptions().count(args[i]) && i + 1 < args.size()) {
+      outputs.emplace_back(args[i], args[i + 1]);
+      ++i;
+    } else if (!args[i].starts_with("-") || args[i] == "-") {
+      positional.push_back(args[i]);
+    } else if (i + 1 < args.size() && !args[i + 1].starts_with("-")) {
+      inputs.push_back(args[++i]);  // an option's value: an input if it names a file
+    }
+  }
+  // `import utd-mhad DEPTH OUT`: the last positional arguments are outputs.
+  for (std::size_t k = 0; k < positionalOutputs && !positional.empty(); ++k) {
+    outputs.emplace_back("the output folder", positional.back());
+    positional.pop_back();
+  }
+  inputs.insert(inputs.end(), positional.begin(), positional.end());
+  for (const auto& [what, out] : outputs) {
+    if (out.empty() || out == "-") continue;
+    const fs::path o = resolved(out);
+    for (const auto& in : inputs) {
+      std::error_code ec;
+      if (in.empty() || !fs::exists(in, ec)) continue;  // sim:..., a number, a name
+      const fs::path i = resolved(in);
+      const bool same = fs::exists(out, ec) && fs::equivalent(out, in, ec);
+      if (same || o == i)
+        usageError(command + ": " + what + " '" + out + "' is the input '" + in +
+                   "': refusing to overwrite it (name another file)");
+      if (fs::is_directory(in, ec) && inside(o, i))
+        usageError(command + ": " + what + " '" + out + "' lies inside the input '" + in +
+                   "': refusing to write into it (name a file outside it)");
+      if (fs::is_directory(out, ec) && inside(i, o) && what != "--draw")
+        usageError(command + ": " + what + " '" + out + "' holds the input '" + in +
+                   "': refusing to replace it (name another folder)");
+    }
+  }
+}
+
+}  // namespace adhuc::cli
