@@ -394,12 +394,9 @@ DatasetWriter::DatasetWriter(fs::path root, std::vector<std::string> activities)
   const fs::path parent = root_.has_parent_path() ? root_.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
   // A hidden sibling on the same file system, so that commit() can rename it.
-  std::string name = root_.filename().string();
-  name.insert(name.begin(), '.');
-  name += ".partial-";
-  name += std::to_string(::getpid());
-  staging_ = parent / name;
-  removeStaleStaging(parent, name.substr(0, name.size() - std::to_string(::getpid()).size()));
+  const std::string prefix = "." + root_.filename().string() + ".partial-";
+  staging_ = parent / (prefix + std::to_string(::getpid()));
+  removeStaleStaging(parent, prefix);
   fs::remove_all(staging_, ec);
   if (!fs::create_directories(staging_, ec))
     throw Error(staging_.string() + ": cannot create: " + ec.message());
