@@ -2,6 +2,8 @@ find_package(benchmark REQUIRED)
 
 add_executable(adhuc_bench_kernels bench_spatial_filter.cpp)
 target_link_libraries(adhuc_bench_kernels PRIVATE adhuc::adhuc benchmark::benchmark)
+# OpenCV's GaussianBlur rows: what users would pick instead (docs/benchmarks.md).
+target_link_libraries(adhuc_bench_kernels PRIVATE opencv_core opencv_imgproc)
 target_include_directories(adhuc_bench_kernels PRIVATE ${PROJECT_SOURCE_DIR}/host)
 adhuc_project_options(adhuc_bench_kernels)
 set_target_properties(adhuc_bench_kernels PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -2,11 +2,17 @@
 // 640x480, beside a plain memory copy of the same traffic measured in the same
 // run: the physical limit for a kernel that must read and write that much.
 // Each backend's result is checked against the reference before it is timed.
+// Beside them, OpenCV's GaussianBlur on the same region (CPU and UMat).
 // Run: build/bin/adhuc_bench_kernels  (docs/benchmarks.md)
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <cstring>
 #include <memory>
+#include <opencv2/core.hpp>
+#include <opencv2/core/ocl.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
 #include <vector>
 
 #include "adhuc/backend.hpp"
@@ -89,6 +95,53 @@ void BM_MemoryCopy_SameTraffic(benchmark::State& state) {
   state.SetLabel(kShapes[shape].name);
 }
 
+// What a user would pick instead: OpenCV's GaussianBlur with the same sigma
+// on the same region of a float frame (the filter's eq. 1 without the
+// pass-through), on the CPU (OpenCV's own threads, cv::getNumThreads()) and
+// through its OpenCL path (cv::UMat: upload, blur, download, as the engine's
+// call does). Not the same operation byte for byte: the comparison users make.
+cv::Mat floatFrame() {
+  cv::Mat m(480, 640, CV_32F);
+  cv::randu(m, 0.0f, 4.0f);
+  return m;
+}
+
+cv::Rect cvRegion(int shape) {
+  const Rect& r = kShapes[shape].region;
+  return {r.x, r.y, r.width, r.height};
+}
+
+void openCvCounters(benchmark::State& state, int shape, const char* path) {
+  state.SetItemsProcessed(state.iterations() * kShapes[shape].region.area());
+  state.SetLabel(std::string(kShapes[shape].name) + ", OpenCV " + CV_VERSION + " " + path +
+                 ", sigma 5");
+}
+
+void BM_OpenCvGaussianBlur_Cpu(benchmark::State& state) {
+  const int shape = int(state.range(0));
+  const cv::Mat frame = floatFrame();
+  cv::Mat out;
+  for (auto _ : state) {
+    cv::GaussianBlur(frame(cvRegion(shape)), out, cv::Size(0, 0), 5.0, 5.0, cv::BORDER_REPLICATE);
+    benchmark::DoNotOptimize(out.data);
+  }
+  openCvCounters(state, shape, ("CPU, " + std::to_string(cv::getNumThreads()) + " threads").c_str());
+}
+
+void BM_OpenCvGaussianBlur_OpenCl(benchmark::State& state) {
+  const int shape = int(state.range(0));
+  const cv::Mat frame = floatFrame();
+  cv::Mat back;
+  for (auto _ : state) {
+    cv::UMat in, out;
+    frame(cvRegion(shape)).copyTo(in);
+    cv::GaussianBlur(in, out, cv::Size(0, 0), 5.0, 5.0, cv::BORDER_REPLICATE);
+    out.copyTo(back);
+    benchmark::DoNotOptimize(back.data);
+  }
+  openCvCounters(state, shape, ("OpenCL (UMat) on " + cv::ocl::Device::getDefault().name()).c_str());
+}
+
 }  // namespace
 
 // Argument: 0 = whole frame, 1 = person region. Wall time throughout: PoCL
@@ -100,4 +153,23 @@ BENCHMARK(BM_SpatialFilter_CpuReference)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_SpatialFilter_OpenCl)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_MAIN();
+BENCHMARK(BM_OpenCvGaussianBlur_Cpu)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// OpenCV's OpenCL row only where OpenCV finds an OpenCL device (said on
+// stderr otherwise): a missing optional path is not a failed self-check.
+int main(int argc, char** argv) {
+  cv::ocl::setUseOpenCL(true);
+  if (cv::ocl::haveOpenCL() && cv::ocl::useOpenCL())
+    benchmark::RegisterBenchmark("BM_OpenCvGaussianBlur_OpenCl", BM_OpenCvGaussianBlur_OpenCl)
+        ->Arg(0)
+        ->Arg(1)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  else
+    std::fprintf(stderr, "adhuc_bench_kernels: OpenCV sees no OpenCL device: no UMat rows\n");
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -24,6 +24,10 @@ foreach(t IN LISTS ADHUC_FUZZ_TARGETS)
   adhuc_project_options(adhuc_fuzz_${t})
   set_target_properties(adhuc_fuzz_${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endforeach()
+# MAT files get a structure-aware mutator (the complex flag lies inside a zlib
+# stream, out of reach of byte mutation).
+target_sources(adhuc_fuzz_utd_mat PRIVATE mat_mutator.cpp)
+target_link_libraries(adhuc_fuzz_utd_mat PRIVATE ZLIB::ZLIB)
 
 add_executable(adhuc_fuzz_seeds seeds.cpp)
 # pcl_io and pcl_common only: pcl_ml carries its own LIBSVM (tests/CMakeLists.txt).

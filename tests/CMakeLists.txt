@@ -15,6 +15,7 @@ add_executable(adhuc_tests
   test_device_selection.cpp
   test_conformance_harness.cpp
   test_cli.cpp
+  test_cli_outputs.cpp
   test_armi_dataset.cpp
   test_utd_mhad.cpp
   test_pcd_sources.cpp
@@ -45,7 +46,7 @@ target_link_libraries(adhuc_tests PRIVATE pcl_io pcl_common)
 target_compile_definitions(adhuc_tests PRIVATE ${PCL_DEFINITIONS})
 # OpenCV's JPEG encoder makes the JPEG frames the .oni check walks (test_oni_check.cpp);
 # matio writes the MAT variants the UTD-MHAD reader must refuse (test_utd_mhad.cpp).
-target_link_libraries(adhuc_tests PRIVATE opencv_core opencv_imgcodecs PkgConfig::MATIO)
+target_link_libraries(adhuc_tests PRIVATE opencv_core opencv_imgcodecs PkgConfig::MATIO ZLIB::ZLIB)
 target_compile_definitions(adhuc_tests PRIVATE
   ADHUC_CLI_PATH="$<TARGET_FILE:adhuc_cli>"
   ADHUC_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

@@ -51,6 +51,7 @@ void writeSample(const fs::path& root, std::uint32_t seed = 1) {
   CameraIntrinsics cam;
   cam.width = 40;
   cam.height = 30;
+  cam.cx = 19.5, cam.cy = 14.5;  // a real camera's principal point: inside the image
   DatasetWriter w(root, kActivities);
   w.beginSequence("s0001", Split::Train, cam);
   for (int i = 0; i < 4; ++i) w.writeFrame(makeFrame(cam, i, true, rng));
@@ -101,6 +102,7 @@ TEST(ArmiDataset, WriteThenReadIsIdentical) {
   CameraIntrinsics cam;
   cam.width = 40;
   cam.height = 30;
+  cam.cx = 19.5, cam.cy = 14.5;  // a real camera's principal point: inside the image
   EXPECT_EQ(s1.camera(), cam);
   for (int i = 0; i < 4; ++i) {
     const RgbdFrame expect = makeFrame(cam, i, true, rng);
@@ -182,7 +184,8 @@ TEST(ArmiDataset, DefectsAreErrorsNamingTheFileAndField) {
          fs::copy_file(r / "s0001/rgb/000000.png", r / "s0001/depth/000003.png",
                        fs::copy_options::overwrite_existing);
        },
-       "s0001/depth/000003.png: is 8-bit 3-channel, expected 16-bit 1-channel"},
+       "s0001/depth/000003.png: is 8-bit RGB (decoded as 8-bit 3-channel), expected 16-bit "
+       "grayscale"},
       {"missing frame", [](const fs::path& r) { fs::remove(r / "s0002/depth/000001.png"); },
        "s0002/depth/000001.png: missing"},
       {"missing rgb frame", [](const fs::path& r) { fs::remove(r / "s0001/rgb/000003.png"); },
@@ -273,6 +276,7 @@ TEST(ArmiDatasetWriter, AnUncommittedWriteLeavesThePreviousDatasetIntact) {
     CameraIntrinsics cam;
     cam.width = 40;
     cam.height = 30;
+    cam.cx = 19.5, cam.cy = 14.5;
     std::mt19937 rng(9);
     w.beginSequence("s0001", Split::Train, cam);
     w.writeFrame(makeFrame(cam, 0, true, rng));
@@ -299,6 +303,7 @@ TEST(ArmiDatasetWriter, RejectsMisuseNamingSequenceAndFrame) {
   CameraIntrinsics cam;
   cam.width = 40;
   cam.height = 30;
+  cam.cx = 19.5, cam.cy = 14.5;  // a real camera's principal point: inside the image
   EXPECT_THROW(w.beginSequence("../escape", std::nullopt, cam), InvalidArgument);
   w.beginSequence("s1", std::nullopt, cam);
   RgbdFrame f;

@@ -8,11 +8,13 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <opencv2/imgcodecs.hpp>
 #include <thread>
 
 #include "adhuc/backend.hpp"
@@ -90,6 +92,7 @@ TEST(FullDisk, ADatasetWriteLeavesThePreviousDataset) {
   CameraIntrinsics cam;
   cam.width = 64;
   cam.height = 48;
+  cam.cx = 31.5, cam.cy = 23.5;
   auto write = [&](float depth) {
     armi::DatasetWriter w(root, activities);
     w.setPngCompression(0);  // 6 KB per depth frame: the 4 KB limit is hit inside a frame
@@ -186,8 +189,8 @@ pid_t startSim(const fs::path& out) {
   if (pid == 0) {
     ::freopen("/dev/null", "w", stdout);
     ::freopen("/dev/null", "w", stderr);
-    ::execl(ADHUC_CLI_PATH, "adhuc", "sim", "--preset", "easy", "--seed", "3", "--out",
-            out.c_str(), static_cast<char*>(nullptr));
+    ::execl(ADHUC_CLI_PATH, "adhuc", "sim", "--preset", "easy", "--seed", "3", "--out", out.c_str(),
+            static_cast<char*>(nullptr));
     ::_exit(127);
   }
   return pid;
@@ -279,6 +282,7 @@ ScriptedSource scripted(const std::vector<std::int64_t>& indices) {
   ScriptedSource s;
   s.cam.width = 8;
   s.cam.height = 6;
+  s.cam.cx = 3.5, s.cam.cy = 2.5;
   for (auto i : indices) {
     RgbdFrame f;
     f.index = i;
@@ -359,7 +363,13 @@ TEST(HostileInput, ImpossibleIntrinsicsNameTheField) {
         Case{"\"width\": 640", "\"width\": 1e9", "width: expected an integer in [1"},
         Case{"\"depth_scale\": 0.001", "\"depth_scale\": 0", "depth_scale"},
         Case{"\"fps\": 30", "\"fps\": \"30\"", "fps: expected a number"},
-        Case{"\"cx\": 319.5", "\"cx\": 1e999", "not valid JSON"}}) {
+        Case{"\"cx\": 319.5", "\"cx\": 1e999", "not valid JSON"},
+        // Finite and positive, but no camera's (a typo, a unit slip).
+        Case{"\"cx\": 319.5", "\"cx\": 31950", "cx: is 31950"},
+        Case{"\"fx\": 525", "\"fx\": 0.001", "fx: is 0.001"},
+        Case{"\"fy\": 525", "\"fy\": 5250", "fy: is 5250"},
+        Case{"\"fps\": 30", "\"fps\": 30000", "fps: is 30000"},
+        Case{"\"depth_scale\": 0.001", "\"depth_scale\": 1000", "depth_scale: is 1000"}}) {
     SCOPED_TRACE(c.to);
     std::string text = good;
     text.replace(text.find(c.from), c.from.size(), c.to);
@@ -380,6 +390,7 @@ TEST(HostileInput, APngDeclaringAHugeSizeIsRefusedBeforeDecoding) {
   CameraIntrinsics cam;
   cam.width = 8;
   cam.height = 6;
+  cam.cx = 3.5, cam.cy = 2.5;
   {
     armi::DatasetWriter w(root, {"wave"});
     w.beginSequence("s", std::nullopt, cam);
@@ -401,6 +412,50 @@ TEST(HostileInput, APngDeclaringAHugeSizeIsRefusedBeforeDecoding) {
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("is 100000x100000, camera.json says 8x6"),
               std::string::npos)
+        << e.what();
+  }
+}
+
+// A PNG whose pixels are not what the frame needs is described in the PNG's
+// own words (colour type, bit depth, a transparency chunk), not as the
+// decoder's channel count.
+TEST(HostileInput, APngWithTransparencyIsNamedAsSuch) {
+  TempDir tmp;
+  const fs::path root = tmp.path / "ds";
+  CameraIntrinsics cam;
+  cam.width = 8;
+  cam.height = 6;
+  cam.cx = 3.5, cam.cy = 2.5;
+  {
+    armi::DatasetWriter w(root, {"wave"});
+    w.beginSequence("s", std::nullopt, cam);
+    RgbdFrame f;
+    f.camera = cam;
+    f.depthM = Image<float>(8, 6, 1.0f);
+    w.writeFrame(f);
+    w.endSequence({});
+    w.commit();
+  }
+  // An 8-bit RGB PNG with a tRNS chunk (one transparent colour) after IHDR,
+  // as an editor might save a depth picture.
+  std::vector<unsigned char> enc;
+  ASSERT_TRUE(cv::imencode(".png", cv::Mat(6, 8, CV_8UC3, cv::Scalar(1, 2, 3)), enc));
+  std::string png(enc.begin(), enc.end());
+  const std::string body = std::string("tRNS") + std::string("\0\x01\0\x02\0\x03", 6);
+  const auto crc =
+      std::uint32_t(::crc32(0, reinterpret_cast<const Bytef*>(body.data()), uInt(body.size())));
+  std::string chunk = std::string("\0\0\0\x06", 4) + body;
+  for (int s = 24; s >= 0; s -= 8) chunk += char((crc >> s) & 0xff);
+  png.insert(33, chunk);  // signature 8 + IHDR 25
+  std::ofstream(root / "s/depth/000000.png", std::ios::binary | std::ios::trunc) << png;
+  try {
+    armi::SequenceSource(root / "s", {"wave"}).frame(0);
+    ADD_FAILURE() << "accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("is 8-bit RGB with a transparency (tRNS) chunk"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected 16-bit grayscale"), std::string::npos)
         << e.what();
   }
 }

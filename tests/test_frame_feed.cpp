@@ -26,6 +26,7 @@ struct CountingSource final : FrameSource {
       : first(first), count(count), failAt(failAt) {
     cam.width = 8;
     cam.height = 6;
+    cam.cx = 3.5, cam.cy = 2.5;
     cam.fps = 30;
   }
   std::string name() const override { return "counting"; }

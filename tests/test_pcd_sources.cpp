@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -253,4 +254,36 @@ TEST(PcdSource, MalformedCloudsAreErrorsNamingTheFile) {
       EXPECT_NE(m.find(expect), std::string::npos) << m;
     }
   }
+}
+
+// A cloud whose points are finite but cannot give the camera's intrinsics
+// (here every point on the optical axis) is told apart from one with too
+// few points: each message says which.
+TEST(PcdReader, PointsThatCannotGiveIntrinsicsAreNamedAsSuch) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("adhuc_pcd_intrinsics_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, int w, int h) {
+    std::ofstream out(dir / name);
+    out << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " << w
+        << "\nHEIGHT " << h << "\nPOINTS " << w * h << "\nDATA ascii\n";
+    for (int i = 0; i < w * h; ++i) out << "0 0 1.5\n";
+    return dir / name;
+  };
+  const std::pair<std::filesystem::path, std::string> cases[] = {
+      {write("on_axis.pcd", 20, 20), "its 400 finite points do not fit a pinhole camera along x"},
+      {write("few.pcd", 10, 5),
+       "50 finite points with z > 0; recovering the camera intrinsics "
+       "needs at least 100"}};
+  for (const auto& [file, expect] : cases) {
+    SCOPED_TRACE(file.string());
+    try {
+      pcd::readOrganizedPcd(file);
+      ADD_FAILURE() << "accepted";
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove_all(dir);
 }

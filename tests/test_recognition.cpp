@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -385,6 +386,64 @@ TEST(Representation, WholeFrameRepresentationsGetThePapersBaselineLocalizer) {
 }
 
 // Models written before the arrays were deflated still load, to the same model.
+// Every number of a model file in its range (a NaN or a huge value would
+// make scores NaN or infinite, and a NaN score the first activity's label):
+// refused at load naming the field; a model damaged in memory makes an
+// error, never a label.
+TEST(ActivityModelFile, NumbersOutOfRangeAreRefusedAndNoNanBecomesALabel) {
+  auto backend = makeCpuReferenceBackend();
+  const ActivityModel m = toyModel(*backend);
+  TempDir dir;
+  auto expectRefused = [&](const ActivityModel& bad, const std::string& needle) {
+    const auto file = dir.path / "bad.json";
+    bad.save(file);
+    try {
+      ActivityModel::load(file);
+      ADD_FAILURE() << "accepted: " << needle;
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    }
+  };
+  ActivityModel bad = m;
+  bad.trainingHistograms.at(3, 1) = std::numeric_limits<float>::quiet_NaN();
+  expectRefused(bad, "svm.training_histograms: instance 1, bin 3 is nan");
+  bad = m;
+  bad.trainingHistograms.at(0, 0) = 7.0f;
+  expectRefused(bad, "expected a fraction from 0 to 1");
+  bad = m;
+  bad.svms[1].rho = 1e300;
+  expectRefused(bad, "svm.one_vs_all[1].rho is");
+  bad = m;
+  bad.svms[0].coefficients[0] = -std::numeric_limits<double>::max();
+  expectRefused(bad, "svm.one_vs_all[0].coefficients[] is");
+  bad = m;
+  bad.gamma = 1e200;
+  expectRefused(bad, "svm.gamma is");
+  bad = m;
+  bad.crossValidationAccuracy = 2.0;
+  expectRefused(bad, "svm.cross_validation_accuracy is 2");
+  bad = m;
+  bad.activities = {"bend", "clap", "bend"};
+  expectRefused(bad, "activities[2] 'bend' is named twice");
+  bad = m;
+  bad.activities[1].clear();
+  expectRefused(bad, "activities[1] is empty");
+  // In memory, past the load's checks: an error naming the activity.
+  bad = m;
+  bad.svms[2].rho = std::numeric_limits<double>::quiet_NaN();
+  std::vector<int> labels;
+  const Image<float> test = toyHistograms(2, 3, labels, 7);
+  try {
+    bad.predict(*backend, test);
+    ADD_FAILURE() << "a NaN decision value gave labels";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("activity wave's decision value is not finite"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(ActivityModelFile, ReadsVersionOneFiles) {
   auto backend = makeCpuReferenceBackend();
   const ActivityModel m = toyModel(*backend);

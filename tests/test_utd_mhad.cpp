@@ -106,7 +106,7 @@ void writeMat(const fs::path& p, matio_classes cls, matio_types type, int flags)
   std::vector<std::uint16_t> u16(n, 2000), u16im(n, 7);
   std::vector<double> f64(n, 2000.0), f64im(n, 7.0);
   std::vector<std::uint8_t> u8(n, 1);
-  void* re = type == MAT_T_UINT16 ? static_cast<void*>(u16.data())
+  void* re = type == MAT_T_UINT16   ? static_cast<void*>(u16.data())
              : type == MAT_T_DOUBLE ? static_cast<void*>(f64.data())
                                     : static_cast<void*>(u8.data());
   void* im = type == MAT_T_UINT16 ? static_cast<void*>(u16im.data()) : f64im.data();
@@ -136,12 +136,10 @@ TEST(UtdMhad, ComplexOrLogicalDepthIsRefusedNamingTheFile) {
     int flags;
     const char* expect;
   };
-  for (const Case& c : {Case{"complex_uint16.mat", MAT_C_UINT16, MAT_T_UINT16, MAT_F_COMPLEX,
-                             "d_depth: complex"},
-                        Case{"complex_double.mat", MAT_C_DOUBLE, MAT_T_DOUBLE, MAT_F_COMPLEX,
-                             "d_depth: complex"},
-                        Case{"logical.mat", MAT_C_UINT8, MAT_T_UINT8, MAT_F_LOGICAL,
-                             "expected uint16 depth"}}) {
+  for (const Case& c :
+       {Case{"complex_uint16.mat", MAT_C_UINT16, MAT_T_UINT16, MAT_F_COMPLEX, "d_depth: complex"},
+        Case{"complex_double.mat", MAT_C_DOUBLE, MAT_T_DOUBLE, MAT_F_COMPLEX, "d_depth: complex"},
+        Case{"logical.mat", MAT_C_UINT8, MAT_T_UINT8, MAT_F_LOGICAL, "expected uint16 depth"}}) {
     SCOPED_TRACE(c.name);
     const fs::path p = tmp.path / c.name;
     writeMat(p, c.cls, c.type, c.flags);
@@ -152,6 +150,26 @@ TEST(UtdMhad, ComplexOrLogicalDepthIsRefusedNamingTheFile) {
   const auto frames = utd::readDepthMat(tmp.path / "real.mat");
   ASSERT_EQ(frames.size(), 1u);
   EXPECT_EQ(frames[0].at(10, 10), 2000);
+}
+
+// Two file names for one recording (a1 and a01): refused naming both files,
+// before anything is written.
+TEST(UtdMhad, TwoFilesOfOneSequenceAreRefusedNamingBoth) {
+  TempDir tmp;
+  const fs::path folder = tmp.path / "Depth";
+  fs::create_directories(folder);
+  writeMat(folder / "a1_s1_t1_depth.mat", MAT_C_UINT16, MAT_T_UINT16, 0);
+  writeMat(folder / "a01_s1_t1_depth.mat", MAT_C_UINT16, MAT_T_UINT16, 0);
+  try {
+    utd::importDataset(folder, tmp.path / "out");
+    ADD_FAILURE() << "accepted";
+  } catch (const DataError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("a01_s1_t1_depth.mat"), std::string::npos) << what;
+    EXPECT_NE(what.find("a1_s1_t1_depth.mat"), std::string::npos) << what;
+    EXPECT_NE(what.find("action 1, subject 1, trial 1"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(fs::exists(tmp.path / "out"));
 }
 
 // The whole shared folder: 415 sequences, 13 classes, the standard split.

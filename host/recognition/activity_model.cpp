@@ -197,6 +197,58 @@ std::vector<unsigned char> inflated(const std::string& text, std::size_t bytes,
 
 }  // namespace
 
+namespace {
+
+// |rho|, |coefficient|, gamma and C beyond this are no trained SVM's (a
+// trained coefficient is at most C, from a grid up to 1e4): with at most 10^7
+// support vectors and kernel values in [0, 1], every decision value stays
+// finite.
+constexpr double kLargestSvmValue = 1e12;
+
+double inRange(double v, double lo, double hi, const std::string& where, const std::string& name) {
+  if (!(v >= lo && v <= hi))  // NaN fails too
+    throw DataError(where + ": " + name + " is " + std::to_string(v) + ", expected a number from " +
+                    std::to_string(lo) + " to " + std::to_string(hi));
+  return v;
+}
+
+void checkActivities(const std::vector<std::string>& a, const std::string& where) {
+  if (a.size() < 2)
+    throw DataError(where + ": activities: " + std::to_string(a.size()) +
+                    " named, a model tells at least 2 apart");
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].empty()) throw DataError(where + ": activities[" + std::to_string(i) + "] is empty");
+    for (std::size_t j = 0; j < i; ++j)
+      if (a[i] == a[j])
+        throw DataError(where + ": activities[" + std::to_string(i) + "] '" + a[i] +
+                        "' is named twice");
+  }
+}
+
+// Bag-of-words histograms: each channel's bins are fractions of its
+// features, in [0, 1], summing to 1 (or 0 for an empty channel).
+void checkHistograms(const Image<float>& h, int channels, const std::string& where) {
+  const int perChannel = h.width() / std::max(channels, 1);
+  for (int i = 0; i < h.height(); ++i)
+    for (int c = 0; c < channels; ++c) {
+      double sum = 0;
+      for (int b = c * perChannel; b < (c + 1) * perChannel; ++b) {
+        const float v = h.at(b, i);
+        if (!(v >= 0.0f && v <= 1.0f))
+          throw DataError(where + ": svm.training_histograms: instance " + std::to_string(i) +
+                          ", bin " + std::to_string(b) + " is " + std::to_string(v) +
+                          ", expected a fraction from 0 to 1");
+        sum += double(v);
+      }
+      if (sum > 1.0 + 1e-3)
+        throw DataError(where + ": svm.training_histograms: instance " + std::to_string(i) +
+                        (channels > 1 ? ", channel " + std::to_string(c) : std::string()) +
+                        " sums to " + std::to_string(sum) + ", expected at most 1");
+    }
+}
+
+}  // namespace
+
 std::vector<float> ActivityModel::histogram(std::span<const int> words,
                                             std::span<const int> channels) const {
   return wordHistogram(words, channels, codebook.words.rows(), histogramChannels());
@@ -212,6 +264,12 @@ Image<double> ActivityModel::decisions(Backend& backend, const Image<float>& his
       double f = -s.rho;
       for (std::size_t j = 0; j < s.supportVectors.size(); ++j)
         f += s.coefficients[j] * double(k.at(s.supportVectors[j], i));
+      // A loaded model's checked ranges keep f finite; a NaN would make
+      // whichever activity came first the label, so it is an error instead.
+      if (!std::isfinite(f))
+        throw Error("model " + name + ": activity " + activities[a] +
+                    "'s decision value is not finite (" + std::to_string(f) +
+                    "): the model or the histogram is damaged");
       out.at(int(a), i) = f;
     }
   return out;
@@ -384,6 +442,7 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
     ActivityModel m;
     m.name = field(doc, "name", "").get<std::string>();
     m.activities = field(doc, "activities", "").get<std::vector<std::string>>();
+    checkActivities(m.activities, where);
     const json& f = field(doc, "features", "");
     // Absent in files written before representations were selectable: AdHuC.
     if (f.contains("representation")) {
@@ -491,9 +550,11 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
       m.codebook.words.addQuantized(row);
     }
     const json& s = field(doc, "svm", "");
-    m.gamma = field(s, "gamma", "svm.").get<double>();
-    m.c = field(s, "c", "svm.").get<double>();
-    m.crossValidationAccuracy = field(s, "cross_validation_accuracy", "svm.").get<double>();
+    m.gamma = inRange(field(s, "gamma", "svm.").get<double>(), 1e-12, kLargestSvmValue, where,
+                      "svm.gamma");
+    m.c = inRange(field(s, "c", "svm.").get<double>(), 1e-12, kLargestSvmValue, where, "svm.c");
+    m.crossValidationAccuracy = inRange(field(s, "cross_validation_accuracy", "svm.").get<double>(),
+                                        0.0, 1.0, where, "svm.cross_validation_accuracy");
     const int n = field(s, "training_instances", "svm.").get<int>();
     if (n < 1 || n > 10'000'000)
       throw DataError(where + ": svm.training_instances " + std::to_string(n) +
@@ -504,15 +565,20 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
         array(s, "svm.", "training_histograms_f32", std::size_t(n) * std::size_t(bins) * 4);
     m.trainingHistograms = Image<float>(bins, n);
     std::memcpy(m.trainingHistograms.data(), hist.data(), hist.size());
+    checkHistograms(m.trainingHistograms, m.histogramChannels(), where);
     const json& ova = field(s, "one_vs_all", "svm.");
     if (!ova.is_array() || ova.size() != m.activities.size())
       throw DataError(where + ": svm.one_vs_all needs one model per activity (" +
                       std::to_string(m.activities.size()) + ")");
     for (const auto& a : ova) {
       BinarySvm b;
-      b.rho = field(a, "rho", "svm.one_vs_all[].").get<double>();
-      b.supportVectors = field(a, "support_vectors", "svm.one_vs_all[].").get<std::vector<int>>();
-      b.coefficients = field(a, "coefficients", "svm.one_vs_all[].").get<std::vector<double>>();
+      const std::string at = "svm.one_vs_all[" + std::to_string(m.svms.size()) + "].";
+      b.rho = inRange(field(a, "rho", at).get<double>(), -kLargestSvmValue, kLargestSvmValue, where,
+                      at + "rho");
+      b.supportVectors = field(a, "support_vectors", at).get<std::vector<int>>();
+      b.coefficients = field(a, "coefficients", at).get<std::vector<double>>();
+      for (const double v : b.coefficients)
+        inRange(v, -kLargestSvmValue, kLargestSvmValue, where, at + "coefficients[]");
       if (b.supportVectors.size() != b.coefficients.size())
         throw DataError(where +
                         ": svm.one_vs_all[]: support vectors and coefficients differ in number");
@@ -521,8 +587,6 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
           throw DataError(where + ": svm.one_vs_all[]: support vector index out of range");
       m.svms.push_back(std::move(b));
     }
-    if (!std::isfinite(m.gamma) || !(m.gamma > 0))
-      throw DataError(where + ": svm.gamma must be positive");
     return m;
   } catch (const DataError&) {
     throw;

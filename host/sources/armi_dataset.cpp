@@ -37,6 +37,22 @@ void CameraIntrinsics::validate(const std::string& where) const {
     if (!(v > 0) || !std::isfinite(v)) bad(name, "must be positive and finite");
   if (!std::isfinite(cx)) bad("cx", "must be finite");
   if (!std::isfinite(cy)) bad("cy", "must be finite");
+  // The ranges of a real camera (docs/formats.md, camera.json), so that a
+  // typo cannot turn every point into nonsense far away.
+  auto range = [&](const char* name, double v, double lo, double hi, const std::string& why) {
+    if (!(v >= lo && v <= hi))
+      bad(name, "is " + std::to_string(v) + ", expected " + std::to_string(lo) + " to " +
+                    std::to_string(hi) + " (" + why + ")");
+  };
+  range("fps", fps, 0.1, 1000, "frames per second");
+  range("fx", fx, 0.05 * width, 100.0 * width, "a field of view from 0.6 to 169 degrees");
+  range("fy", fy, 0.05 * height, 100.0 * height, "a field of view from 0.6 to 169 degrees");
+  range("fy", fy, 0.5 * fx, 2.0 * fx, "pixels at most twice as tall as wide");
+  // (A cropped image's principal point may lie outside it, not further.)
+  range("cx", cx, -double(width), 2.0 * width, "the principal point within a width of the image");
+  range("cy", cy, -double(height), 2.0 * height,
+        "the principal point within a height of the image");
+  range("depth_scale", depthScale, 1e-6, 1.0, "metres per stored unit: 0.001 for millimetres");
 }
 
 }  // namespace adhuc
@@ -87,6 +103,29 @@ std::int64_t countFrames(const fs::path& dir) {
   return std::int64_t(numbers.size());
 }
 
+// The PNG's own words for its pixels (IHDR's bit depth and colour type, and
+// whether a tRNS chunk before the image data adds transparency), so that a
+// refused file is described as the user's tools describe it.
+std::string pngPixels(const std::string& bytes,
+                      std::uint32_t (*be32)(const std::string&, std::size_t)) {
+  const int bits = std::uint8_t(bytes[24]), type = std::uint8_t(bytes[25]);
+  const char* kind = type == 0   ? "grayscale"
+                     : type == 2 ? "RGB"
+                     : type == 3 ? "palette"
+                     : type == 4 ? "grayscale + alpha"
+                     : type == 6 ? "RGBA"
+                                 : "unknown-colour-type";
+  bool trns = false;
+  for (std::size_t at = 8; at + 8 <= bytes.size();) {
+    const std::uint32_t len = be32(bytes, at);
+    const std::string chunk = bytes.substr(at + 4, 4);
+    if (chunk == "tRNS") trns = true;
+    if (chunk == "IDAT" || chunk == "IEND" || len > bytes.size()) break;
+    at += 12 + std::size_t(len);
+  }
+  return std::to_string(bits) + "-bit " + kind + (trns ? " with a transparency (tRNS) chunk" : "");
+}
+
 cv::Mat readPng(const fs::path& path, int expectedType, const CameraIntrinsics& cam) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw DataError(path.string() + ": missing");
@@ -97,13 +136,12 @@ cv::Mat readPng(const fs::path& path, int expectedType, const CameraIntrinsics& 
   // The size in the IHDR chunk (which must come first) before decoding: a
   // few hundred bytes can declare 2^31 x 2^31 pixels, and the decoder would
   // try to allocate them.
-  auto be32 = [&](std::size_t at) {
-    return std::uint32_t(std::uint8_t(bytes[at])) << 24 |
-           std::uint32_t(std::uint8_t(bytes[at + 1])) << 16 |
-           std::uint32_t(std::uint8_t(bytes[at + 2])) << 8 |
-           std::uint32_t(std::uint8_t(bytes[at + 3]));
+  static constexpr auto be32of = [](const std::string& b, std::size_t at) {
+    return std::uint32_t(std::uint8_t(b[at])) << 24 | std::uint32_t(std::uint8_t(b[at + 1])) << 16 |
+           std::uint32_t(std::uint8_t(b[at + 2])) << 8 | std::uint32_t(std::uint8_t(b[at + 3]));
   };
-  if (bytes.size() < 24 || bytes.compare(12, 4, "IHDR") != 0)
+  auto be32 = [&](std::size_t at) { return be32of(bytes, at); };
+  if (bytes.size() < 26 || bytes.compare(12, 4, "IHDR") != 0)
     throw DataError(path.string() + ": not a PNG file (no IHDR chunk first)");
   if (be32(16) != std::uint32_t(cam.width) || be32(20) != std::uint32_t(cam.height))
     throw DataError(path.string() + ": is " + std::to_string(be32(16)) + "x" +
@@ -124,8 +162,10 @@ cv::Mat readPng(const fs::path& path, int expectedType, const CameraIntrinsics& 
     return std::string(bits) + " " + std::to_string(ch) + "-channel";
   };
   if (img.type() != expectedType)
-    throw DataError(path.string() + ": is " + describe(img.type()) + ", expected " +
-                    describe(expectedType));
+    throw DataError(path.string() + ": is " + pngPixels(bytes, be32of) + " (decoded as " +
+                    describe(img.type()) + "), expected " +
+                    (expectedType == CV_16UC1 ? "16-bit grayscale (depth in mm)" : "8-bit RGB") +
+                    " without transparency");
   if (img.cols != cam.width || img.rows != cam.height)
     throw DataError(path.string() + ": is " + std::to_string(img.cols) + "x" +
                     std::to_string(img.rows) + ", camera.json says " + std::to_string(cam.width) +
@@ -237,6 +277,11 @@ CameraIntrinsics readCamera(const fs::path& file) {
   c.cx = jsonf::number(jsonf::require(j, "cx", w), w.field("cx"));
   c.cy = jsonf::number(jsonf::require(j, "cy", w), w.field("cy"));
   c.depthScale = jsonf::positive(jsonf::require(j, "depth_scale", w), w.field("depth_scale"));
+  try {
+    c.validate(file.string());
+  } catch (const InvalidArgument& e) {
+    throw DataError(e.what());
+  }
   return c;
 }
 

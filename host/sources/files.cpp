@@ -1,6 +1,7 @@
 #include "sources/files.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -88,8 +89,90 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view byt
   files::writeAtomically(path, bytes);
 }
 
+namespace {
+namespace fs = std::filesystem;
+
+// A process's own descriptors: opening them is writing to what they are.
+bool isDescriptorPath(const std::string& p) {
+  return p == "/dev/stdout" || p == "/dev/stderr" || p.starts_with("/dev/fd/") ||
+         p.starts_with("/proc/");
+}
+
+std::string kindOf(mode_t m) {
+  return S_ISDIR(m)    ? "a folder"
+         : S_ISBLK(m)  ? "a block device (the engine writes files, not disks)"
+         : S_ISSOCK(m) ? "a socket"
+                       : "not a file";
+}
+
+// Where a chain of symlinks ends (its last link dangling), at most 40 links.
+fs::path followLinks(fs::path p) {
+  std::error_code ec;
+  for (int i = 0; i < 40 && fs::is_symlink(p, ec); ++i) {
+    const fs::path to = fs::read_symlink(p, ec);
+    if (ec) break;
+    p = to.is_absolute() ? to : p.parent_path() / to;
+  }
+  return p;
+}
+
+fs::path tmpFor(const OutputTarget& t) {
+  if (t.kind != OutputKind::Replace) return {};
+  return t.path.string() + ".tmp-" + std::to_string(::getpid());
+}
+}  // namespace
+
+OutputTarget resolveOutput(const fs::path& path) {
+  const std::string p = path.string();
+  if (p.empty()) throw InvalidArgument("an output needs a file name, got an empty one");
+  if (p == "-") return {OutputKind::StandardOutput, path};
+  if (isDescriptorPath(fs::absolute(path).lexically_normal().string()))
+    return {OutputKind::WriteThrough, path};
+  struct stat st {};
+  if (::stat(p.c_str(), &st) != 0) {
+    if (errno != ENOENT) throw Error(p + ": cannot look at it: " + std::strerror(errno));
+    // New, or a dangling symlink: the name its links lead to.
+    std::error_code ec;
+    const fs::path target = fs::weakly_canonical(fs::absolute(followLinks(path)), ec);
+    return {OutputKind::Replace, ec ? path : target};
+  }
+  if (S_ISREG(st.st_mode)) {
+    std::error_code ec;
+    const fs::path target = fs::canonical(path, ec);
+    return {OutputKind::Replace, ec ? path : target};
+  }
+  if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) return {OutputKind::WriteThrough, path};
+  throw InvalidArgument(p + ": is " + kindOf(st.st_mode) + "; name a file to write");
+}
+
+int openWriteThrough(const OutputTarget& t) {
+  const std::string p = t.path.string();
+  if (t.kind == OutputKind::StandardOutput) {
+    const int fd = ::fcntl(1, F_DUPFD_CLOEXEC, 3);
+    if (fd < 0) throw Error("standard output: cannot use it: " + std::string(std::strerror(errno)));
+    return fd;
+  }
+  // O_NONBLOCK: a FIFO nobody reads fails (ENXIO) instead of waiting forever.
+  const int fd = ::open(p.c_str(), O_WRONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENXIO)
+      throw Error(p + ": a FIFO that no process is reading (start its reader first)");
+    throw Error(p + ": cannot open: " + std::strerror(errno));
+  }
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
+    ::close(fd);
+    throw Error(p + ": cannot open: " + std::strerror(errno));
+  }
+  return fd;
+}
+
 AtomicFileWriter::AtomicFileWriter(std::filesystem::path path)
-    : path_(std::move(path)), tmp_(path_.string() + ".tmp-" + std::to_string(::getpid())) {
+    : path_(std::move(path)), target_(resolveOutput(path_)), tmp_(tmpFor(target_)) {
+  if (target_.kind != OutputKind::Replace) {
+    fd_ = openWriteThrough(target_);
+    return;
+  }
   fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw Error(tmp_.string() + ": cannot create: " + std::strerror(errno));
 }
@@ -97,31 +180,36 @@ AtomicFileWriter::AtomicFileWriter(std::filesystem::path path)
 AtomicFileWriter::~AtomicFileWriter() {
   if (fd_ < 0) return;
   ::close(fd_);
-  ::unlink(tmp_.c_str());
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
 }
 
 void AtomicFileWriter::fail(const std::string& why) {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
-  ::unlink(tmp_.c_str());
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
   throw Error(path_.string() + ": " + why);
 }
 
 void AtomicFileWriter::write(std::string_view bytes) {
   if (fd_ < 0) throw Error(path_.string() + ": written after commit or failure");
   if (const std::string why = files::writeAll(fd_, bytes); !why.empty())
-    fail("write failed (" + why + "); the previous file is untouched");
+    fail("write failed (" + why + ")" + (tmp_.empty() ? "" : "; the previous file is untouched"));
 }
 
 void AtomicFileWriter::commit() {
   if (fd_ < 0) throw Error(path_.string() + ": committed twice or after failure");
+  if (tmp_.empty()) {  // written through: nothing to replace, nothing to sync (a pipe cannot)
+    if (::close(std::exchange(fd_, -1)) != 0)
+      fail(std::string("write failed (") + std::strerror(errno) + ")");
+    return;
+  }
   if (::fsync(fd_) != 0)
     fail(std::string("write failed (") + std::strerror(errno) +
          "); the previous file is untouched");
   if (::close(std::exchange(fd_, -1)) != 0)
     fail(std::string("write failed (") + std::strerror(errno) +
          "); the previous file is untouched");
-  if (::rename(tmp_.c_str(), path_.c_str()) != 0)
+  if (::rename(tmp_.c_str(), target_.path.c_str()) != 0)
     fail(std::string("cannot replace (") + std::strerror(errno) + ")");
 }
 }  // namespace adhuc

@@ -46,6 +46,21 @@ std::uint64_t seedNumber(const std::string& spec, const std::string& s) {
   throw InvalidArgument("source '" + spec + "': expected a seed number, got '" + s + "'");
 }
 
+std::string notAFileOrFolder(const fs::file_status& st) {
+  switch (st.type()) {
+    case fs::file_type::character:
+      return "a character device";
+    case fs::file_type::block:
+      return "a block device";
+    case fs::file_type::fifo:
+      return "a FIFO";
+    case fs::file_type::socket:
+      return "a socket";
+    default:
+      return "neither a file nor a folder";
+  }
+}
+
 bool keep(std::optional<armi::Split> split, std::optional<armi::Split> only) {
   return !only || !split || *split == *only;
 }
@@ -105,7 +120,11 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
   const fs::path p(spec);
   std::error_code ec;
   if (!fs::exists(p, ec)) throw InvalidArgument("source '" + spec + "': no such file or folder");
-  if (fs::is_regular_file(p)) {
+  const fs::file_status st = fs::status(p, ec);
+  if (!fs::is_regular_file(st) && !fs::is_directory(st))
+    throw InvalidArgument("source '" + spec + "': " + notAFileOrFolder(st) +
+                          "; a source is a file (.pcd, .oni) or a folder");
+  if (fs::is_regular_file(st)) {
     const std::string ext = p.extension().string();
     if (ext == ".pcd") {
       out.push_back({spec, std::nullopt, 1,
@@ -135,7 +154,9 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
     return out;
   }
   bool pcds = false, grabber = false;
-  for (const auto& e : fs::directory_iterator(p)) {
+  fs::directory_iterator listing(p, ec);
+  if (ec) throw DataError("source '" + spec + "': cannot list the folder: " + ec.message());
+  for (const auto& e : listing) {
     const std::string n = e.path().filename().string();
     pcds = pcds || e.path().extension() == ".pcd";
     grabber = grabber || (n.starts_with("frame_") && n.find("_depth.") != std::string::npos);

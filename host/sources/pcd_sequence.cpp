@@ -64,9 +64,18 @@ CloudFrame readOrganizedPcd(const fs::path& file) {
   CameraIntrinsics cam;
   cam.width = w;
   cam.height = h;
-  if (!fitAxis(rx, px, cam.fx, cam.cx) || !fitAxis(ry, py, cam.fy, cam.cy))
-    throw DataError(where + ": too few finite points (" + std::to_string(out.finitePoints) +
-                    ") to recover the camera intrinsics");
+  if (out.finitePoints < 100)
+    throw DataError(where + ": " + std::to_string(out.finitePoints) +
+                    " finite points with z > 0; recovering the camera intrinsics needs at "
+                    "least 100");
+  const bool xFits = fitAxis(rx, px, cam.fx, cam.cx),
+             yFits = xFits && fitAxis(ry, py, cam.fy, cam.cy);
+  if (!xFits || !yFits)
+    throw DataError(where + ": its " + std::to_string(out.finitePoints) +
+                    " finite points do not fit a pinhole camera along " + (xFits ? "y" : "x") +
+                    " (pixel = f * " + (xFits ? "Y" : "X") +
+                    " / Z + c with f > 0): the camera intrinsics cannot be recovered; an "
+                    "organized cloud from a depth camera is needed");
   out.intrinsicsEstimated = true;
   f.camera = cam;
   return out;

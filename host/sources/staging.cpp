@@ -91,6 +91,7 @@ void removeStagingOnInterrupt() {
 }
 
 StagingGuard::StagingGuard(const std::filesystem::path& path) {
+  if (path.empty()) return;
   const std::string p = std::filesystem::absolute(path).string();
   if (p.size() >= kPathBytes) return;  // not registered: removed by its writer only
   std::lock_guard lock(registering);

@@ -286,10 +286,10 @@ std::vector<Image<std::uint16_t>> readDepthMat(const fs::path& file) {
     throw DataError(where + ": d_depth: class " + std::to_string(int(f.var->class_type)) +
                     ", expected uint16 depth in mm");
   if (f.var->isComplex)
-    throw DataError(where + ": d_depth: complex (it has an imaginary part), expected real "
-                            "uint16 depth in mm");
-  if (f.var->isLogical)
-    throw DataError(where + ": d_depth: logical, expected uint16 depth in mm");
+    throw DataError(where +
+                    ": d_depth: complex (it has an imaginary part), expected real "
+                    "uint16 depth in mm");
+  if (f.var->isLogical) throw DataError(where + ": d_depth: logical, expected uint16 depth in mm");
   lastMatioMessage.clear();
   // matio reports a truncated zlib stream only through its log, so any message
   // while reading the data is a failure.
@@ -380,9 +380,19 @@ ImportSummary importDataset(const fs::path& folder, const fs::path& out,
   if (entries.empty())
     throw DataError(folder.string() + ": no *_depth.mat files of the chosen subjects");
   std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-    return std::tie(a.name.action, a.name.subject, a.name.trial) <
-           std::tie(b.name.action, b.name.subject, b.name.trial);
+    return std::tie(a.name.action, a.name.subject, a.name.trial, a.path) <
+           std::tie(b.name.action, b.name.subject, b.name.trial, b.path);
   });
+  // a1_s1_t1 and a01_s1_t1 name one recording: which to keep is the user's call.
+  for (std::size_t i = 1; i < entries.size(); ++i) {
+    const auto& p = entries[i - 1].name;
+    const auto& q = entries[i].name;
+    if (std::tie(p.action, p.subject, p.trial) == std::tie(q.action, q.subject, q.trial))
+      throw DataError(entries[i - 1].path.string() + " and " + entries[i].path.filename().string() +
+                      ": both are action " + std::to_string(p.action) + ", subject " +
+                      std::to_string(p.subject) + ", trial " + std::to_string(p.trial) +
+                      " (one sequence); move one of them out of the folder");
+  }
   std::vector<int> actions;
   for (const auto& e : entries)
     if (std::find(actions.begin(), actions.end(), e.name.action) == actions.end())

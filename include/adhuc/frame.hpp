@@ -23,7 +23,12 @@ struct CameraIntrinsics {
   double depthScale = 0.001;  // metres per stored depth unit (ARMI camera.json)
 
   bool operator==(const CameraIntrinsics&) const = default;
-  // Throws InvalidArgument naming the field (`where` prefixes the message).
+  // Throws InvalidArgument naming the field (`where` prefixes the message)
+  // for a value outside a real camera's range: width and height 1-16384, fps
+  // 0.1-1000, fx from 0.05 to 100 times the width (fy the height), fy from
+  // half to twice fx, the principal point within one image size of the image
+  // (cx from -width to 2 width, cy likewise), depth_scale
+  // 1e-6 to 1 metres per unit.
   void validate(const std::string& where) const;
 };
 

@@ -1,10 +1,13 @@
 // Checks of the whole command line made before any command starts its work:
 // every argument is UTF-8 text, and no output names one of the inputs.
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "adhuc/error.hpp"
+#include "adhuc/files.hpp"
 #include "commands.hpp"
 
 namespace adhuc::cli {
@@ -16,7 +19,11 @@ bool isUtf8(const std::string& s) {
   std::size_t i = 0;
   while (i < s.size()) {
     const auto c = static_cast<unsigned char>(s[i]);
-    std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    std::size_t n = c < 0x80           ? 1
+                    : (c >> 5) == 0x6  ? 2
+                    : (c >> 4) == 0xE  ? 3
+                    : (c >> 3) == 0x1E ? 4
+                                       : 0;
     if (n == 0 || i + n > s.size()) return false;
     for (std::size_t k = 1; k < n; ++k)
       if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return false;
@@ -42,10 +49,34 @@ std::string escaped(const std::string& s) {
 
 // The options whose value is a file or folder the command writes.
 const std::set<std::string>& outputOptions() {
-  static const std::set<std::string> o{"--out",    "-o",      "--json",          "--video",
-                                       "--draw",   "--chart", "--confusion",     "--false-reports",
+  static const std::set<std::string> o{"--out",    "-o",      "--json",      "--video",
+                                       "--draw",   "--chart", "--confusion", "--false-reports",
                                        "--births", "--stats", "--preview"};
   return o;
+}
+
+// Options whose value is a picture, written in the format its name says.
+const std::set<std::string>& pictureOptions() {
+  static const std::set<std::string> o{"--chart", "--confusion", "--preview"};
+  return o;
+}
+
+// A picture going to standard output, a FIFO, a device or a descriptor with
+// no extension in its name is a PNG.
+bool pngByDefault(const std::string& name) {
+  if (name == "-") return true;
+  if (fs::path(name).has_extension()) return false;
+  try {
+    return resolveOutput(name).kind != OutputKind::Replace;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+// Outputs that are folders: "-" (standard output) means nothing for them.
+bool isFolderOutput(const std::string& command, const std::string& option) {
+  return option == "--draw" || (command == "sim" && option == "--out") ||
+         option == "the output folder";
 }
 
 // p made absolute and normal, with symlinks resolved as far as it exists.
@@ -68,6 +99,45 @@ void checkArgumentsAreUtf8(const std::vector<std::string>& args) {
       usageError("argument " + std::to_string(i + 1) + " ('" + escaped(args[i]) +
                  "') is not UTF-8: the engine writes the paths it is given into its JSON "
                  "outputs, which are UTF-8 text; give the file a UTF-8 name (or a link with one)");
+}
+
+bool checkOutputNames(const std::string& command, const std::vector<std::string>& args,
+                      std::size_t positionalOutputs) {
+  std::vector<std::pair<std::string, std::string>> outputs;
+  for (std::size_t i = 0; i < args.size(); ++i)
+    if (outputOptions().count(args[i]) && i + 1 < args.size())
+      outputs.emplace_back(args[i], args[i + 1]), ++i;
+  if (positionalOutputs && !args.empty() && (args.back().empty() || args.back() == "-"))
+    outputs.emplace_back("the output folder", args.back());
+  std::string toStdout;
+  for (const auto& [what, out] : outputs) {
+    if (out.empty()) usageError(command + ": " + what + " needs a name, got an empty one");
+    if (out == "-" && isFolderOutput(command, what))
+      usageError(command + ": " + what + " is a folder; '-' (standard output) cannot be one");
+    if (out == "-" && !toStdout.empty())
+      usageError(command + ": " + toStdout + " and " + what +
+                 " both name '-': only one output can go to standard output");
+    if (out == "-") toStdout = what;
+    if (!isFolderOutput(command, what)) {
+      try {
+        resolveOutput(out);  // a folder, a block device, a socket: refused now, not after the work
+      } catch (const InvalidArgument& e) {
+        usageError(command + ": " + what + " " + e.what());
+      }
+    }
+    if (pictureOptions().count(what) && !pngByDefault(out) && !cv::haveImageWriter(out))
+      usageError(command + ": " + what + " '" + out + "': OpenCV cannot write a picture named '" +
+                 fs::path(out).extension().string() +
+                 "'; name a .png (or .jpg, .bmp, .tif) file, or '-' for a PNG on standard output");
+  }
+  return !toStdout.empty();
+}
+
+void writePicture(const std::string& name, const cv::Mat& img) {
+  const std::string ext = pngByDefault(name) ? ".png" : fs::path(name).extension().string();
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(ext, img, bytes)) throw Error(name + ": cannot encode the picture");
+  writeFileAtomically(name, std::string(bytes.begin(), bytes.end()));
 }
 
 void refuseOutputsOverInputs(const std::string& command, const std::vector<std::string>& args,

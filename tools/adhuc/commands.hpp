@@ -6,10 +6,19 @@
 
 #include "adhuc/device.hpp"
 
+namespace cv {
+class Mat;
+}
+
 namespace adhuc::cli {
 
 [[noreturn]] void usageError(const std::string& message);
-std::uint64_t parseNumber(const std::string& option, const std::string& value);
+// An integer from lo to hi (digits only), else a usage error naming the
+// option, its range and the value: never clamped, never wrapped.
+constexpr std::uint64_t kNoLimit = ~std::uint64_t{0};
+constexpr std::uint64_t kMaxFrames = std::uint64_t{1} << 53;  // exact in a double and an int64
+std::uint64_t parseNumber(const std::string& option, const std::string& value, std::uint64_t lo,
+                          std::uint64_t hi);
 double parseReal(const std::string& option, const std::string& value);  // finite
 // "a,b,,c" -> {"a", "b", "", "c"}; "" -> {""}: every piece, empty ones
 // included, so that the caller's parser names a missing item.
@@ -21,8 +30,19 @@ std::vector<std::string> splitList(const std::string& value);
 // that resolves to one of the inputs (symlinks, "..", hard links), lies inside
 // an input folder, or is a folder holding an input.
 void checkArgumentsAreUtf8(const std::vector<std::string>& args);
+// Also before any work: a usage error for an empty output name, a picture
+// name OpenCV cannot write, '-' for a folder, or two outputs on '-';
+// returns whether one output is '-' (standard output), where the command's
+// report then goes to standard error instead.
+bool checkOutputNames(const std::string& command, const std::vector<std::string>& args,
+                      std::size_t positionalOutputs = 0);
 void refuseOutputsOverInputs(const std::string& command, const std::vector<std::string>& args,
                              std::size_t positionalOutputs = 0);
+
+// A picture in the format its name's extension says (checked by
+// checkOutputNames before any work; '-': PNG on standard output), written
+// as writeFileAtomically writes.
+void writePicture(const std::string& name, const cv::Mat& img);
 
 int cmdSim(const std::vector<std::string>& args);
 int cmdTrack(const std::vector<std::string>& args);

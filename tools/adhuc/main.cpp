@@ -1,9 +1,11 @@
 // adhuc: the engine's command-line program, built on the public API only.
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -113,6 +115,9 @@ commands:
                           adhuc_demo.jsonl
   version                 print the version
 
+Outputs: a file output may be '-' (standard output; the report then goes to
+standard error), a symlink (followed), a FIFO or a device (written through);
+an existing file is replaced only when the command ends well (docs/formats.md).
 Common options: --frames N (per sequence), --sequences N (the first N), --split,
 --localizer adhuc|baseline (baseline: HOG sliding windows, 800 per frame; train,
 eval and compare also take paper: the baseline for the whole-frame
@@ -157,14 +162,26 @@ namespace adhuc::cli {
   std::exit(64);
 }
 
-std::uint64_t parseNumber(const std::string& option, const std::string& value) {
+std::uint64_t parseNumber(const std::string& option, const std::string& value, std::uint64_t lo,
+                          std::uint64_t hi) {
+  bool ok = false;
+  std::uint64_t v = 0;
   try {
     std::size_t used = 0;
-    const unsigned long long v = std::stoull(value, &used);
-    if (used == value.size() && !value.empty() && value[0] != '-') return v;
-  } catch (const std::exception&) {
+    // Digits only: stoull would take "-1" as 2^64 - 1, and " 7" or "+7".
+    ok = !value.empty() &&
+         std::all_of(value.begin(), value.end(), [](char c) { return c >= '0' && c <= '9'; });
+    if (ok) v = std::stoull(value, &used);
+    ok = ok && used == value.size() && v >= lo && v <= hi;
+  } catch (const std::exception&) {  // out_of_range: more than 2^64 - 1
+    ok = false;
   }
-  usageError(option + " needs a non-negative integer, got '" + value + "'");
+  if (ok) return v;
+  if (hi == std::numeric_limits<std::uint64_t>::max())
+    usageError(option + " needs an integer of at least " + std::to_string(lo) + ", got '" + value +
+               "'");
+  usageError(option + " needs an integer from " + std::to_string(lo) + " to " + std::to_string(hi) +
+             ", got '" + value + "'");
 }
 
 std::vector<std::string> splitList(const std::string& value) {
@@ -255,15 +272,14 @@ int cmdConformance(const Args& a) {
   for (std::size_t i = 0; i < a.rest.size(); ++i) {
     const std::string& s = a.rest[i];
     if ((s == "--seed" || s == "--random-cases") && i + 1 < a.rest.size()) {
-      const std::uint64_t v = parseNumber(s, a.rest[++i]);
       if (s == "--seed")
-        options.seed = v;
+        options.seed = parseNumber(s, a.rest[++i], 0, adhuc::cli::kNoLimit);
       else
-        options.randomCases = int(std::min<std::uint64_t>(v, 100000));
+        options.randomCases = int(parseNumber(s, a.rest[++i], 0, 100000));
     } else if (s == "--operation" && i + 1 < a.rest.size()) {
       options.operation = a.rest[++i];
     } else if (s == "--max-operations" && i + 1 < a.rest.size()) {
-      options.maxOperations = double(parseNumber(s, a.rest[++i]));
+      options.maxOperations = double(parseNumber(s, a.rest[++i], 1, adhuc::cli::kMaxFrames));
     } else if (s == "--list" && a.rest.size() == 1) {
       for (const auto& name : adhuc::conformance::operationNames()) std::cout << name << "\n";
       return 0;
@@ -333,7 +349,7 @@ int cmdDataset(const Args& a) {
 std::vector<int> parseSubjects(const std::string& option, const std::string& value) {
   std::vector<int> out;
   for (const std::string& s : adhuc::cli::splitList(value))
-    out.push_back(int(std::min<std::uint64_t>(parseNumber(option, s), 1000)));
+    out.push_back(int(parseNumber(option, s, 1, 1000)));
   return out;
 }
 
@@ -416,7 +432,12 @@ int main(int argc, char** argv) {
   adhuc::cli::checkArgumentsAreUtf8(std::vector<std::string>(argv + 1, argv + argc));
   const Args a = parseArgs(argc, argv);
   try {
-    adhuc::cli::refuseOutputsOverInputs(a.command, a.rest, a.command == "import" ? 1 : 0);
+    const std::size_t positionalOutputs = a.command == "import" ? 1 : 0;
+    // With an output on '-', standard output is that output's alone: the
+    // command's report lines go to standard error.
+    if (adhuc::cli::checkOutputNames(a.command, a.rest, positionalOutputs))
+      std::cout.rdbuf(std::cerr.rdbuf());
+    adhuc::cli::refuseOutputsOverInputs(a.command, a.rest, positionalOutputs);
     return checkedStdout(a.command, dispatch(a));
   } catch (const adhuc::DeviceNotFound& e) {
     std::cerr << "adhuc " << a.command << ": " << e.what() << "\n";

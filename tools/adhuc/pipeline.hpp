@@ -65,9 +65,9 @@ inline bool pipelineOption(const std::vector<std::string>& args, std::size_t& i,
     o.paperLocalizers = v == "paper";
     o.localizerGiven = true;
   } else if (a == "--frames") {
-    o.maxFrames = std::int64_t(parseNumber(a, value()));
+    o.maxFrames = std::int64_t(parseNumber(a, value(), 1, kMaxFrames));
   } else if (a == "--confirm") {
-    o.confirm = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 1000));
+    o.confirm = int(parseNumber(a, value(), 1, 1000));
   } else if (a == "--body-depth" || a == "--last-person-merge" || a == "--hidden-birth") {
     const double m = parseReal(cmd + ": " + a, value());
     if (m < 0 || m > 10) usageError(cmd + ": " + a + " needs metres from 0 (off) to 10");
@@ -84,7 +84,7 @@ inline bool pipelineOption(const std::vector<std::string>& args, std::size_t& i,
     if (m < 0 || m > 10) usageError(cmd + ": " + a + " needs a HOG margin from 0 (off) to 10");
     o.birthHogMargin = float(m);
   } else if (a == "--sequences") {
-    o.maxSequences = std::size_t(parseNumber(a, value()));
+    o.maxSequences = std::size_t(parseNumber(a, value(), 1, 1000000));
   } else if (a == "--split") {
     const std::string& s = value();
     if (s == "train")
@@ -131,9 +131,10 @@ inline PipelineParameters pipelineParameters(const PipelineOptions& o, bool loca
   PipelineParameters p;
   p.engine = localizerParameters(o);
   if (localization || (o.localizerGiven && !o.paperLocalizers))
-    p.localizer = o.baseline ? localization::LocalizerKind::Baseline
-                             : localization::LocalizerKind::AdHuC;
-  if (o.baselineModel != "sim") p.baseline.model = localization::windowModelFromSpec(o.baselineModel);
+    p.localizer =
+        o.baseline ? localization::LocalizerKind::Baseline : localization::LocalizerKind::AdHuC;
+  if (o.baselineModel != "sim")
+    p.baseline.model = localization::windowModelFromSpec(o.baselineModel);
   p.engineOnDepthOnly = !localization;
   if (o.confirm > 0) p.tracker.confirmFrames = o.confirm;
   if (o.hiddenBirthDepthM) p.tracker.hiddenBirthDepthM = *o.hiddenBirthDepthM;

@@ -177,15 +177,15 @@ bool trainOption(const std::vector<std::string>& args, std::size_t& i, TrainOpti
   if (a == "--name")
     t.name = value();
   else if (a == "--workers")
-    t.workers = unsigned(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 64));
+    t.workers = unsigned(parseNumber(a, value(), 1, 64));
   else if (a == "--words")
-    t.codebook.words = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 2, 100000));
+    t.codebook.words = int(parseNumber(a, value(), 2, 100000));
   else if (a == "--samples")
-    t.codebook.samples = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 100000000));
+    t.codebook.samples = int(parseNumber(a, value(), 1, 100000000));
   else if (a == "--iterations")
-    t.codebook.maxIterations = int(std::min<std::uint64_t>(parseNumber(a, value()), 1000));
+    t.codebook.maxIterations = int(parseNumber(a, value(), 1, 1000));
   else if (a == "--seed")
-    t.codebook.seed = t.svm.seed = parseNumber(a, value());
+    t.codebook.seed = t.svm.seed = parseNumber(a, value(), 0, kNoLimit);
   else if (a == "--delta")  // the pass-through half-width, metres (paper: 0.25)
     t.delta = parseReal(cmd + ": " + a, value());
   else if (a == "--sigma0")  // eq. (11)'s description scale (paper: 8)
@@ -266,8 +266,7 @@ Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpe
             << localizerLine(pp.localizer.value_or(model.localizer)) << ", "
             << makeBackend(device)->description() << "\n";
   Bars bars;
-  return recognition::evaluate(device, sequences, model, pp, o.maxFrames, workers,
-                               bars.progress());
+  return recognition::evaluate(device, sequences, model, pp, o.maxFrames, workers, bars.progress());
 }
 
 // Accuracy per activity of `columns` (null where no test instance had it).
@@ -312,12 +311,6 @@ std::string approachName(features::Representation r) {
                                               : features::representationName(r);
 }
 
-void writePng(const std::string& file, const cv::Mat& img) {
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", img, png)) throw Error(file + ": cannot encode the picture");
-  writeFileAtomically(file, std::string(png.begin(), png.end()));
-}
-
 }  // namespace
 
 int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device) {
@@ -329,7 +322,7 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
     if (pipelineOption(args, i, o, "eval")) continue;
     const std::string& a = args[i];
     if (a == "--workers" && i + 1 < args.size())
-      workers = unsigned(std::clamp<std::uint64_t>(parseNumber(a, args[++i]), 1, 64));
+      workers = unsigned(parseNumber(a, args[++i], 1, 64));
     else if ((a == "--model" || a == "--json" || a == "--confusion") && i + 1 < args.size())
       (a == "--model" ? modelFile : a == "--json" ? jsonOut : confusionOut) = args[++i];
     else if (!a.starts_with("-") && source.empty())
@@ -402,7 +395,7 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
                   cv::Scalar(0, 0, 0), 1);
     cv::putText(img, "truth \\ predicted", cv::Point(6, 24), cv::FONT_HERSHEY_SIMPLEX, 0.5,
                 cv::Scalar(0, 0, 0), 1);
-    writePng(confusionOut, img);
+    writePicture(confusionOut, img);
   }
   return 0;
 }
@@ -576,7 +569,7 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
       cv::putText(img, label.str(), cv::Point(left + width + 8, y + barH / 2 + 5),
                   cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
     }
-    writePng(chartOut, img);
+    writePicture(chartOut, img);
   }
   return 0;
 }

@@ -1,12 +1,15 @@
 // adhuc run and adhuc demo: streaming recognition. Each person's current
 // activity is the model's answer for the bag of words of that person's
 // features over a sliding window of recent frames (docs/recognition.md).
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -118,35 +121,49 @@ double residentMiB() {
 // run stopped half way keeps what it measured (a log, not a data file).
 class StatsLog {
  public:
+  // A regular file is truncated and written in place (a log: what a killed
+  // run measured stays); a FIFO, a device or '-' is written through.
   StatsLog(const std::string& path, double everyS) : everyS_(everyS) {
     if (path.empty()) return;
-    out_.open(path, std::ios::trunc);
-    if (!out_) throw Error(path + ": cannot write the statistics");
-    out_ << "elapsed_s,frames_read,frames_processed,dropped,late,queued,most_queued,"
-            "latency_ms_p50,latency_ms_p99,latency_ms_max,process_ms_mean,resident_mib,people,"
-            "features\n"
-         << std::flush;
+    OutputTarget t;
+    try {
+      t = resolveOutput(path);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(std::string("--stats ") + e.what());
+    }
+    fd_ = t.kind == OutputKind::Replace
+              ? ::open(t.path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644)
+              : openWriteThrough(t);
+    if (fd_ < 0) throw Error(path + ": cannot write the statistics: " + std::strerror(errno));
     path_ = path;
+    put("elapsed_s,frames_read,frames_processed,dropped,late,queued,most_queued,"
+        "latency_ms_p50,latency_ms_p99,latency_ms_max,process_ms_mean,resident_mib,people,"
+        "features\n");
   }
+  ~StatsLog() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  StatsLog(const StatsLog&) = delete;
+  StatsLog& operator=(const StatsLog&) = delete;
   void frame(double latencyMs, double processMs, std::size_t features) {
     latency_.push_back(latencyMs);
     processMs_ += processMs;
     features_ += features;
   }
   void maybeWrite(const FrameFeed& feed, std::size_t people, bool last = false) {
-    if (!out_.is_open()) return;
+    if (fd_ < 0) return;
     const double t = secondsSince(start_);
     if (!last && t < nextS_) return;
     nextS_ = t + everyS_;
     const auto c = feed.counts();
+    std::ostringstream out_;
     out_ << std::fixed << std::setprecision(1) << t << "," << c.read << "," << c.delivered << ","
          << c.dropped << "," << c.late << "," << c.queued << "," << c.mostQueued << ","
          << std::setprecision(2) << percentile(latency_, 0.5) << "," << percentile(latency_, 0.99)
          << "," << (latency_.empty() ? 0.0 : *std::max_element(latency_.begin(), latency_.end()))
          << "," << (latency_.empty() ? 0.0 : processMs_ / double(latency_.size())) << ","
-         << std::setprecision(1) << residentMiB() << "," << people << "," << features_ << "\n"
-         << std::flush;
-    if (!out_) throw Error(path_ + ": cannot write the statistics");
+         << std::setprecision(1) << residentMiB() << "," << people << "," << features_ << "\n";
+    put(out_.str());
     latency_.clear();
     processMs_ = 0;
     features_ = 0;
@@ -156,7 +173,17 @@ class StatsLog {
   static double secondsSince(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   }
-  std::ofstream out_;
+  void put(const std::string& s) {
+    for (std::size_t done = 0; done < s.size();) {
+      const ssize_t n = ::write(fd_, s.data() + done, s.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0)
+        throw Error(path_ + ": cannot write the statistics (" +
+                    (n < 0 ? std::strerror(errno) : "no progress") + ")");
+      done += std::size_t(n);
+    }
+  }
+  int fd_ = -1;
   std::string path_;
   double everyS_, nextS_ = 0;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
@@ -223,10 +250,14 @@ cv::Mat annotated(const RgbdFrame& frame, const FrameResult& r) {
 class RunWriter {
  public:
   explicit RunWriter(const RunOptions& o) : o_(o) {
-    std::error_code ec;
-    if (!o.video.empty() && fs::is_directory(o.video, ec))
-      throw InvalidArgument("--video " + o.video + ": is a folder; give the video's file name");
-    if (!o.draw.empty()) fs::create_directories(o.draw);
+    if (!o.video.empty()) {
+      try {
+        videoTarget_ = resolveOutput(o.video);  // a folder, a block device: refused here
+      } catch (const InvalidArgument& e) {
+        throw InvalidArgument(std::string("--video ") + e.what());
+      }
+    }
+    if (!o.draw.empty()) createDrawFolder(o.draw);
     // --json: written as it goes (a live run may last for days), and in
     // place only when the run ends well.
     if (!o.jsonOut.empty()) json_.emplace(o.jsonOut);
@@ -260,11 +291,15 @@ class RunWriter {
     if (video_.isOpened()) {
       video_.release();
       std::error_code ec;
-      fs::rename(partialVideo(), o_.video, ec);  // the finished video appears at once
+      if (videoTarget_->kind == OutputKind::Replace)
+        fs::rename(partialVideo(), videoTarget_->path, ec);  // the finished video appears at once
+      else
+        copyThrough(partialVideo(), o_.video);  // a FIFO, a device, standard output
       if (ec) {
         fs::remove(partialVideo(), ec);
         throw Error(o_.video + ": cannot write the video (" + ec.message() + ")");
       }
+      fs::remove(partialVideo(), ec);
       videoStaging_.reset();
     }
     if (json_) json_->commit();
@@ -280,11 +315,33 @@ class RunWriter {
   RunWriter& operator=(const RunWriter&) = delete;
 
  private:
+  // OpenCV writes a video to a file it can seek in: beside the video it
+  // replaces, or for a FIFO, a device or standard output in the temporary
+  // folder, copied through at the end.
   fs::path partialVideo() const {
-    return fs::path(o_.video).parent_path() /
-           ("." + fs::path(o_.video).filename().string() + ".partial.avi");
+    const auto& t = *videoTarget_;
+    if (t.kind != OutputKind::Replace)
+      return fs::temp_directory_path() / ("adhuc-video-" + std::to_string(::getpid()) + ".avi");
+    return t.path.parent_path() / ("." + t.path.filename().string() + ".partial.avi");
+  }
+  static void copyThrough(const fs::path& from, const std::string& to) {
+    std::ifstream in(from, std::ios::binary);
+    AtomicFileWriter w(to);
+    std::string chunk(1 << 20, '\0');
+    while (in.read(chunk.data(), std::streamsize(chunk.size())) || in.gcount() > 0)
+      w.write(std::string_view(chunk.data(), std::size_t(in.gcount())));
+    if (in.bad()) throw Error(from.string() + ": cannot read the finished video back");
+    w.commit();
+  }
+  static void createDrawFolder(const std::string& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir))
+      throw InvalidArgument("--draw " + dir + ": cannot make a folder there" +
+                            (ec ? " (" + ec.message() + ")" : " (it is not a folder)"));
   }
   const RunOptions& o_;
+  std::optional<OutputTarget> videoTarget_;
   std::optional<AtomicFileWriter> json_;
   cv::VideoWriter video_;
   std::optional<StagingGuard> videoStaging_;  // removed on SIGINT/SIGTERM/SIGHUP too
@@ -410,19 +467,17 @@ int cmdRun(const std::vector<std::string>& args, const DeviceSelection& device) 
     else if (a == "--stats")
       o.stats = value();
     else if (a == "--stats-every")
-      o.statsEveryS = double(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 86400));
+      o.statsEveryS = double(parseNumber(a, value(), 1, 86400));
     else if (a == "--total-frames")
-      o.totalFrames = std::int64_t(parseNumber(a, value()));
+      o.totalFrames = std::int64_t(parseNumber(a, value(), 1, kMaxFrames));
     else if (a == "--pace")
-      o.paceHz = double(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 10000));
+      o.paceHz = double(parseNumber(a, value(), 1, 10000));
     else if (a == "--queue")
-      o.queue = std::size_t(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 1000));
+      o.queue = std::size_t(parseNumber(a, value(), 1, 1000));
     else if (a == "--threads") {
-      const auto n = parseNumber(a, value());
-      if (n < 1 || n > 2) usageError("run: --threads needs 1 or 2");
-      o.threads = int(n);
+      o.threads = int(parseNumber("run: --threads", value(), 1, 2));
     } else if (a == "--window")
-      o.window = int(std::clamp<std::uint64_t>(parseNumber(a, value()), 1, 100000));
+      o.window = int(parseNumber(a, value(), 1, 100000));
     else if (!a.starts_with("-") && o.source.empty())
       o.source = a;
     else
@@ -449,7 +504,7 @@ int cmdDemo(const std::vector<std::string>& args, const DeviceSelection& device)
        : a == "--json"  ? o.jsonOut
                         : o.source) = args[++i];
     else if (a == "--frames" && i + 1 < args.size())
-      o.pipeline.maxFrames = std::int64_t(parseNumber(a, args[++i]));
+      o.pipeline.maxFrames = std::int64_t(parseNumber(a, args[++i], 1, kMaxFrames));
     else
       usageError("demo: unknown option '" + a + "'");
   }

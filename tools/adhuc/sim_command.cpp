@@ -55,7 +55,7 @@ void drawTruth(cv::Mat& img, const RgbdFrame& f) {
 int cmdSim(const std::vector<std::string>& args) {
   std::string preset = "paper", out, preview;
   std::uint64_t seed = 1;
-  bool benchmark = false;
+  bool benchmark = false, presetGiven = false, seedGiven = false, previewFramesGiven = false;
   std::vector<std::int64_t> previewFrames = {15, 75, 135};
   std::vector<std::function<void(sim::SimConfig&)>> edits;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -65,9 +65,9 @@ int cmdSim(const std::vector<std::string>& args) {
       return args[++i];
     };
     if (a == "--preset")
-      preset = value();
+      preset = value(), presetGiven = true;
     else if (a == "--seed")
-      seed = parseNumber(a, value());
+      seed = parseNumber(a, value(), 0, kNoLimit), seedGiven = true;
     else if (a == "--out")
       out = value();
     else if (a == "--benchmark")
@@ -76,14 +76,15 @@ int cmdSim(const std::vector<std::string>& args) {
       preview = value();
     else if (a == "--preview-frames") {
       previewFrames.clear();
+      previewFramesGiven = true;
       std::stringstream ss(value());
       for (std::string t; std::getline(ss, t, ',');)
-        previewFrames.push_back(std::int64_t(parseNumber(a, t)));
+        previewFrames.push_back(std::int64_t(parseNumber(a, t, 0, kMaxFrames)));
     } else if (a == "--players") {
-      const int n = int(parseNumber(a, value()));
+      const int n = int(parseNumber(a, value(), 0, 8));  // 0: 2-3 by seed
       edits.push_back([n](sim::SimConfig& c) { c.players = n; });
     } else if (a == "--rounds") {
-      const int n = int(parseNumber(a, value()));
+      const int n = int(parseNumber(a, value(), 1, 1000));
       edits.push_back([n](sim::SimConfig& c) { c.rounds = n; });
     } else if (a == "--no-screens")
       edits.push_back([](sim::SimConfig& c) { c.dynamicBackground = false; });
@@ -102,6 +103,15 @@ int cmdSim(const std::vector<std::string>& args) {
     else
       usageError("sim: unknown option '" + a + "'");
   }
+  // What each mode ignores would be a silent surprise: refused instead.
+  if (!out.empty() && !preview.empty())
+    usageError("sim: --out writes a dataset and --preview a picture of the scene; give one");
+  if (benchmark && (presetGiven || seedGiven || !edits.empty()))
+    usageError(
+        "sim --benchmark: the benchmark is the paper preset over its own seeds "
+        "(docs/benchmark.md); --preset, --seed and the scene options do not apply");
+  if (previewFramesGiven && preview.empty())
+    usageError("sim: --preview-frames needs --preview FILE");
   if (benchmark) preset = "paper";
   sim::SimConfig config = sim::SimConfig::preset(preset);
   for (auto& e : edits) e(config);
@@ -144,7 +154,7 @@ int cmdSim(const std::vector<std::string>& args) {
     cv::Mat grid;
     cv::vconcat(rows, grid);
     cv::resize(grid, grid, {}, 0.5, 0.5, cv::INTER_AREA);
-    if (!cv::imwrite(preview, grid)) throw Error(preview + ": cannot write");
+    writePicture(preview, grid);
     std::cout << preview << ": " << rows.size() << " frames, color | depth, ground-truth boxes\n";
     return 0;
   }

@@ -188,9 +188,8 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
         throw DataError(sequences[s].name + ": frame " + std::to_string(f.index) +
                         ": no ground truth persons to evaluate against");
     };
-    hogName =
-        runSequence(sequences[s], o, pp, *backend, needTruth, [&](const FrameRun& fr,
-                                                                   const FrameSource& src) {
+    hogName = runSequence(
+        sequences[s], o, pp, *backend, needTruth, [&](const FrameRun& fr, const FrameSource& src) {
           const FrameResult& r = fr.result;
           const auto& loc = r.localization;
           const double all = r.ms.localizeMs + r.ms.trackMs;
@@ -208,8 +207,7 @@ int cmdEvalTracking(const std::vector<std::string>& args) {
             std::optional<std::string> shown;
             auto shows = [&]() -> const std::string& {
               if (!shown)
-                shown = objects ? whatItShows(*objects, loc,
-                                              loc.people[std::size_t(reg.candidate)])
+                shown = objects ? whatItShows(*objects, loc, loc.people[std::size_t(reg.candidate)])
                                 : std::string();
               return *shown;
             };
@@ -323,7 +321,7 @@ TrainerArgs trainerArgs(const std::vector<std::string>& args, const std::string&
     else if (a == "--name" && i + 1 < args.size())
       r.name = args[++i];
     else if (a == "--every" && i + 1 < args.size())
-      t.every = int(std::clamp<std::uint64_t>(parseNumber(a, args[++i]), 1, 100000));
+      t.every = int(parseNumber(a, args[++i], 1, 100000));
     else if (!a.starts_with("-") && r.source.empty())
       r.source = a;
     else
