@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
   else
-    std::fprintf(stderr, "adhuc_bench_kernels: OpenCV sees no OpenCL device: no UMat rows\n");
+    std::fprintf(stderr, "adhuc_bench_kernels: OpenCV sees no OpenCL device, no UMat rows (OpenCV looks for GPUs by default: OPENCV_OPENCL_DEVICE=:CPU: lets it use PoCL)\n");
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
