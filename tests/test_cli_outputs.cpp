@@ -183,6 +183,8 @@ TEST(CliOutputs, BadValuesAndContradictionsAreRefusedUpFront) {
            {"sim --preview-frames 1,2", "--preview-frames needs --preview"},
            {"run sim:easy:1 --json - --video -", "only one output can go to standard output"},
            {"sim --out -", "cannot be one"},
+           {"run sim:easy:1 --stats -", "results go to standard output"},
+           {"features sim:easy:1 --json -", "results go to standard output"},
            {"compare sim:easy:1 --chart " + d + "/chart.svg", "cannot write a picture"},
        }) {
     SCOPED_TRACE(c.args);

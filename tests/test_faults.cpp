@@ -384,23 +384,29 @@ TEST(HostileInput, ImpossibleIntrinsicsNameTheField) {
   }
 }
 
-TEST(HostileInput, APngDeclaringAHugeSizeIsRefusedBeforeDecoding) {
-  TempDir tmp;
-  const fs::path root = tmp.path / "ds";
+namespace {
+// A dataset of one 8x6 depth-only frame in sequence "s" (activity "wave"),
+// whose frame file a test then replaces.
+fs::path oneFrameDataset(const fs::path& root) {
   CameraIntrinsics cam;
   cam.width = 8;
   cam.height = 6;
   cam.cx = 3.5, cam.cy = 2.5;
-  {
-    armi::DatasetWriter w(root, {"wave"});
-    w.beginSequence("s", std::nullopt, cam);
-    RgbdFrame f;
-    f.camera = cam;
-    f.depthM = Image<float>(8, 6, 1.0f);
-    w.writeFrame(f);
-    w.endSequence({});
-    w.commit();
-  }
+  armi::DatasetWriter w(root, {"wave"});
+  w.beginSequence("s", std::nullopt, cam);
+  RgbdFrame f;
+  f.camera = cam;
+  f.depthM = Image<float>(8, 6, 1.0f);
+  w.writeFrame(f);
+  w.endSequence({});
+  w.commit();
+  return root;
+}
+}  // namespace
+
+TEST(HostileInput, APngDeclaringAHugeSizeIsRefusedBeforeDecoding) {
+  TempDir tmp;
+  const fs::path root = oneFrameDataset(tmp.path / "ds");
   // Signature, then an IHDR chunk of 100000 x 100000 16-bit gray; no data.
   std::string png = "\x89PNG\r\n\x1a\n";
   png += std::string("\0\0\0\x0d", 4) + "IHDR" + std::string("\0\x01\x86\xa0\0\x01\x86\xa0", 8) +
@@ -421,21 +427,7 @@ TEST(HostileInput, APngDeclaringAHugeSizeIsRefusedBeforeDecoding) {
 // decoder's channel count.
 TEST(HostileInput, APngWithTransparencyIsNamedAsSuch) {
   TempDir tmp;
-  const fs::path root = tmp.path / "ds";
-  CameraIntrinsics cam;
-  cam.width = 8;
-  cam.height = 6;
-  cam.cx = 3.5, cam.cy = 2.5;
-  {
-    armi::DatasetWriter w(root, {"wave"});
-    w.beginSequence("s", std::nullopt, cam);
-    RgbdFrame f;
-    f.camera = cam;
-    f.depthM = Image<float>(8, 6, 1.0f);
-    w.writeFrame(f);
-    w.endSequence({});
-    w.commit();
-  }
+  const fs::path root = oneFrameDataset(tmp.path / "ds");
   // An 8-bit RGB PNG with a tRNS chunk (one transparent colour) after IHDR,
   // as an editor might save a depth picture.
   std::vector<unsigned char> enc;

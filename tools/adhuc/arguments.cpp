@@ -1,6 +1,7 @@
 // Checks of the whole command line made before any command starts its work:
 // every argument is UTF-8 text, and no output names one of the inputs.
 #include <filesystem>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <string>
@@ -129,6 +130,18 @@ bool checkOutputNames(const std::string& command, const std::vector<std::string>
       usageError(command + ": " + what + " '" + out + "': OpenCV cannot write a picture named '" +
                  fs::path(out).extension().string() +
                  "'; name a .png (or .jpg, .bmp, .tif) file, or '-' for a PNG on standard output");
+  }
+  // run, track and features write their results to standard output unless
+  // given a file: another output cannot take it from them.
+  const std::map<std::string, std::set<std::string>> results{
+      {"run", {"--json"}}, {"track", {"--out", "-o"}}, {"features", {"--out", "-o"}}};
+  if (const auto it = results.find(command); it != results.end() && !toStdout.empty()) {
+    bool given = false;
+    for (const auto& [what, out] : outputs) given = given || it->second.count(what) > 0;
+    if (!given)
+      usageError(command + ": " + toStdout + " names '-', but " + command +
+                 "'s results go to standard output: give them a file (" +
+                 *it->second.begin() + " FILE), or the other output a file");
   }
   return !toStdout.empty();
 }
