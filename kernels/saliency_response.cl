@@ -125,14 +125,23 @@ __kernel void saliency_response_x(__global const int* restrict planes, const int
   vstoreV(acc, 0, rows + (plane * (height + 2 * radius) + py) * stride + x0);
 }
 
-/* eq. (3) y pass of one plane at one output vector, rounded to Q12. */
+/* eq. (3) y pass of one plane at one output vector, rounded to Q12. Exact
+ * without 64-bit multiplies (slow on most SIMD units): each x-pass value r,
+ * |r| < 2^30, is r = 2^16 hi + lo with hi = r >> 16 (|hi| <= 2^14) and
+ * lo = r & 0xffff (0 to 2^16 - 1); with taps >= 0 summing to 2^15 both
+ * halves' sums stay inside int32, and 2^16 sum t hi + sum t lo, in int64, is
+ * the exact sum (as in spatial_filter_y). */
 inline longV y_pass(__global const int* rows, const int plane, const int height, const int stride,
                     __constant int* taps, const int radius, const int y, const int x0) {
   __global const int* c = rows + (plane * (height + 2 * radius) + y + radius) * stride + x0;
-  longV acc = (long)taps[radius] * convert_longV(vloadV(0, c));
-  for (int k = 1; k <= radius; ++k)
-    acc += (long)taps[radius + k] *
-           (convert_longV(vloadV(0, c - k * stride)) + convert_longV(vloadV(0, c + k * stride)));
+  const intV mid = vloadV(0, c);
+  intV hi = taps[radius] * (mid >> 16), lo = taps[radius] * (mid & 0xffff);
+  for (int k = 1; k <= radius; ++k) {
+    const intV a = vloadV(0, c - k * stride), b = vloadV(0, c + k * stride);
+    hi += taps[radius + k] * ((a >> 16) + (b >> 16));
+    lo += taps[radius + k] * ((a & 0xffff) + (b & 0xffff));
+  }
+  const longV acc = (convert_longV(hi) << 16) + convert_longV(lo);
   return (acc + ADHUC_SPATIAL_ROUND) >> ADHUC_SPATIAL_SHIFT;
 }
 

@@ -71,7 +71,12 @@ __kernel void spatial_filter_x(__global const int* restrict masked,
   vstoreV(acc, 0, rows + py * stride + x0);
 }
 
-/* The y pass of eq. (3), exact int64, then the one rounding to Q8. */
+/* The y pass of eq. (3), exact, then the one rounding to Q8. Its sum needs
+ * 47 bits, but 64-bit multiplies are slow on most SIMD units, so each x-pass
+ * value r (0 <= r < 2^31) is split as r = 2^16 hi + lo and the two halves
+ * summed in int32: with taps >= 0 summing to 2^15, sum t hi <= 2^15 (2^15 - 1)
+ * and sum t lo <= 2^15 (2^16 - 1), both below 2^31. Then 2^16 sum t hi +
+ * sum t lo, in int64, is the exact sum. */
 __kernel void spatial_filter_y(__global const int* restrict rows,
                                  const int height, const int stride,
                                  __constant int* taps, const int radius,
@@ -81,9 +86,13 @@ __kernel void spatial_filter_y(__global const int* restrict rows,
   const int y = (int)get_global_id(1);
   if (x0 >= stride || y >= height) return;
   __global const int* c = rows + (y + radius) * stride + x0;
-  longV acc = (long)taps[radius] * convert_longV(vloadV(0, c));
-  for (int k = 1; k <= radius; ++k)
-    acc += (long)taps[radius + k] *
-           (convert_longV(vloadV(0, c - k * stride)) + convert_longV(vloadV(0, c + k * stride)));
+  const intV mid = vloadV(0, c);
+  intV hi = taps[radius] * (mid >> 16), lo = taps[radius] * (mid & 0xffff);
+  for (int k = 1; k <= radius; ++k) {
+    const intV a = vloadV(0, c - k * stride), b = vloadV(0, c + k * stride);
+    hi += taps[radius + k] * ((a >> 16) + (b >> 16));
+    lo += taps[radius + k] * ((a & 0xffff) + (b & 0xffff));
+  }
+  const longV acc = (convert_longV(hi) << 16) + convert_longV(lo);
   vstoreV(convert_intV((acc + ADHUC_SPATIAL_ROUND) >> ADHUC_SPATIAL_SHIFT), 0, out + y * stride + x0);
 }

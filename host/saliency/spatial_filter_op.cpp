@@ -83,6 +83,19 @@ std::vector<SpatialFilterProblem> SpatialFilterOp::conformanceProblems(
     for (double sigma : {0.3, 1.7, 12.3, 42.0})  // radius 1 to 126
       add(f.w, f.h, {0, 0, f.w, f.h}, sigma);
   }
+  // The passes' int32 bounds (spatial_filter.cl) at their limit: every
+  // sample 65535 and every depth passing, a small and the largest support.
+  for (double sigma : {5.0, 42.0}) {
+    Problem p = makeProblem(64, 48, {0, 0, 64, 48}, sigma, seed++);
+    const float inside = float(0.5 * (p.window.nearM + p.window.farM));
+    for (std::size_t i = 0; i < p.channel.pixelCount(); ++i) {
+      p.channel.data()[i] = 65535;
+      p.depth.data()[i] = inside;
+    }
+    p.label = "64x48 frame, every sample 65535 and passing, sigma " +
+              std::to_string(sigma).substr(0, 4);
+    problems.push_back(std::move(p));
+  }
   std::mt19937_64 rng(options.seed ^ 0x5a17e5a17e5ull);
   for (int i = 0; i < options.randomCases; ++i) {
     const int w = 1 + int(rng() % 700), h = 1 + int(rng() % 500);

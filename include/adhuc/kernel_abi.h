@@ -21,8 +21,10 @@ typedef int64_t adhuc_i64;
  * Samples are uint16 (8-bit intensity or depth in mm). Gaussian taps are Q15
  * integers that sum to exactly 2^15, so the x pass of a non-negative sample
  * never exceeds 65535 * 2^15 < 2^31 and is an exact int32; the y pass is an
- * exact int64. The one rounding is the final shift to Q8 (half up; every
- * value is non-negative). Output unit: 1/256 of the sample's unit.         */
+ * exact int64 sum (the OpenCL kernel forms it from two int32 sums, of each
+ * x-pass value's high and low 16 bits: spatial_filter.cl). The one rounding
+ * is the final shift to Q8 (half up; every value is non-negative). Output
+ * unit: 1/256 of the sample's unit.                                        */
 #define ADHUC_TAP_FRAC_BITS 15
 #define ADHUC_TAP_ONE (1 << ADHUC_TAP_FRAC_BITS)
 #define ADHUC_SPATIAL_OUT_FRAC_BITS 8
@@ -56,7 +58,7 @@ typedef int64_t adhuc_i64;
  * samples is an exact int32 (|sample| <= 1023, sum |tap| < 2^16), rounded
  * once to Q4 (arithmetic shift: floor((v + 2^10) / 2^11)). The spatial
  * Gaussian of eq. (3) then runs on those Q4 planes exactly as in the spatial
- * filter (x pass int32, y pass int64, one rounding to Q(4+8) = Q12). The
+ * filter (x pass int32, y pass an exact int64 sum, one rounding to Q(4+8) = Q12). The
  * energy of a channel is even^2 + odd^2 (int64 < 2^45); R mixes the two
  * channels with alpha in Q8: R = (256 - a) E_i + a E_d (< 2^54).          */
 #define ADHUC_MAX_TEMPORAL_RADIUS 31
