@@ -28,6 +28,10 @@ endforeach()
 # stream, out of reach of byte mutation).
 target_sources(adhuc_fuzz_utd_mat PRIVATE mat_mutator.cpp)
 target_link_libraries(adhuc_fuzz_utd_mat PRIVATE ZLIB::ZLIB)
+# PNG frames: chunk-level mutations with every CRC made right again (libpng
+# stops a byte-mutated chunk at its CRC).
+target_sources(adhuc_fuzz_armi_frame_png PRIVATE png_mutator.cpp)
+target_link_libraries(adhuc_fuzz_armi_frame_png PRIVATE ZLIB::ZLIB)
 
 add_executable(adhuc_fuzz_seeds seeds.cpp)
 # pcl_io and pcl_common only: pcl_ml carries its own LIBSVM (tests/CMakeLists.txt).
