@@ -6,7 +6,7 @@
 // could change (the complex, logical or class bits of the array flags, the
 // imaginary part, the data type, a dimension, the compression), and writes it
 // back; otherwise, or when the input is not a MAT file, libFuzzer's own
-// byte mutation. docs/reliability.md says what it found.
+// byte mutation. docs/experiments/fuzzing-measurements.md has its runs.
 #include <zlib.h>
 
 #include <cstdint>

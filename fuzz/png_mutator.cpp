@@ -5,8 +5,8 @@
 // are rarely reached. This mutator changes the PNG at the chunk level (the
 // IHDR's bit depth, colour type or size; a tRNS, PLTE or unknown chunk
 // added; a chunk dropped, repeated or cut) or lets libFuzzer mutate the
-// bytes, and then makes every CRC right again. docs/reliability.md says
-// what it reaches.
+// bytes, and then makes every CRC right again.
+// docs/experiments/fuzzing-measurements.md has its runs.
 #include <zlib.h>
 
 #include <cstdint>
