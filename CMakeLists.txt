@@ -39,6 +39,7 @@ pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 # solver of recognition (docs/recognition.md says what it replaces).
 find_path(LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
 find_library(LIBSVM_LIBRARY svm REQUIRED)
+include(cmake/AdhucRos.cmake)
 
 # ---- the library ---------------------------------------------------------------
 set(ADHUC_KERNEL_ABI_HEADER ${CMAKE_CURRENT_SOURCE_DIR}/include/adhuc/kernel_abi.h)
@@ -103,6 +104,7 @@ add_library(adhuc SHARED
   host/sources/oni_file.cpp
   host/sources/openni2.cpp
   host/sources/open.cpp
+  host/sources/bag_spec.cpp
   host/localization/plane_removal.cpp
   host/localization/localizer.cpp
   host/localization/hog_rejector.cpp
@@ -150,6 +152,18 @@ if(ADHUC_WITH_OPENCL)
   target_compile_definitions(adhuc PRIVATE ADHUC_HAVE_OPENCL=1
                                            CL_TARGET_OPENCL_VERSION=120)
   target_link_libraries(adhuc PRIVATE OpenCL::OpenCL)
+endif()
+
+# ROS 1 bags (include/adhuc/sources/rosbag.hpp): the bag file itself in a
+# C++17 object (cmake/AdhucRos.cmake says why), linked into the library.
+if(ADHUC_HAVE_ROS)
+  add_library(adhuc_ros1_bag OBJECT host/ros1/bag_file.cpp)
+  adhuc_ros1_unit(adhuc_ros1_bag)
+  target_sources(adhuc PRIVATE host/sources/bag_source.cpp $<TARGET_OBJECTS:adhuc_ros1_bag>)
+  target_link_libraries(adhuc PRIVATE ${ADHUC_ROSBAG_LIBRARIES})
+  target_compile_definitions(adhuc PRIVATE ADHUC_HAVE_ROS=1)
+else()
+  target_sources(adhuc PRIVATE host/sources/bag_unavailable.cpp)
 endif()
 
 # ---- programs, tests, benchmarks ---------------------------------------------

@@ -34,7 +34,8 @@ add_executable(adhuc_tests
   test_harris3d.cpp
   test_pipeline.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/targets.cpp
-  $<$<BOOL:${ADHUC_WITH_OPENCL}>:test_opencl_runtime.cpp>)
+  $<$<BOOL:${ADHUC_WITH_OPENCL}>:test_opencl_runtime.cpp>
+  $<$<BOOL:${ADHUC_HAVE_ROS}>:test_rosbag.cpp>)
 target_link_libraries(adhuc_tests PRIVATE adhuc::adhuc GTest::gtest GTest::gtest_main)
 target_include_directories(adhuc_tests PRIVATE ${PROJECT_SOURCE_DIR}/host)
 # PCL's own PCD reader and writer: the reference our PCD reader is held to

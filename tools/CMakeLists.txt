@@ -1,5 +1,6 @@
 add_executable(adhuc_cli adhuc/main.cpp adhuc/arguments.cpp adhuc/sim_command.cpp adhuc/track_commands.cpp
-  adhuc/features_command.cpp adhuc/recognition_commands.cpp adhuc/run_command.cpp)
+  adhuc/features_command.cpp adhuc/recognition_commands.cpp adhuc/run_command.cpp
+  adhuc/convert_command.cpp)
 set_target_properties(adhuc_cli PROPERTIES OUTPUT_NAME adhuc RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(adhuc_cli PRIVATE adhuc::adhuc opencv_core opencv_imgproc opencv_imgcodecs
                                         opencv_videoio

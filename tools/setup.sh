@@ -19,6 +19,10 @@ PACKAGES=(
   zlib1g-dev                                             # deflated arrays in model files
   libgtest-dev libgmock-dev libbenchmark-dev             # tests, benchmarks
   dpkg-dev                                               # the Debian package (dpkg-shlibdeps)
+  librosbag-dev libroscpp-dev libsensor-msgs-dev         # ROS 1: bags, adhuc_node (docs/ros.md)
+  libvisualization-msgs-dev libmessage-filters-dev       #   markers for rviz, synchronised topics
+  ros-std-msgs ros-geometry-msgs python3-genmsg python3-gencpp  # adhuc_msgs, generated
+  ros-core python3-rosbag python3-rostopic               #   rosmaster, roslaunch, rosbag play
 )
 
 started=$SECONDS

@@ -7,6 +7,7 @@
 #include "adhuc/error.hpp"
 #include "adhuc/sources/openni2.hpp"
 #include "adhuc/sources/pcd_sequence.hpp"
+#include "adhuc/sources/rosbag.hpp"
 #include "adhuc/sources/simulator.hpp"
 
 namespace adhuc {
@@ -108,6 +109,12 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
                      [config, seed]() {
                        return std::unique_ptr<FrameSource>(new sim::SceneSimulator(config, seed));
                      }});
+    return out;
+  }
+  if (spec.starts_with("bag:")) {
+    const bag::BagSpec b = bag::BagSpec::parse(spec.substr(4));
+    out.push_back({spec, std::nullopt, std::nullopt,
+                   [b]() { return std::unique_ptr<FrameSource>(new bag::BagSource(b)); }});
     return out;
   }
   if (spec == "openni2" || spec.starts_with("openni2:")) {

@@ -34,6 +34,7 @@
 #include "adhuc/sources/open.hpp"
 #include "adhuc/sources/openni2.hpp"
 #include "adhuc/sources/pcd_sequence.hpp"
+#include "adhuc/sources/rosbag.hpp"
 #include "adhuc/sources/simulator.hpp"
 #include "adhuc/sources/utd_mhad.hpp"
 #include "adhuc/tracking/online_boosting.hpp"

@@ -52,7 +52,7 @@ std::string escaped(const std::string& s) {
 const std::set<std::string>& outputOptions() {
   static const std::set<std::string> o{"--out",    "-o",      "--json",      "--video",
                                        "--draw",   "--chart", "--confusion", "--false-reports",
-                                       "--births", "--stats", "--preview"};
+                                       "--births", "--stats", "--preview", "--bag"};
   return o;
 }
 
@@ -109,7 +109,7 @@ bool checkOutputNames(const std::string& command, const std::vector<std::string>
     if (outputOptions().count(args[i]) && i + 1 < args.size())
       outputs.emplace_back(args[i], args[i + 1]), ++i;
   if (positionalOutputs && !args.empty() && (args.back().empty() || args.back() == "-"))
-    outputs.emplace_back("the output folder", args.back());
+    outputs.emplace_back(command == "convert" ? "the output bag" : "the output folder", args.back());
   std::string toStdout;
   for (const auto& [what, out] : outputs) {
     if (out.empty()) usageError(command + ": " + what + " needs a name, got an empty one");

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "adhuc/device.hpp"
+#include "adhuc/sources/rosbag.hpp"
 
 namespace cv {
 class Mat;
@@ -44,7 +45,12 @@ void refuseOutputsOverInputs(const std::string& command, const std::vector<std::
 // as writeFileAtomically writes.
 void writePicture(const std::string& name, const cv::Mat& img);
 
+// Up to maxFrames of `source` to a bag (convert, sim --bag); prints the
+// summary line; returns the frames written.
+std::int64_t writeBag(FrameSource& source, const std::string& out, const bag::BagWriterOptions& options,
+                      std::uint64_t maxFrames);
 int cmdSim(const std::vector<std::string>& args);
+int cmdConvert(const std::vector<std::string>& args);
 int cmdTrack(const std::vector<std::string>& args);
 int cmdEvalTracking(const std::vector<std::string>& args);
 int cmdTrainRejector(const std::vector<std::string>& args);

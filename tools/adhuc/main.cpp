@@ -34,12 +34,19 @@ commands:
                           turn UTD-MHAD's aA_sS_tT_depth.mat files into a depth-only
                           ARMI dataset (standard split: odd subjects train); other
                           subject lists make a validation split (docs/recognition.md)
-  sim [--preset easy|paper|hard] [--seed N] [--out DIR | --preview PNG] [--benchmark]
+  sim [--preset easy|paper|hard] [--seed N] [--out DIR | --bag FILE | --preview PNG] [--benchmark]
       [--players N] [--rounds N] [--no-screens] [--no-robot] [--no-furniture]
       [--no-illumination-change] [--static-camera] [--no-sensor-noise] [--player-occlusion]
                           simulate a Simon Says scene: stream it and report frames/s,
-                          write it as an ARMI dataset (--out), picture frames (--preview),
+                          write it as an ARMI dataset (--out) or a ROS bag (--bag, as
+                          convert writes it), picture frames (--preview),
                           or write the standard benchmark (--benchmark --out DIR)
+  convert SOURCE OUT.bag [--frames N] [--depth-encoding 32FC1|16UC1] [--no-compression]
+      [--depth-topic T] [--color-topic T] [--camera-info-topic T] [--frame-id ID]
+      [--start-stamp SECONDS]
+                          write one sequence of any source as a ROS 1 bag: depth (32FC1
+                          metres, exact; or 16UC1 millimetres), camera_info per frame,
+                          rgb8 color where the source has it; LZ4 chunks (docs/ros.md)
   track SOURCE [--out TRACKS.json] [--draw DIR] [--rejector SPEC] [--frames N] [--split S]
                           find and follow every person: per frame each person's id, box
                           and 3D centre as JSON (stdout or --out); --draw writes pictures
@@ -396,6 +403,7 @@ int dispatch(const Args& a) {
   if (a.command == "dataset") return cmdDataset(a);
   if (a.command == "import") return cmdImport(a);
   if (a.command == "sim") return adhuc::cli::cmdSim(a.rest);
+  if (a.command == "convert") return adhuc::cli::cmdConvert(a.rest);
   if (a.command == "track") return adhuc::cli::cmdTrack(a.rest);
   if (a.command == "eval-tracking") return adhuc::cli::cmdEvalTracking(a.rest);
   if (a.command == "train-rejector") return adhuc::cli::cmdTrainRejector(a.rest);
@@ -432,7 +440,7 @@ int main(int argc, char** argv) {
   adhuc::cli::checkArgumentsAreUtf8(std::vector<std::string>(argv + 1, argv + argc));
   const Args a = parseArgs(argc, argv);
   try {
-    const std::size_t positionalOutputs = a.command == "import" ? 1 : 0;
+    const std::size_t positionalOutputs = a.command == "import" || a.command == "convert" ? 1 : 0;
     // With an output on '-', standard output is that output's alone: the
     // command's report lines go to standard error.
     if (adhuc::cli::checkOutputNames(a.command, a.rest, positionalOutputs))

@@ -53,7 +53,7 @@ void drawTruth(cv::Mat& img, const RgbdFrame& f) {
 }  // namespace
 
 int cmdSim(const std::vector<std::string>& args) {
-  std::string preset = "paper", out, preview;
+  std::string preset = "paper", out, preview, bagOut;
   std::uint64_t seed = 1;
   bool benchmark = false, presetGiven = false, seedGiven = false, previewFramesGiven = false;
   std::vector<std::int64_t> previewFrames = {15, 75, 135};
@@ -70,6 +70,8 @@ int cmdSim(const std::vector<std::string>& args) {
       seed = parseNumber(a, value(), 0, kNoLimit), seedGiven = true;
     else if (a == "--out")
       out = value();
+    else if (a == "--bag")
+      bagOut = value();
     else if (a == "--benchmark")
       benchmark = true;
     else if (a == "--preview")
@@ -104,8 +106,11 @@ int cmdSim(const std::vector<std::string>& args) {
       usageError("sim: unknown option '" + a + "'");
   }
   // What each mode ignores would be a silent surprise: refused instead.
-  if (!out.empty() && !preview.empty())
-    usageError("sim: --out writes a dataset and --preview a picture of the scene; give one");
+  if (int(!out.empty()) + int(!preview.empty()) + int(!bagOut.empty()) > 1)
+    usageError("sim: --out writes a dataset, --bag a ROS bag and --preview a picture of the scene; "
+               "give one");
+  if (benchmark && !bagOut.empty())
+    usageError("sim --benchmark writes an ARMI dataset (--out DIR); a bag holds one scene");
   if (benchmark && (presetGiven || seedGiven || !edits.empty()))
     usageError(
         "sim --benchmark: the benchmark is the paper preset over its own seeds "
@@ -135,6 +140,10 @@ int cmdSim(const std::vector<std::string>& args) {
     return 0;
   }
   sim::SceneSimulator s(config, seed);
+  if (!bagOut.empty()) {
+    writeBag(s, bagOut, {}, kMaxFrames);
+    return 0;
+  }
   if (!preview.empty()) {
     std::vector<cv::Mat> rows;
     std::size_t want = 0;

@@ -7,6 +7,8 @@
 //   DIR of *.pcd              a PCD sequence
 //   DIR of frame_*_depth.*    a PCL grabber recording (TIFF or PCLZF)
 //   FILE.oni, or openni2[:URI] an OpenNI2 recording or device
+//   bag:FILE.bag[:depth=T][:color=T|none][:camera_info=T][:sync_ms=MS]
+//                             a ROS 1 bag (include/adhuc/sources/rosbag.hpp)
 #include <functional>
 #include <memory>
 #include <optional>

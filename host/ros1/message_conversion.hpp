@@ -1,0 +1,73 @@
+#pragma once
+// sensor_msgs <-> the plain structs of ros_messages.hpp, for the C++17
+// translation units that include ROS (the bag files and the node).
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/CompressedImage.h>
+#include <sensor_msgs/Image.h>
+
+#include <algorithm>
+
+#include "ros1/ros_messages.hpp"
+
+namespace adhuc::rosio {
+
+inline ImageMsg fromMessage(const sensor_msgs::Image& m) {
+  return {{m.header.stamp.sec, m.header.stamp.nsec}, m.header.frame_id, m.width, m.height,
+          m.step, m.encoding, m.is_bigendian != 0, m.data};
+}
+
+inline CompressedImageMsg fromMessage(const sensor_msgs::CompressedImage& m) {
+  return {{m.header.stamp.sec, m.header.stamp.nsec}, m.header.frame_id, m.format, m.data};
+}
+
+inline CameraInfoMsg fromMessage(const sensor_msgs::CameraInfo& m) {
+  CameraInfoMsg c;
+  c.stamp = {m.header.stamp.sec, m.header.stamp.nsec};
+  c.frameId = m.header.frame_id;
+  c.width = m.width;
+  c.height = m.height;
+  c.distortionModel = m.distortion_model;
+  c.d = m.D;
+  std::copy(m.K.begin(), m.K.end(), c.k.begin());
+  std::copy(m.R.begin(), m.R.end(), c.r.begin());
+  std::copy(m.P.begin(), m.P.end(), c.p.begin());
+  return c;
+}
+
+inline sensor_msgs::Image toMessage(const ImageMsg& i) {
+  sensor_msgs::Image m;
+  m.header.stamp = ros::Time(i.stamp.sec, i.stamp.nsec);
+  m.header.frame_id = i.frameId;
+  m.width = i.width;
+  m.height = i.height;
+  m.step = i.step;
+  m.encoding = i.encoding;
+  m.is_bigendian = i.bigEndian ? 1 : 0;
+  m.data = i.data;
+  return m;
+}
+
+inline sensor_msgs::CompressedImage toMessage(const CompressedImageMsg& i) {
+  sensor_msgs::CompressedImage m;
+  m.header.stamp = ros::Time(i.stamp.sec, i.stamp.nsec);
+  m.header.frame_id = i.frameId;
+  m.format = i.format;
+  m.data = i.data;
+  return m;
+}
+
+inline sensor_msgs::CameraInfo toMessage(const CameraInfoMsg& c) {
+  sensor_msgs::CameraInfo m;
+  m.header.stamp = ros::Time(c.stamp.sec, c.stamp.nsec);
+  m.header.frame_id = c.frameId;
+  m.width = c.width;
+  m.height = c.height;
+  m.distortion_model = c.distortionModel;
+  m.D = c.d;
+  std::copy(c.k.begin(), c.k.end(), m.K.begin());
+  std::copy(c.r.begin(), c.r.end(), m.R.begin());
+  std::copy(c.p.begin(), c.p.end(), m.P.begin());
+  return m;
+}
+
+}  // namespace adhuc::rosio
