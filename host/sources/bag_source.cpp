@@ -14,6 +14,7 @@
 #include "adhuc/files.hpp"
 #include "adhuc/sources/rosbag.hpp"
 #include "ros1/bag_file.hpp"
+#include "sources/ros_images.hpp"
 
 namespace adhuc::bag {
 
@@ -28,7 +29,9 @@ bool available() noexcept { return true; }
 
 // ---- reading -----------------------------------------------------------------
 
-namespace {
+}  // namespace adhuc::bag
+
+namespace adhuc::rosio {
 
 bool isDepthEncoding(const std::string& e) { return e == "16UC1" || e == "mono16" || e == "32FC1"; }
 bool isColorEncoding(const std::string& e) {
@@ -38,21 +41,7 @@ bool isCompressedDepth(const std::string& format) {
   return format.find("compressedDepth") != std::string::npos;
 }
 
-std::string joined(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
-
-std::string parentOf(const std::string& topic) {
-  const std::size_t slash = topic.rfind('/');
-  return slash == std::string::npos ? "" : topic.substr(0, slash);
-}
-
-// Where a message must be to be read: "FILE: TOPIC message N".
-std::string at(const std::string& file, const BagMessage& m) {
-  return file + ": " + m.topic + " message " + std::to_string(m.index);
-}
+namespace {
 
 // The row bytes of an image, checked against its declared size.
 void checkLayout(const ImageMsg& m, std::size_t bytesPerPixel, const std::string& where) {
@@ -77,6 +66,8 @@ T pixel(const ImageMsg& m, int x, int y) {
   }
   return v;
 }
+
+}  // namespace
 
 Image<float> depthFromImage(const ImageMsg& m, const std::string& where) {
   Image<float> d(int(m.width), int(m.height));
@@ -160,6 +151,55 @@ Image<Rgb8> colorFromCompressed(const CompressedImageMsg& m, const std::string& 
   return c;
 }
 
+CameraIntrinsics intrinsicsOf(const CameraInfoMsg& m, const std::string& where) {
+  if (m.k[0] == 0 || m.k[4] == 0)
+    throw DataError(where + ": K has fx = " + std::to_string(m.k[0]) + ", fy = " + std::to_string(m.k[4]) +
+                    ": the camera is not calibrated");
+  if (m.width == 0 || m.height == 0 || m.width > 16384 || m.height > 16384)
+    throw DataError(where + ": width x height is " + std::to_string(m.width) + "x" +
+                    std::to_string(m.height));
+  CameraIntrinsics cam;
+  cam.width = int(m.width);
+  cam.height = int(m.height);
+  cam.fx = m.k[0];
+  cam.cx = m.k[2];
+  cam.fy = m.k[4];
+  cam.cy = m.k[5];
+  cam.depthScale = 0.001;
+  return cam;
+}
+
+}  // namespace adhuc::rosio
+
+namespace adhuc::bag {
+
+namespace {
+
+using rosio::colorFromCompressed;
+using rosio::colorFromImage;
+using rosio::depthFromCompressed;
+using rosio::depthFromImage;
+using rosio::intrinsicsOf;
+using rosio::isColorEncoding;
+using rosio::isCompressedDepth;
+using rosio::isDepthEncoding;
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+std::string parentOf(const std::string& topic) {
+  const std::size_t slash = topic.rfind('/');
+  return slash == std::string::npos ? "" : topic.substr(0, slash);
+}
+
+// Where a message must be to be read: "FILE: TOPIC message N".
+std::string at(const std::string& file, const BagMessage& m) {
+  return file + ": " + m.topic + " message " + std::to_string(m.index);
+}
+
 rosio::Stamp stampOf(const BagMessage& m) {
   return std::visit([](const auto& x) { return x.stamp; }, m.msg);
 }
@@ -221,24 +261,6 @@ void requireTopic(const Candidates& c, const std::string& topic, const std::vect
     throw DataError(file + ": no topic " + topic + " for " + what + "; the bag has " + joined(c.described));
   if (std::find(types.begin(), types.end(), it->second) == types.end())
     throw DataError(file + ": topic " + topic + " carries " + it->second + ", not " + joined(types));
-}
-
-CameraIntrinsics intrinsicsOf(const CameraInfoMsg& m, const std::string& where) {
-  if (m.k[0] == 0 || m.k[4] == 0)
-    throw DataError(where + ": K has fx = " + std::to_string(m.k[0]) + ", fy = " + std::to_string(m.k[4]) +
-                    ": the camera is not calibrated");
-  if (m.width == 0 || m.height == 0 || m.width > 16384 || m.height > 16384)
-    throw DataError(where + ": width x height is " + std::to_string(m.width) + "x" +
-                    std::to_string(m.height));
-  CameraIntrinsics cam;
-  cam.width = int(m.width);
-  cam.height = int(m.height);
-  cam.fx = m.k[0];
-  cam.cx = m.k[2];
-  cam.fy = m.k[4];
-  cam.cy = m.k[5];
-  cam.depthScale = 0.001;
-  return cam;
 }
 
 }  // namespace

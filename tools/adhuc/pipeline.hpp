@@ -6,6 +6,7 @@
 #include <chrono>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -199,6 +200,29 @@ std::string runSequence(const SequenceOpener& seq, const PipelineOptions& o, Pip
     use(FrameRun{n, *f, r, pipeline}, *src);
   }
   return pipeline.describe();
+}
+
+// The annotated picture of a frame: its features (of an earlier frame, drawn
+// where they were), each person's box, id and activity.
+inline cv::Mat annotated(const RgbdFrame& frame, const FrameResult& r) {
+  cv::Mat img = frameImage(frame);
+  for (const auto& f : r.features)
+    cv::circle(img, cv::Point(f.x, f.y), std::max(2, f.region.side / 2), idColor(f.person), 1,
+               cv::LINE_AA);
+  for (const auto& person : r.people) {
+    if (person.region < 0) continue;
+    const auto& reg = r.regions[std::size_t(person.region)];
+    const cv::Scalar c = idColor(reg.id);
+    cv::rectangle(img, cv::Rect(reg.box.x, reg.box.y, reg.box.width, reg.box.height), c, 2);
+    const std::string& activity = person.activity->label;
+    std::ostringstream label;
+    label << "#" << reg.id << " " << (activity.empty() ? "..." : activity.c_str());
+    cv::putText(img, label.str(), cv::Point(reg.box.x + 2, std::max(14, reg.box.y - 5)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.6, c, 2);
+  }
+  cv::putText(img, "frame " + std::to_string(frame.index), cv::Point(6, img.rows - 8),
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1);
+  return img;
 }
 
 }  // namespace adhuc::cli
