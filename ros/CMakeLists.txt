@@ -22,12 +22,12 @@ add_dependencies(adhuc_msgs adhuc_msgs_generated)
 
 # The node: its ROS half (C++17) and its engine half (C++20, the library's
 # headers and the CLI's drawing).
-add_library(adhuc_node_engine OBJECT adhuc_node/node_engine.cpp)
+add_library(adhuc_node_engine OBJECT adhuc_ros/node_engine.cpp)
 target_include_directories(adhuc_node_engine PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
 target_link_libraries(adhuc_node_engine PRIVATE adhuc::adhuc opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
 adhuc_project_options(adhuc_node_engine)
 
-add_executable(adhuc_node adhuc_node/node_main.cpp $<TARGET_OBJECTS:adhuc_node_engine>)
+add_executable(adhuc_node adhuc_ros/node_main.cpp $<TARGET_OBJECTS:adhuc_node_engine>)
 adhuc_ros1_unit(adhuc_node)
 target_link_libraries(adhuc_node PRIVATE adhuc::adhuc adhuc_msgs PkgConfig::ROSCPP ${ADHUC_MESSAGE_FILTERS_LIBRARY}
                                          opencv_core opencv_imgproc)
@@ -36,9 +36,30 @@ set_target_properties(adhuc_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_B
 target_compile_definitions(adhuc_node PRIVATE
   ADHUC_DEFAULT_ACTIVITY_MODEL="${PROJECT_SOURCE_DIR}/models/activity_sim.json")
 install(TARGETS adhuc_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY adhuc_node/launch DESTINATION ${CMAKE_INSTALL_DATADIR}/adhuc/ros)
-install(DIRECTORY adhuc_msgs DESTINATION ${CMAKE_INSTALL_DATADIR}/adhuc/ros)
 install(DIRECTORY ${ADHUC_MSGS_INCLUDE}/adhuc_msgs DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# The two ROS packages as roslaunch and rospack find them: a folder with
+# package.xml on ROS_PACKAGE_PATH (Debian's default: /usr/share), the node
+# inside it. In the build tree: build/ros/packages (docs/ros.md); installed:
+# PREFIX/share/adhuc_ros and PREFIX/share/adhuc_msgs.
+set(ADHUC_ROS_PACKAGES ${CMAKE_CURRENT_BINARY_DIR}/packages)
+file(MAKE_DIRECTORY ${ADHUC_ROS_PACKAGES}/adhuc_ros ${ADHUC_ROS_PACKAGES}/adhuc_msgs)
+add_custom_target(adhuc_ros_packages ALL
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/adhuc_ros/package.xml
+          ${ADHUC_ROS_PACKAGES}/adhuc_ros/package.xml
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/adhuc_ros/launch
+          ${ADHUC_ROS_PACKAGES}/adhuc_ros/launch
+  COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:adhuc_node> ${ADHUC_ROS_PACKAGES}/adhuc_ros/adhuc_node
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${ADHUC_MSGS_SOURCE} ${ADHUC_ROS_PACKAGES}/adhuc_msgs
+  DEPENDS adhuc_node
+  COMMENT "ROS packages adhuc_ros and adhuc_msgs in ${ADHUC_ROS_PACKAGES}"
+  VERBATIM)
+install(FILES adhuc_ros/package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/adhuc_ros)
+install(DIRECTORY adhuc_ros/launch DESTINATION ${CMAKE_INSTALL_DATADIR}/adhuc_ros)
+install(DIRECTORY adhuc_msgs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/adhuc_msgs)
+file(RELATIVE_PATH ADHUC_NODE_FROM_SHARE /p/${CMAKE_INSTALL_DATADIR}/adhuc_ros /p/${CMAKE_INSTALL_BINDIR}/adhuc_node)
+install(CODE "execute_process(COMMAND \${CMAKE_COMMAND} -E create_symlink ${ADHUC_NODE_FROM_SHARE}
+  \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/adhuc_ros/adhuc_node)")
 
 # The node under a real rosmaster (tests/ros/test_node.cpp).
 if(ADHUC_BUILD_TESTS)
@@ -50,6 +71,7 @@ if(ADHUC_BUILD_TESTS)
                                                 nlohmann_json::nlohmann_json)
   target_compile_definitions(adhuc_ros_tests PRIVATE ADHUC_CLI_PATH="$<TARGET_FILE:adhuc_cli>"
                                                      ADHUC_NODE_PATH="$<TARGET_FILE:adhuc_node>")
-  add_dependencies(adhuc_ros_tests adhuc_node adhuc_cli)
+  target_compile_definitions(adhuc_ros_tests PRIVATE ADHUC_ROS_PACKAGES="${ADHUC_ROS_PACKAGES}")
+  add_dependencies(adhuc_ros_tests adhuc_node adhuc_cli adhuc_ros_packages)
   gtest_discover_tests(adhuc_ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ros)
 endif()

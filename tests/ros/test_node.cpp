@@ -310,6 +310,29 @@ TEST_F(RosGraph, BadFramesAreSkippedCountedAndTheNodeGoesOn) {
   EXPECT_EQ(node.stop(), 0);
 }
 
+bool advertised(const std::string& topic) {
+  ros::master::V_TopicInfo topics;
+  ros::master::getTopics(topics);
+  for (const auto& t : topics)
+    if (t.name == topic) return true;
+  return false;
+}
+
+TEST_F(RosGraph, TheTwoCameraLaunchFileStartsANodePerNamespace) {
+  ::setenv("ROS_PACKAGE_PATH", ADHUC_ROS_PACKAGES, 1);
+  Child launch({"roslaunch", "adhuc_ros", "two_cameras.launch", "camera1:=left", "camera2:=right",
+                "device:=cpu"},
+               dir_ / "launch.log");
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(90);
+  while (!(advertised("/left/adhuc_node/people") && advertised("/right/adhuc_node/people")) &&
+         std::chrono::steady_clock::now() < end && launch.running())
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_TRUE(advertised("/left/adhuc_node/people")) << launch.output();
+  EXPECT_TRUE(advertised("/right/adhuc_node/people")) << launch.output();
+  EXPECT_TRUE(advertised("/left/adhuc_node/markers")) << launch.output();
+  EXPECT_EQ(launch.stop(), 0) << launch.output();
+}
+
 TEST_F(RosGraph, BadParametersStopTheNodeAtStartNamingThem) {
   Child queue({kNode, "__ns:=cam4", "_queue_size:=0"}, dir_ / "node4.log");
   EXPECT_EQ(queue.wait(std::chrono::seconds(60)), 64);
