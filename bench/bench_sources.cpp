@@ -1,7 +1,8 @@
 // Frame sources: the simulator streamed (the target is 30 frames/s
 // of 640x480 RGB-D on this 2-core machine), and .oni recordings read by the
 // engine's reader (OniFileSource; OpenNI2's player paces them at 30 frames/s
-// by design). Run: build/bin/adhuc_bench_sources
+// by design), and ROS bags read through bag: (BagSource; the target is 10x
+// real time for 640x480 depth and color). Run: build/bin/adhuc_bench_sources
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -9,8 +10,10 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <tuple>
 
 #include "adhuc/sources/openni2.hpp"
+#include "adhuc/sources/rosbag.hpp"
 #include "adhuc/sources/simulator.hpp"
 
 namespace {
@@ -81,6 +84,72 @@ void BM_OniCheck(benchmark::State& state, adhuc::openni2::DepthCodec codec) {
   state.counters["frames_per_second"] =
       benchmark::Counter(60.0 * double(state.iterations()), benchmark::Counter::kIsRate);
 }
+
+// 60 simulated 640x480 frames with color as a bag, per depth encoding and
+// chunk compression (what adhuc convert writes).
+std::filesystem::path bagRecording(adhuc::bag::DepthEncoding depth, bool lz4) {
+  static std::map<int, std::filesystem::path> files;
+  auto& f = files[int(depth) * 2 + int(lz4)];
+  if (f.empty()) {
+    f = std::filesystem::temp_directory_path() /
+        ("adhuc_bench_" + std::to_string(::getpid()) + "_" + std::to_string(int(depth) * 2 + int(lz4)) +
+         ".bag");
+    adhuc::sim::SceneSimulator sim(adhuc::sim::SimConfig::preset("paper"), 1);
+    adhuc::bag::BagWriterOptions o;
+    o.depth = depth;
+    o.lz4 = lz4;
+    adhuc::bag::BagWriter w(f, o);
+    for (int i = 0; i < 60; ++i) w.write(*sim.next());
+    w.finish();
+    static const auto cleanup = [] {
+      std::atexit([] {
+        for (const auto& [c, p] : files) std::filesystem::remove(p);
+      });
+      return 0;
+    }();
+    (void)cleanup;
+  }
+  return f;
+}
+
+void BM_BagFileFrame(benchmark::State& state, adhuc::bag::DepthEncoding depth, bool lz4) {
+  const auto file = bagRecording(depth, lz4);
+  const auto spec = adhuc::bag::BagSpec::parse(file.string());
+  auto src = std::make_unique<adhuc::bag::BagSource>(spec);
+  for (auto _ : state) {
+    auto f = src->next();
+    if (!f) {
+      state.PauseTiming();
+      src = std::make_unique<adhuc::bag::BagSource>(spec);
+      state.ResumeTiming();
+      f = src->next();
+    }
+    if (!f || !f->hasColor()) {
+      state.SkipWithError("the bag's frames did not read back with color");
+      break;
+    }
+    benchmark::DoNotOptimize(f->depthM.data());
+  }
+  state.counters["frames_per_second"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["x_real_time_30Hz"] =
+      benchmark::Counter(double(state.iterations()) / 30.0, benchmark::Counter::kIsRate);
+  state.counters["file_MB_per_frame"] = double(std::filesystem::file_size(file)) / 60.0 / 1e6;
+}
+
+// Only in a build with ROS (adhuc::bag::available()).
+const int bagBenchmarks = [] {
+  if (!adhuc::bag::available()) return 0;
+  using adhuc::bag::DepthEncoding;
+  for (const auto& [name, depth, lz4] :
+       {std::tuple{"BM_BagFileFrame/float32_lz4", DepthEncoding::Float32Metres, true},
+        std::tuple{"BM_BagFileFrame/float32_uncompressed", DepthEncoding::Float32Metres, false},
+        std::tuple{"BM_BagFileFrame/uint16mm_lz4", DepthEncoding::Uint16Millimetres, true}})
+    benchmark::RegisterBenchmark(name, BM_BagFileFrame, depth, lz4)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  return 3;
+}();
 
 }  // namespace
 

@@ -36,6 +36,13 @@ set_target_properties(adhuc_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_B
 target_compile_definitions(adhuc_node PRIVATE
   ADHUC_DEFAULT_ACTIVITY_MODEL="${PROJECT_SOURCE_DIR}/models/activity_sim.json")
 install(TARGETS adhuc_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# What a ~people topic delivers: rate, drops, latency (docs/ros.md).
+add_executable(adhuc_people_stats adhuc_ros/people_stats.cpp)
+adhuc_ros1_unit(adhuc_people_stats)
+target_link_libraries(adhuc_people_stats PRIVATE adhuc_msgs PkgConfig::ROSCPP)
+set_target_properties(adhuc_people_stats PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+install(TARGETS adhuc_people_stats RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${ADHUC_MSGS_INCLUDE}/adhuc_msgs DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # The two ROS packages as roslaunch and rospack find them: a folder with

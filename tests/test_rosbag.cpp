@@ -74,7 +74,7 @@ TEST(BagRoundTrip, MillimetreDepthIsTheEngineDepthRoundedToOneMillimetre) {
   const fs::path file = dir.path / "mm.bag";
   bag::BagWriterOptions o;
   o.depth = bag::DepthEncoding::Uint16Millimetres;
-  o.lz4 = false;
+  o.lz4 = true;
   bag::BagWriter w(file, o);
   for (const auto& f : frames) w.write(f);
   w.finish();

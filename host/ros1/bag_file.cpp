@@ -78,9 +78,9 @@ bool BagFileReader::next(BagMessage& out) {
     out.received = fromRos(m.getTime());
     const std::string& type = m.getDataType();
     if (type == kImageType)
-      out.msg = fromMessage(*m.instantiate<sensor_msgs::Image>());
+      out.msg = fromMessage(std::move(*m.instantiate<sensor_msgs::Image>()));
     else if (type == kCompressedImageType)
-      out.msg = fromMessage(*m.instantiate<sensor_msgs::CompressedImage>());
+      out.msg = fromMessage(std::move(*m.instantiate<sensor_msgs::CompressedImage>()));
     else if (type == kCameraInfoType)
       out.msg = fromMessage(*m.instantiate<sensor_msgs::CameraInfo>());
     else

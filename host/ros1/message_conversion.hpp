@@ -6,6 +6,7 @@
 #include <sensor_msgs/Image.h>
 
 #include <algorithm>
+#include <utility>
 
 #include "ros1/ros_messages.hpp"
 
@@ -14,6 +15,17 @@ namespace adhuc::rosio {
 inline ImageMsg fromMessage(const sensor_msgs::Image& m) {
   return {{m.header.stamp.sec, m.header.stamp.nsec}, m.header.frame_id, m.width, m.height,
           m.step, m.encoding, m.is_bigendian != 0, m.data};
+}
+
+// The same, taking the pixels over instead of copying them.
+inline ImageMsg fromMessage(sensor_msgs::Image&& m) {
+  return {{m.header.stamp.sec, m.header.stamp.nsec}, std::move(m.header.frame_id), m.width, m.height,
+          m.step, std::move(m.encoding), m.is_bigendian != 0, std::move(m.data)};
+}
+
+inline CompressedImageMsg fromMessage(sensor_msgs::CompressedImage&& m) {
+  return {{m.header.stamp.sec, m.header.stamp.nsec}, std::move(m.header.frame_id), std::move(m.format),
+          std::move(m.data)};
 }
 
 inline CompressedImageMsg fromMessage(const sensor_msgs::CompressedImage& m) {

@@ -71,19 +71,23 @@ T pixel(const ImageMsg& m, int x, int y) {
 
 Image<float> depthFromImage(const ImageMsg& m, const std::string& where) {
   Image<float> d(int(m.width), int(m.height));
-  if (m.encoding == "32FC1") {
-    checkLayout(m, 4, where);
-    for (int y = 0; y < int(m.height); ++y)
-      for (int x = 0; x < int(m.width); ++x) {
-        const float z = pixel<float>(m, x, y);
-        d.at(x, y) = std::isfinite(z) && z > 0 ? z : 0.0f;  // NaN, inf, <= 0: no reading
+  const bool metres = m.encoding == "32FC1";
+  checkLayout(m, metres ? 4 : 2, where);
+  for (int y = 0; y < int(m.height); ++y) {
+    float* out = d.data() + std::size_t(y) * m.width;
+    if (metres) {
+      if (m.bigEndian) {
+        for (int x = 0; x < int(m.width); ++x) out[x] = pixel<float>(m, x, y);
+      } else {
+        std::memcpy(out, m.data.data() + std::size_t(y) * m.step, std::size_t(m.width) * 4);
       }
-    return d;
+      for (int x = 0; x < int(m.width); ++x)  // NaN, inf, <= 0: no reading
+        if (!(std::isfinite(out[x]) && out[x] > 0)) out[x] = 0.0f;
+    } else {  // 16UC1, mono16: millimetres
+      for (int x = 0; x < int(m.width); ++x)
+        out[x] = float(double(pixel<std::uint16_t>(m, x, y)) * 0.001);
+    }
   }
-  checkLayout(m, 2, where);  // 16UC1, mono16: millimetres
-  for (int y = 0; y < int(m.height); ++y)
-    for (int x = 0; x < int(m.width); ++x)
-      d.at(x, y) = float(double(pixel<std::uint16_t>(m, x, y)) * 0.001);
   return d;
 }
 
@@ -126,6 +130,12 @@ Image<Rgb8> colorFromImage(const ImageMsg& m, const std::string& where) {
   const std::size_t channels = m.encoding.size() == 5 ? 4 : 3;  // rgba8, bgra8
   checkLayout(m, channels, where);
   Image<Rgb8> c(int(m.width), int(m.height));
+  if (!bgr && channels == 3) {  // rgb8 is the engine's own layout
+    for (int y = 0; y < int(m.height); ++y)
+      std::memcpy(c.data() + std::size_t(y) * m.width, m.data.data() + std::size_t(y) * m.step,
+                  std::size_t(m.width) * 3);
+    return c;
+  }
   for (int y = 0; y < int(m.height); ++y) {
     const std::uint8_t* row = m.data.data() + std::size_t(y) * m.step;
     for (int x = 0; x < int(m.width); ++x) {

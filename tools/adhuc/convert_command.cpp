@@ -28,7 +28,7 @@ std::int64_t writeBag(FrameSource& source, const std::string& out, const bag::Ba
 int cmdConvert(const std::vector<std::string>& args) {
   const char* usage =
       "usage: adhuc convert SOURCE OUT.bag [--frames N] [--depth-encoding 32FC1|16UC1] "
-      "[--no-compression] [--depth-topic T] [--color-topic T] [--camera-info-topic T] "
+      "[--lz4] [--depth-topic T] [--color-topic T] [--camera-info-topic T] "
       "[--frame-id ID] [--start-stamp SECONDS]";
   std::vector<std::string> positional;
   bag::BagWriterOptions options;
@@ -50,8 +50,8 @@ int cmdConvert(const std::vector<std::string>& args) {
       else
         usageError("convert: --depth-encoding is 32FC1 (metres, exact) or 16UC1 (millimetres), got '" +
                    v + "'");
-    } else if (a == "--no-compression") {
-      options.lz4 = false;
+    } else if (a == "--lz4") {
+      options.lz4 = true;
     } else if (a == "--depth-topic" || a == "--color-topic" || a == "--camera-info-topic") {
       const std::string v = value();
       if (v.empty() || v[0] != '/') usageError("convert: " + a + " needs a topic name from /, got '" + v + "'");

@@ -41,12 +41,13 @@ commands:
                           write it as an ARMI dataset (--out) or a ROS bag (--bag, as
                           convert writes it), picture frames (--preview),
                           or write the standard benchmark (--benchmark --out DIR)
-  convert SOURCE OUT.bag [--frames N] [--depth-encoding 32FC1|16UC1] [--no-compression]
+  convert SOURCE OUT.bag [--frames N] [--depth-encoding 32FC1|16UC1] [--lz4]
       [--depth-topic T] [--color-topic T] [--camera-info-topic T] [--frame-id ID]
       [--start-stamp SECONDS]
                           write one sequence of any source as a ROS 1 bag: depth (32FC1
                           metres, exact; or 16UC1 millimetres), camera_info per frame,
-                          rgb8 color where the source has it; LZ4 chunks (docs/ros.md)
+                          rgb8 color where the source has it; uncompressed, or LZ4
+                          chunks (--lz4; docs/ros.md)
   track SOURCE [--out TRACKS.json] [--draw DIR] [--rejector SPEC] [--frames N] [--split S]
                           find and follow every person: per frame each person's id, box
                           and 3D centre as JSON (stdout or --out); --draw writes pictures

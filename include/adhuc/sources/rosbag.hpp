@@ -83,7 +83,9 @@ struct BagWriterOptions {
   std::string cameraInfoTopic = "/camera/depth/camera_info";
   std::string frameId = "camera_depth_optical_frame";
   DepthEncoding depth = DepthEncoding::Float32Metres;
-  bool lz4 = true;  // LZ4 chunks (rosbag record --lz4); false: uncompressed
+  // LZ4 chunks (rosbag record --lz4): about 60% of the size, read about
+  // half as fast (docs/ros.md); false: uncompressed, as rosbag record.
+  bool lz4 = false;
   // Header stamp of a frame: startStampNs + its timestampS (to the
   // nanosecond); also the time it is recorded at. Unset: the wall clock
   // at the first frame, in whole seconds.
