@@ -76,3 +76,6 @@ function(adhuc_ros1_unit target)
   target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/host)
   adhuc_project_options(${target})
 endfunction()
+
+# Cached for scripts that read the build's configuration (tools/fuzz.sh).
+set(ADHUC_HAVE_ROS ${ADHUC_HAVE_ROS} CACHE INTERNAL "ROS 1 found and built" FORCE)

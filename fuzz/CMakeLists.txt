@@ -16,6 +16,9 @@ adhuc_fuzz_coverage(targets.cpp)
 
 set(ADHUC_FUZZ_TARGETS armi_dataset armi_camera armi_labels armi_frame_png pcd utd_mat
     oni oni_frame activity_model hog_model)
+if(ADHUC_HAVE_ROS)
+  list(APPEND ADHUC_FUZZ_TARGETS rosbag)
+endif()
 foreach(t IN LISTS ADHUC_FUZZ_TARGETS)
   add_executable(adhuc_fuzz_${t} fuzz_main.cpp $<TARGET_OBJECTS:adhuc_fuzz_targets>)
   target_compile_definitions(adhuc_fuzz_${t} PRIVATE ADHUC_FUZZ_TARGET="${t}")

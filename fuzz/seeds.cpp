@@ -23,6 +23,7 @@
 #include "adhuc/recognition/codebook.hpp"
 #include "adhuc/sources/armi_dataset.hpp"
 #include "adhuc/sources/openni2.hpp"
+#include "adhuc/sources/rosbag.hpp"
 
 namespace fs = std::filesystem;
 using namespace adhuc;
@@ -226,6 +227,33 @@ void modelSeeds(const fs::path& out, const fs::path& work) {
   put(out, "hog_model", "rejector_sim.json", slurp(work / "rejector.json"));
 }
 
+// Two 8x6 bags as adhuc convert writes them: depth 16UC1 with color,
+// uncompressed; depth 32FC1 alone, LZ4 chunks.
+void bagSeeds(const fs::path& out, const fs::path& work) {
+  if (!bag::available()) return;
+  CameraIntrinsics cam;
+  cam.width = 8, cam.height = 6, cam.fx = cam.fy = 7, cam.cx = 3.5, cam.cy = 2.5;
+  for (const bool color : {true, false}) {
+    bag::BagWriterOptions o;
+    o.depth = color ? bag::DepthEncoding::Uint16Millimetres : bag::DepthEncoding::Float32Metres;
+    o.lz4 = !color;
+    o.startStampNs = std::int64_t{1700000000} * 1000000000;
+    const fs::path file = work / "seed.bag";
+    bag::BagWriter w(file, o);
+    for (int i = 0; i < 2; ++i) {
+      RgbdFrame f;
+      f.index = i;
+      f.timestampS = i / 30.0;
+      f.camera = cam;
+      f.depthM = Image<float>(8, 6, 1.5f + 0.25f * float(i));
+      if (color) f.color = Image<Rgb8>(8, 6, Rgb8{200, 120, 40});
+      w.write(f);
+    }
+    w.finish();
+    put(out, "rosbag", color ? "depth16_color.bag" : "depth32_lz4.bag", slurp(file));
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -243,6 +271,7 @@ int main(int argc, char** argv) {
     oniSeeds(out, work);
     matSeeds(out, work);
     modelSeeds(out, work);
+    bagSeeds(out, work);
     fs::remove_all(work);
   } catch (const std::exception& e) {
     std::cerr << "adhuc_fuzz_seeds: " << e.what() << "\n";

@@ -12,6 +12,7 @@
 #include "adhuc/sources/armi_dataset.hpp"
 #include "adhuc/sources/openni2.hpp"
 #include "adhuc/sources/pcd_sequence.hpp"
+#include "adhuc/sources/rosbag.hpp"
 #include "adhuc/sources/utd_mhad.hpp"
 
 namespace adhuc::fuzz {
@@ -150,6 +151,16 @@ bool oniFrame(const std::uint8_t* d, std::size_t n) {
   });
 }
 
+// A ROS bag read whole through bag: (the structure check, then librosbag,
+// then the engine's decoding of every frame).
+bool rosbag(const std::uint8_t* d, std::size_t n) {
+  return throughFile("recording.bag", d, n, [](const fs::path& f) {
+    bag::BagSource source(bag::BagSpec::parse(f.string()));
+    while (source.next()) {
+    }
+  });
+}
+
 bool activityModel(const std::uint8_t* d, std::size_t n) {
   return throughFile("model.json", d, n,
                      [](const fs::path& f) { recognition::ActivityModel::load(f); });
@@ -163,7 +174,8 @@ bool hogModel(const std::uint8_t* d, std::size_t n) {
 }  // namespace
 
 const std::vector<Target>& targets() {
-  static const std::vector<Target> all = {
+  static const std::vector<Target> all = [] {
+    std::vector<Target> v = {
       {"armi_dataset", "ARMI dataset.json (armi::readIndex)", armiDataset},
       {"armi_camera", "ARMI camera.json (armi::readCamera)", armiCamera},
       {"armi_labels", "ARMI labels.json (armi::readLabels)", armiLabels},
@@ -175,7 +187,11 @@ const std::vector<Target>& targets() {
       {"oni_frame", "an .oni stream's frames: NONE, 16z, 16zT, 8z, JPEG (checkOniFrame)", oniFrame},
       {"activity_model", "activity model file (ActivityModel::load)", activityModel},
       {"hog_model", "HOG rejector model file (HogModel::load)", hogModel},
-  };
+    };
+    // Only in a build with ROS (tools/fuzz.sh says when it is left out).
+    if (bag::available()) v.push_back({"rosbag", "ROS bags (bag::BagSource, all frames)", rosbag});
+    return v;
+  }();
   return all;
 }
 

@@ -30,6 +30,13 @@ else
     -DADHUC_BUILD_TESTS=OFF -DADHUC_BUILD_BENCH=OFF -DADHUC_BUILD_TOOLS=OFF \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo
 fi
+# The bag reader's target exists in a build with ROS (cmake/AdhucRos.cmake).
+if grep -q '^ADHUC_HAVE_ROS:INTERNAL=ON' "$build/CMakeCache.txt" 2>/dev/null ||
+   [ -x "$build/bin/adhuc_fuzz_rosbag" ]; then
+  targets_all+=(rosbag)
+else
+  echo "fuzz: rosbag left out: $build was built without ROS"
+fi
 for t in "${targets_all[@]}"; do
   [ -x "$build/bin/adhuc_fuzz_$t" ] || { echo "fuzz: $build/bin/adhuc_fuzz_$t is not built" >&2; exit 1; }
 done

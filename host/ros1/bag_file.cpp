@@ -8,6 +8,8 @@
 #include <sensor_msgs/Image.h>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <optional>
 
@@ -16,6 +18,123 @@
 namespace adhuc::rosio {
 
 namespace {
+
+// ---- the structure, checked before librosbag reads it ----------------------
+// librosbag trusts a bag's lengths (a chunk claiming 4 GiB is allocated as
+// such) and loads the encryption plugin a bag header names; so every record
+// is walked first: each header and data length within the file, each field
+// within its header, a chunk's uncompressed size bounded, the index
+// position within the file, no encryptor (docs/ros.md).
+
+constexpr std::uint64_t kMaxChunkBytes = std::uint64_t{1} << 30;
+
+std::uint32_t le32(const unsigned char* p) {
+  return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
+}
+
+std::map<std::string, std::string> headerFields(const unsigned char* p, std::uint32_t len,
+                                                const std::string& where) {
+  std::map<std::string, std::string> fields;
+  for (std::uint32_t at = 0; at < len;) {
+    if (len - at < 4) throw BagFileError{where + ": a header field's length is cut off"};
+    const std::uint32_t n = le32(p + at);
+    at += 4;
+    if (n > len - at) throw BagFileError{where + ": a header field of " + std::to_string(n) +
+                                         " bytes runs past its header"};
+    const std::string field(reinterpret_cast<const char*>(p + at), n);
+    const std::size_t eq = field.find('=');
+    if (eq == std::string::npos) throw BagFileError{where + ": a header field without '='"};
+    fields[field.substr(0, eq)] = field.substr(eq + 1);
+    at += n;
+  }
+  return fields;
+}
+
+std::uint64_t fieldNumber(const std::map<std::string, std::string>& f, const std::string& name,
+                          std::size_t bytes, const std::string& where) {
+  const auto it = f.find(name);
+  if (it == f.end()) throw BagFileError{where + ": no '" + name + "' field"};
+  if (it->second.size() != bytes)
+    throw BagFileError{where + ": field '" + name + "' has " + std::to_string(it->second.size()) +
+                       " bytes, not " + std::to_string(bytes)};
+  std::uint64_t v = 0;
+  for (std::size_t i = 0; i < bytes; ++i) v |= std::uint64_t(static_cast<unsigned char>(it->second[i])) << (8 * i);
+  return v;
+}
+
+// Reads n bytes at `pos` of the file; false if the file ends first.
+bool readAt(std::ifstream& in, std::uint64_t pos, void* out, std::size_t n) {
+  in.clear();
+  in.seekg(std::streamoff(pos));
+  in.read(static_cast<char*>(out), std::streamsize(n));
+  return in.gcount() == std::streamsize(n);
+}
+
+constexpr std::uint32_t kMaxHeaderBytes = 16u << 20;  // a connection header holds a message definition
+
+// Walks the records from `pos` to `end`; `outer`: the file's own level (the
+// bag header, chunks, index records), else a chunk's inside.
+void walkRecords(std::ifstream& in, std::uint64_t pos, std::uint64_t end, bool outer) {
+  std::vector<unsigned char> header;
+  for (std::uint64_t at = pos; at < end;) {
+    const std::string where = "record at byte " + std::to_string(at);
+    unsigned char len[4];
+    if (end - at < 4 || !readAt(in, at, len, 4)) throw BagFileError{where + ": its header length is cut off"};
+    const std::uint32_t hlen = le32(len);
+    if (hlen > end - at - 4 || hlen > kMaxHeaderBytes)
+      throw BagFileError{where + ": its header of " + std::to_string(hlen) + " bytes runs past the end"};
+    header.resize(hlen);
+    if (!readAt(in, at + 4, header.data(), hlen)) throw BagFileError{where + ": its header is cut off"};
+    const auto fields = headerFields(header.data(), hlen, where);
+    at += 4 + std::uint64_t(hlen);
+    if (end - at < 4 || !readAt(in, at, len, 4)) throw BagFileError{where + ": its data length is cut off"};
+    const std::uint32_t dlen = le32(len);
+    at += 4;
+    if (dlen > end - at) throw BagFileError{where + ": its data of " + std::to_string(dlen) +
+                                            " bytes runs past the end"};
+    const std::uint64_t op = fieldNumber(fields, "op", 1, where);
+    if (fields.count("encryptor"))
+      throw BagFileError{where + ": an encrypted bag (the engine does not load encryption plugins)"};
+    if (outer && op == 0x05) {  // a chunk
+      const auto c = fields.find("compression");
+      if (c == fields.end()) throw BagFileError{where + ": a chunk without 'compression'"};
+      const std::uint64_t raw = fieldNumber(fields, "size", 4, where);
+      if (c->second == "none") {
+        if (raw != dlen) throw BagFileError{where + ": an uncompressed chunk of " + std::to_string(dlen) +
+                                            " bytes says it holds " + std::to_string(raw)};
+        walkRecords(in, at, at + dlen, false);
+      } else if (c->second == "lz4" || c->second == "bz2") {
+        if (raw > kMaxChunkBytes) throw BagFileError{where + ": a chunk of " + std::to_string(raw) +
+                                                     " bytes uncompressed (at most 1 GiB)"};
+      } else {
+        throw BagFileError{where + ": chunk compression '" + c->second + "' (none, lz4 or bz2)"};
+      }
+    }
+    at += dlen;
+  }
+}
+
+void checkStructure(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw BagFileError{"cannot open it"};
+  in.seekg(0, std::ios::end);
+  const std::uint64_t size = std::uint64_t(in.tellg());
+  static const std::string magic = "#ROSBAG V2.0\n";
+  std::string head(magic.size(), '\0');
+  if (size < magic.size() || !readAt(in, 0, head.data(), head.size()) || head != magic)
+    throw BagFileError{"not a ROS bag of version 2.0 (no '#ROSBAG V2.0' line)"};
+  walkRecords(in, magic.size(), size, true);
+  // The bag header is the first record; its index must lie within the file.
+  unsigned char len[4];
+  if (!readAt(in, magic.size(), len, 4)) throw BagFileError{"no bag header"};
+  std::vector<unsigned char> header(le32(len));
+  readAt(in, magic.size() + 4, header.data(), header.size());
+  const auto fields = headerFields(header.data(), std::uint32_t(header.size()), "the bag header");
+  if (fieldNumber(fields, "op", 1, "the bag header") != 0x03)
+    throw BagFileError{"the first record is not a bag header"};
+  if (fieldNumber(fields, "index_pos", 8, "the bag header") > size)
+    throw BagFileError{"the bag header's index position is past the end"};
+}
 
 ros::Time toRos(Stamp s) { return ros::Time(s.sec, s.nsec); }
 Stamp fromRos(const ros::Time& t) { return {t.sec, t.nsec}; }
@@ -30,6 +149,7 @@ struct BagFileReader::Impl {
 };
 
 BagFileReader::BagFileReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  checkStructure(path);
   try {
     impl_->bag.open(path, rosbag::bagmode::Read);
   } catch (const std::exception& e) {
