@@ -136,6 +136,11 @@ void checkStructure(const std::string& path) {
     throw BagFileError{"the bag header's index position is past the end"};
 }
 
+template <class T>
+struct Tag {
+  using type = T;
+};
+
 ros::Time toRos(Stamp s) { return ros::Time(s.sec, s.nsec); }
 Stamp fromRos(const ros::Time& t) { return {t.sec, t.nsec}; }
 
@@ -197,12 +202,21 @@ bool BagFileReader::next(BagMessage& out) {
     out.index = impl_->counts[out.topic]++;
     out.received = fromRos(m.getTime());
     const std::string& type = m.getDataType();
+    // instantiate() gives null for a type whose definition (md5sum) is not
+    // this ROS's.
+    auto get = [&](auto tag) {
+      auto p = m.template instantiate<typename decltype(tag)::type>();
+      if (!p)
+        throw BagFileError{"topic " + out.topic + " message " + std::to_string(out.index) + ": a " + type +
+                           " of another definition (md5sum " + m.getMD5Sum() + ")"};
+      return p;
+    };
     if (type == kImageType)
-      out.msg = fromMessage(std::move(*m.instantiate<sensor_msgs::Image>()));
+      out.msg = fromMessage(std::move(*get(Tag<sensor_msgs::Image>{})));
     else if (type == kCompressedImageType)
-      out.msg = fromMessage(std::move(*m.instantiate<sensor_msgs::CompressedImage>()));
+      out.msg = fromMessage(std::move(*get(Tag<sensor_msgs::CompressedImage>{})));
     else if (type == kCameraInfoType)
-      out.msg = fromMessage(*m.instantiate<sensor_msgs::CameraInfo>());
+      out.msg = fromMessage(*get(Tag<sensor_msgs::CameraInfo>{}));
     else
       throw BagFileError{"topic " + out.topic + " carries " + type +
                          ", not an image or camera_info"};

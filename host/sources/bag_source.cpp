@@ -45,6 +45,9 @@ namespace {
 
 // The row bytes of an image, checked against its declared size.
 void checkLayout(const ImageMsg& m, std::size_t bytesPerPixel, const std::string& where) {
+  if (m.width == 0 || m.height == 0 || m.width > 16384 || m.height > 16384)
+    throw DataError(where + ": an image of " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                    " pixels (1 to 16384 each way)");
   if (m.step < std::uint64_t(m.width) * bytesPerPixel)
     throw DataError(where + ": step " + std::to_string(m.step) + " is less than width " +
                     std::to_string(m.width) + " x " + std::to_string(bytesPerPixel) + " bytes");
@@ -103,6 +106,7 @@ Image<float> depthFromCompressed(const CompressedImageMsg& m, const std::string&
     throw DataError(where + ": compressed depth format '" + m.format +
                     "': only the PNG form of compressedDepth is read (not RVL)");
   if (m.data.size() <= 12) throw DataError(where + ": compressed depth has no image after its header");
+  if (m.data.size() > (std::size_t{1} << 30)) throw DataError(where + ": compressed depth of more than 1 GiB");
   float quant[2];
   std::memcpy(quant, m.data.data() + 4, sizeof quant);
   const cv::Mat png(1, int(m.data.size() - 12), CV_8UC1, const_cast<std::uint8_t*>(m.data.data() + 12));
@@ -147,6 +151,7 @@ Image<Rgb8> colorFromImage(const ImageMsg& m, const std::string& where) {
 }
 
 Image<Rgb8> colorFromCompressed(const CompressedImageMsg& m, const std::string& where) {
+  if (m.data.size() > (std::size_t{1} << 30)) throw DataError(where + ": compressed color of more than 1 GiB");
   const cv::Mat bytes(1, int(m.data.size()), CV_8UC1, const_cast<std::uint8_t*>(m.data.data()));
   const cv::Mat bgr = m.data.empty() ? cv::Mat() : cv::imdecode(bytes, cv::IMREAD_COLOR);
   if (bgr.empty())
@@ -359,7 +364,9 @@ struct BagSource::Impl {
     reader.select({topics.cameraInfo});
     BagMessage m;
     if (!reader.next(m)) throw DataError(file + ": " + topics.cameraInfo + " has no messages");
-    camera = intrinsicsOf(std::get<CameraInfoMsg>(m.msg), at(file, m));
+    const auto* info = std::get_if<CameraInfoMsg>(&m.msg);
+    if (!info) throw DataError(at(file, m) + ": not a sensor_msgs/CameraInfo");
+    camera = intrinsicsOf(*info, at(file, m));
   }
 
   bool pull() {
@@ -409,9 +416,15 @@ struct BagSource::Impl {
     if (const auto* i = std::get_if<ImageMsg>(&d.msg)) {
       if (!isDepthEncoding(i->encoding))
         throw DataError(where + ": encoding '" + i->encoding + "' is not depth (16UC1, mono16, 32FC1)");
+      if (i->width != std::uint32_t(camera.width) || i->height != std::uint32_t(camera.height))
+        throw DataError(where + ": depth is " + std::to_string(i->width) + "x" + std::to_string(i->height) +
+                        ", " + topics.cameraInfo + " says " + std::to_string(camera.width) + "x" +
+                        std::to_string(camera.height));
       f.depthM = depthFromImage(*i, where);
+    } else if (const auto* z = std::get_if<CompressedImageMsg>(&d.msg)) {
+      f.depthM = depthFromCompressed(*z, where);
     } else {
-      f.depthM = depthFromCompressed(std::get<CompressedImageMsg>(d.msg), where);
+      throw DataError(where + ": not an image (a camera_info on the depth topic)");
     }
     if (f.depthM.width() != camera.width || f.depthM.height() != camera.height)
       throw DataError(where + ": depth is " + std::to_string(f.depthM.width()) + "x" +
@@ -422,9 +435,15 @@ struct BagSource::Impl {
     if (const auto* i = std::get_if<ImageMsg>(&c->msg)) {
       if (!isColorEncoding(i->encoding))
         throw DataError(cwhere + ": encoding '" + i->encoding + "' is not color (rgb8, bgr8, rgba8, bgra8)");
+      if (i->width != std::uint32_t(camera.width) || i->height != std::uint32_t(camera.height))
+        throw DataError(cwhere + ": color is " + std::to_string(i->width) + "x" + std::to_string(i->height) +
+                        ", depth " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                        " (color must be registered to depth: a depth_registered topic)");
       f.color = colorFromImage(*i, cwhere);
+    } else if (const auto* z = std::get_if<CompressedImageMsg>(&c->msg)) {
+      f.color = colorFromCompressed(*z, cwhere);
     } else {
-      f.color = colorFromCompressed(std::get<CompressedImageMsg>(c->msg), cwhere);
+      throw DataError(cwhere + ": not an image (a camera_info on the color topic)");
     }
     if (f.color.width() != f.depthM.width() || f.color.height() != f.depthM.height())
       throw DataError(cwhere + ": color is " + std::to_string(f.color.width()) + "x" +

@@ -72,19 +72,18 @@ struct Engine::Impl {
       if (!firstNs) firstNs = ns;
       f.timestampS = double(ns - *firstNs) * 1e-9;
       f.camera = cam;
+      if (depth.width != std::uint32_t(cam.width) || depth.height != std::uint32_t(cam.height))
+        throw InputError("depth: " + std::to_string(depth.width) + "x" + std::to_string(depth.height) +
+                         ", camera_info says " + std::to_string(cam.width) + "x" + std::to_string(cam.height));
       f.depthM = rosio::depthFromImage(depth, "depth");
-      if (f.depthM.width() != cam.width || f.depthM.height() != cam.height)
-        throw InputError("depth: " + std::to_string(f.depthM.width()) + "x" +
-                         std::to_string(f.depthM.height()) + ", camera_info says " +
-                         std::to_string(cam.width) + "x" + std::to_string(cam.height));
       if (color) {
         if (!rosio::isColorEncoding(color->encoding))
           throw InputError("color: encoding '" + color->encoding + "' is not rgb8, bgr8, rgba8 or bgra8");
+        if (color->width != std::uint32_t(cam.width) || color->height != std::uint32_t(cam.height))
+          throw InputError("color: " + std::to_string(color->width) + "x" + std::to_string(color->height) +
+                           ", depth is " + std::to_string(cam.width) + "x" + std::to_string(cam.height) +
+                           " (color must be registered to depth)");
         f.color = rosio::colorFromImage(*color, "color");
-        if (f.color.width() != cam.width || f.color.height() != cam.height)
-          throw InputError("color: " + std::to_string(f.color.width()) + "x" +
-                           std::to_string(f.color.height()) + ", depth is " + std::to_string(cam.width) +
-                           "x" + std::to_string(cam.height) + " (color must be registered to depth)");
       }
       if (ns < lastNs) throw InputError("depth: stamp before the previous frame's");
       return f;
