@@ -163,6 +163,8 @@ std::optional<FrameOut> Engine::push(std::int64_t index, const rosio::ImageMsg& 
   return impl_->out(*r);
 }
 
+std::size_t Engine::framesInFlight() const { return impl_->inFlight.size(); }
+
 std::optional<FrameOut> Engine::flush() {
   auto r = impl_->pipeline->flush();
   if (!r) return std::nullopt;

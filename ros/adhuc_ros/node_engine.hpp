@@ -64,6 +64,9 @@ class Engine {
   std::optional<FrameOut> push(std::int64_t index, const rosio::ImageMsg& depth,
                                const rosio::ImageMsg* color, const rosio::CameraInfoMsg& info);
   std::optional<FrameOut> flush();
+  // Frames pushed whose result has not come out yet (0 or 1; 0 after a
+  // frame the pipeline refused, which starts it again).
+  std::size_t framesInFlight() const;
 
  private:
   struct Impl;

@@ -186,7 +186,8 @@ class Node {
       try {
         publish(engine_.push(f.index, f.depth, f.color ? &*f.color : nullptr, f.info));
       } catch (const adhuc::node::InputError& e) {
-        arrivals_.pop_back();
+        // This frame's arrival, and those the engine dropped if it started again.
+        while (arrivals_.size() > engine_.framesInFlight()) arrivals_.pop_back();
         ++skipped_;
         ROS_WARN_THROTTLE(5, "adhuc_node: frame %lld skipped: %s", (long long)f.index, e.what());
       }
