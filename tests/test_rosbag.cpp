@@ -4,7 +4,9 @@
 // naming the file, topic and message, or a counted skip.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <fstream>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
@@ -128,8 +130,11 @@ struct Crafted {
              std::uint32_t h = 48, const std::string& enc = "16UC1") {
     w.write(topic, rosio::Stamp::fromNs(t), image(w_, h, enc, t));
   }
-  void color(std::int64_t t, const std::string& topic = "/cam/rgb/image_raw") {
-    w.write(topic, rosio::Stamp::fromNs(t), image(64, 48, "rgb8", t));
+  // A color image whose every byte is `value`, to tell which one a frame got.
+  void color(std::int64_t t, std::uint8_t value = 7, const std::string& topic = "/cam/rgb/image_raw") {
+    auto m = image(64, 48, "rgb8", t);
+    std::fill(m.data.begin(), m.data.end(), value);
+    w.write(topic, rosio::Stamp::fromNs(t), m);
   }
   void camInfo(std::int64_t t, const std::string& topic = "/cam/depth/camera_info") {
     w.write(topic, rosio::Stamp::fromNs(t), info(64, 48));
@@ -232,7 +237,8 @@ TEST(BagSourcePairing, AColorTopicThatStopsSkipsAndCountsTheDepthWithoutColor) {
     for (int i = 0; i < 10; ++i) {
       const std::int64_t t = kStart + i * kPeriod;
       c.depth(t);
-      if (i < 6) c.color(t + (i % 2 ? 5000000 : -5000000));  // 5 ms either side: paired
+      // 5 ms either side of its depth image (nearer than the neighbours'), value 50 + i.
+      if (i < 6) c.color(t + (i % 2 ? 5000000 : -5000000), std::uint8_t(50 + i));
     }
     c.w.close();
   }
@@ -243,7 +249,11 @@ TEST(BagSourcePairing, AColorTopicThatStopsSkipsAndCountsTheDepthWithoutColor) {
   ASSERT_EQ(got.size(), 6u);
   EXPECT_EQ(src.unpairedFrames(), 4);
   EXPECT_EQ(src.depthMessages(), 10);
-  for (const auto& f : got) EXPECT_TRUE(f.hasColor());
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    ASSERT_TRUE(got[k].hasColor());
+    EXPECT_EQ(got[k].color.at(3, 3).g, 50 + k) << "frame " << k << " got another frame's color";
+    EXPECT_EQ(std::llround(got[k].timestampS * 1e9), std::int64_t(k) * kPeriod);
+  }
   // With a 1 ms tolerance nothing pairs.
   bag::BagSource tight(bag::BagSpec::parse(file.string() + ":sync_ms=1"));
   while (tight.next()) {
@@ -282,6 +292,84 @@ TEST(BagSourceCompressed, CompressedDepthAndJpegColorAreDecoded) {
   const cv::Mat decoded = cv::imdecode(jpg, cv::IMREAD_COLOR);
   const cv::Vec3b p = decoded.at<cv::Vec3b>(10, 10);
   EXPECT_EQ(f[0].color.at(10, 10), (Rgb8{p[2], p[1], p[0]}));
+}
+
+// A bag's bytes, patched in place where `key` (a header field's name and
+// '=') occurs: the `bytes` after it replaced.
+void patchField(const fs::path& file, const std::string& key, const std::string& bytes, int nth = -1) {
+  std::string all;
+  {
+    std::ifstream in(file, std::ios::binary);
+    all.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  int seen = 0;
+  for (std::size_t at = all.find(key); at != std::string::npos; at = all.find(key, at + 1), ++seen)
+    if (nth < 0 || seen == nth) all.replace(at + key.size(), bytes.size(), bytes);
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << all;
+}
+
+// One camera_info and one 64x48 depth image, in uncompressed or LZ4 chunks.
+fs::path smallBag(const fs::path& dir, bool lz4) {
+  const fs::path file = dir / (lz4 ? "small_lz4.bag" : "small.bag");
+  rosio::BagFileWriter w(file.string(), lz4 ? rosio::BagCompression::Lz4 : rosio::BagCompression::None);
+  w.write("/cam/depth/camera_info", rosio::Stamp::fromNs(kStart), info(64, 48));
+  w.write("/cam/depth/image_raw", rosio::Stamp::fromNs(kStart), image(64, 48, "16UC1", kStart));
+  w.close();
+  return file;
+}
+
+TEST(BagStructure, LengthsAndPointersLibrosbagWouldTrustAreRefusedFirst) {
+  TempDir dir;
+  ASSERT_EQ(readAll("bag:" + smallBag(dir.path, false).string()).size(), 1u);
+  // A compressed chunk that says it holds 2 GiB.
+  const fs::path big = smallBag(dir.path, true);
+  ASSERT_EQ(readAll("bag:" + big.string()).size(), 1u);
+  patchField(big, std::string("size=", 5), std::string("\x00\x00\x00\x80", 4));
+  std::string e = errorOf([&] { readAll("bag:" + big.string()); });
+  EXPECT_NE(e.find("bytes uncompressed (at most 1 GiB)"), std::string::npos) << e;
+  // An index for a connection the bag never defines (librosbag dereferences null).
+  const fs::path conn = smallBag(dir.path, false);
+  std::string all;
+  {
+    std::ifstream in(conn, std::ios::binary);
+    all.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::size_t index = all.find(std::string("op=\x04", 4));
+  ASSERT_NE(index, std::string::npos);
+  const std::size_t field = all.rfind("conn=", index + 64);
+  ASSERT_NE(field, std::string::npos);
+  all.replace(field + 5, 4, std::string("\x63\x00\x00\x00", 4));
+  std::ofstream(conn, std::ios::binary | std::ios::trunc) << all;
+  e = errorOf([&] { readAll("bag:" + conn.string()); });
+  EXPECT_NE(e.find("which the bag never defines"), std::string::npos) << e;
+}
+
+TEST(BagStructure, AMessageOfAnotherDefinitionIsNamed) {
+  TempDir dir;
+  const fs::path file = smallBag(dir.path, false);
+  patchField(file, "md5sum=", "f");  // every connection's md5sum, one hex digit changed
+  const std::string e = errorOf([&] { readAll("bag:" + file.string()); });
+  EXPECT_NE(e.find("of another definition (md5sum f"), std::string::npos) << e;
+}
+
+TEST(BagSourceCompressed, ACompressedImageOfAnotherSizeIsRefusedBeforeDecoding) {
+  TempDir dir;
+  const fs::path file = dir.path / "small_jpeg.bag";
+  std::vector<uchar> jpg;
+  cv::imencode(".jpg", cv::Mat(24, 32, CV_8UC3, cv::Scalar(1, 2, 3)), jpg);
+  {
+    Crafted c(file);
+    c.camInfo(kStart);
+    c.depth(kStart);
+    rosio::CompressedImageMsg col;
+    col.stamp = rosio::Stamp::fromNs(kStart);
+    col.format = "jpeg";
+    col.data.assign(jpg.begin(), jpg.end());
+    c.w.write("/cam/rgb/image_raw/compressed", col.stamp, col);
+    c.w.close();
+  }
+  const std::string e = errorOf([&] { readAll("bag:" + file.string()); });
+  EXPECT_NE(e.find("compressed color (format 'jpeg') is 32x24, depth 64x48"), std::string::npos) << e;
 }
 
 }  // namespace

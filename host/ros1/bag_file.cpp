@@ -8,6 +8,7 @@
 #include <sensor_msgs/Image.h>
 
 #include <algorithm>
+#include <set>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -24,7 +25,7 @@ namespace {
 // such) and loads the encryption plugin a bag header names; so every record
 // is walked first: each header and data length within the file, each field
 // within its header, a chunk's uncompressed size bounded, the index
-// position within the file, no encryptor (docs/ros.md).
+// position within the file, no encryptor (docs/reliability.md).
 
 constexpr std::uint64_t kMaxChunkBytes = std::uint64_t{1} << 30;
 
@@ -72,11 +73,41 @@ bool readAt(std::ifstream& in, std::uint64_t pos, void* out, std::size_t n) {
 
 constexpr std::uint32_t kMaxHeaderBytes = 16u << 20;  // a connection header holds a message definition
 
+// What the walk saw, for the cross-checks librosbag does not make: an index
+// entry's connection and offset, a chunk info's chunk, the index position.
+struct Layout {
+  std::set<std::uint64_t> outer, chunks;  // file offsets of top-level records, of chunks
+  std::set<std::uint32_t> connections;
+  std::vector<std::pair<std::uint32_t, std::string>> indexConnections;  // (id, where)
+  // The chunk an index record belongs to (the last one before it).
+  std::uint64_t chunkRaw = 0;
+  bool chunkWalked = false;
+  std::set<std::uint64_t> chunkRecords;  // offsets inside it, when uncompressed
+};
+
+void checkIndexRecord(std::ifstream& in, const std::map<std::string, std::string>& fields, std::uint64_t data,
+                      std::uint32_t dlen, Layout& layout, const std::string& where) {
+  if (fieldNumber(fields, "ver", 4, where) != 1) throw BagFileError{where + ": an index record of version other than 1"};
+  const std::uint64_t count = fieldNumber(fields, "count", 4, where);
+  if (count * 12 != dlen)
+    throw BagFileError{where + ": an index of " + std::to_string(count) + " entries in " + std::to_string(dlen) + " bytes"};
+  layout.indexConnections.emplace_back(std::uint32_t(fieldNumber(fields, "conn", 4, where)), where);
+  std::vector<unsigned char> entries(dlen);
+  if (!readAt(in, data, entries.data(), dlen)) throw BagFileError{where + ": its entries are cut off"};
+  for (std::uint64_t k = 0; k < count; ++k) {
+    const std::uint32_t offset = le32(entries.data() + 12 * k + 8);
+    const bool ok = layout.chunkWalked ? layout.chunkRecords.count(offset) > 0 : offset < layout.chunkRaw;
+    if (!ok) throw BagFileError{where + ": index entry " + std::to_string(k) + " points at byte " +
+                                std::to_string(offset) + " of its chunk, where no record starts"};
+  }
+}
+
 // Walks the records from `pos` to `end`; `outer`: the file's own level (the
 // bag header, chunks, index records), else a chunk's inside.
-void walkRecords(std::ifstream& in, std::uint64_t pos, std::uint64_t end, bool outer) {
+void walkRecords(std::ifstream& in, std::uint64_t pos, std::uint64_t end, bool outer, Layout& layout) {
   std::vector<unsigned char> header;
   for (std::uint64_t at = pos; at < end;) {
+    const std::uint64_t start = at;
     const std::string where = "record at byte " + std::to_string(at);
     unsigned char len[4];
     if (end - at < 4 || !readAt(in, at, len, 4)) throw BagFileError{where + ": its header length is cut off"};
@@ -95,20 +126,34 @@ void walkRecords(std::ifstream& in, std::uint64_t pos, std::uint64_t end, bool o
     const std::uint64_t op = fieldNumber(fields, "op", 1, where);
     if (fields.count("encryptor"))
       throw BagFileError{where + ": an encrypted bag (the engine does not load encryption plugins)"};
+    if (outer) layout.outer.insert(start);
+    if (!outer) layout.chunkRecords.insert(start - pos);
+    if (op == 0x07) layout.connections.insert(std::uint32_t(fieldNumber(fields, "conn", 4, where)));
     if (outer && op == 0x05) {  // a chunk
+      layout.chunks.insert(start);
       const auto c = fields.find("compression");
       if (c == fields.end()) throw BagFileError{where + ": a chunk without 'compression'"};
       const std::uint64_t raw = fieldNumber(fields, "size", 4, where);
+      layout.chunkRaw = raw;
+      layout.chunkRecords.clear();
+      layout.chunkWalked = c->second == "none";
       if (c->second == "none") {
         if (raw != dlen) throw BagFileError{where + ": an uncompressed chunk of " + std::to_string(dlen) +
                                             " bytes says it holds " + std::to_string(raw)};
-        walkRecords(in, at, at + dlen, false);
+        walkRecords(in, at, at + dlen, false, layout);
       } else if (c->second == "lz4" || c->second == "bz2") {
         if (raw > kMaxChunkBytes) throw BagFileError{where + ": a chunk of " + std::to_string(raw) +
                                                      " bytes uncompressed (at most 1 GiB)"};
       } else {
         throw BagFileError{where + ": chunk compression '" + c->second + "' (none, lz4 or bz2)"};
       }
+    } else if (outer && op == 0x04) {
+      checkIndexRecord(in, fields, at, dlen, layout, where);
+    } else if (outer && op == 0x06) {  // chunk info
+      const std::uint64_t chunk = fieldNumber(fields, "chunk_pos", 8, where);
+      if (!layout.chunks.count(chunk))
+        throw BagFileError{where + ": chunk info for byte " + std::to_string(chunk) + ", where no chunk starts"};
+      if (fieldNumber(fields, "count", 4, where) * 8 != dlen) throw BagFileError{where + ": a chunk info of the wrong size"};
     }
     at += dlen;
   }
@@ -123,8 +168,12 @@ void checkStructure(const std::string& path) {
   std::string head(magic.size(), '\0');
   if (size < magic.size() || !readAt(in, 0, head.data(), head.size()) || head != magic)
     throw BagFileError{"not a ROS bag of version 2.0 (no '#ROSBAG V2.0' line)"};
-  walkRecords(in, magic.size(), size, true);
-  // The bag header is the first record; its index must lie within the file.
+  Layout layout;
+  walkRecords(in, magic.size(), size, true, layout);
+  for (const auto& [id, where] : layout.indexConnections)
+    if (!layout.connections.count(id))
+      throw BagFileError{where + ": an index for connection " + std::to_string(id) + ", which the bag never defines"};
+  // The bag header is the first record; its index must start a record.
   unsigned char len[4];
   if (!readAt(in, magic.size(), len, 4)) throw BagFileError{"no bag header"};
   std::vector<unsigned char> header(le32(len));
@@ -132,14 +181,70 @@ void checkStructure(const std::string& path) {
   const auto fields = headerFields(header.data(), std::uint32_t(header.size()), "the bag header");
   if (fieldNumber(fields, "op", 1, "the bag header") != 0x03)
     throw BagFileError{"the first record is not a bag header"};
-  if (fieldNumber(fields, "index_pos", 8, "the bag header") > size)
-    throw BagFileError{"the bag header's index position is past the end"};
+  const std::uint64_t index = fieldNumber(fields, "index_pos", 8, "the bag header");
+  if (index != 0 && !layout.outer.count(index))
+    throw BagFileError{"the bag header's index position " + std::to_string(index) + " does not start a record"};
 }
 
-template <class T>
-struct Tag {
-  using type = T;
+// ---- messages, checked before ROS deserializes them -------------------------
+// ROS's deserializer resizes a vector to the length a message states before
+// it checks that the bytes are there (a 100-byte Image can ask for 4 GiB), so
+// every string's and vector's length is checked against the message's own
+// bytes first.
+
+struct Cursor {
+  const std::uint8_t* p;
+  std::size_t n, at = 0;
+  const std::string& where;
+  void skip(std::uint64_t bytes, const char* field) {
+    if (bytes > n - at) throw BagFileError{where + ": field " + field + " runs past the message's " +
+                                           std::to_string(n) + " bytes"};
+    at += std::size_t(bytes);
+  }
+  std::uint32_t u32(const char* field) {
+    skip(4, field);
+    return le32(p + at - 4);
+  }
+  void array(std::uint64_t elementBytes, const char* field) { skip(elementBytes * u32(field), field); }
+  void header() {
+    skip(12, "header.seq/stamp");
+    array(1, "header.frame_id");
+  }
 };
+
+void checkLayout(const std::string& type, const std::vector<std::uint8_t>& raw, const std::string& where) {
+  Cursor c{raw.data(), raw.size(), 0, where};
+  c.header();
+  if (type == kImageType) {
+    c.skip(8, "height/width");
+    c.array(1, "encoding");
+    c.skip(5, "is_bigendian/step");
+    c.array(1, "data");
+  } else if (type == kCompressedImageType) {
+    c.array(1, "format");
+    c.array(1, "data");
+  } else {  // CameraInfo
+    c.skip(8, "height/width");
+    c.array(1, "distortion_model");
+    c.array(8, "D");
+    c.skip(8 * (9 + 9 + 12) + 8 + 17, "K/R/P/binning/roi");
+  }
+}
+
+template <class M>
+M deserialized(const rosbag::MessageInstance& m, const std::string& where) {
+  const std::string md5 = m.getMD5Sum();
+  if (md5 != "*" && md5 != ros::message_traits::md5sum<M>())
+    throw BagFileError{where + ": a " + m.getDataType() + " of another definition (md5sum " + md5 + ")"};
+  std::vector<std::uint8_t> raw(m.size());
+  ros::serialization::OStream out(raw.data(), std::uint32_t(raw.size()));
+  m.write(out);
+  checkLayout(m.getDataType(), raw, where);
+  M msg;
+  ros::serialization::IStream in(raw.data(), std::uint32_t(raw.size()));
+  ros::serialization::deserialize(in, msg);
+  return msg;
+}
 
 ros::Time toRos(Stamp s) { return ros::Time(s.sec, s.nsec); }
 Stamp fromRos(const ros::Time& t) { return {t.sec, t.nsec}; }
@@ -202,21 +307,13 @@ bool BagFileReader::next(BagMessage& out) {
     out.index = impl_->counts[out.topic]++;
     out.received = fromRos(m.getTime());
     const std::string& type = m.getDataType();
-    // instantiate() gives null for a type whose definition (md5sum) is not
-    // this ROS's.
-    auto get = [&](auto tag) {
-      auto p = m.template instantiate<typename decltype(tag)::type>();
-      if (!p)
-        throw BagFileError{"topic " + out.topic + " message " + std::to_string(out.index) + ": a " + type +
-                           " of another definition (md5sum " + m.getMD5Sum() + ")"};
-      return p;
-    };
+    const std::string where = "topic " + out.topic + " message " + std::to_string(out.index);
     if (type == kImageType)
-      out.msg = fromMessage(std::move(*get(Tag<sensor_msgs::Image>{})));
+      out.msg = fromMessage(deserialized<sensor_msgs::Image>(m, where));
     else if (type == kCompressedImageType)
-      out.msg = fromMessage(std::move(*get(Tag<sensor_msgs::CompressedImage>{})));
+      out.msg = fromMessage(deserialized<sensor_msgs::CompressedImage>(m, where));
     else if (type == kCameraInfoType)
-      out.msg = fromMessage(*get(Tag<sensor_msgs::CameraInfo>{}));
+      out.msg = fromMessage(deserialized<sensor_msgs::CameraInfo>(m, where));
     else
       throw BagFileError{"topic " + out.topic + " carries " + type +
                          ", not an image or camera_info"};

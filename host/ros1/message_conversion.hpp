@@ -12,6 +12,15 @@
 
 namespace adhuc::rosio {
 
+// A stamp as it is (ros::Time's constructor normalizes, and throws for
+// nanoseconds past the 32-bit seconds).
+inline ros::Time rosTime(const Stamp& s) {
+  ros::Time t;
+  t.sec = s.sec;
+  t.nsec = s.nsec;
+  return t;
+}
+
 inline ImageMsg fromMessage(const sensor_msgs::Image& m) {
   return {{m.header.stamp.sec, m.header.stamp.nsec}, m.header.frame_id, m.width, m.height,
           m.step, m.encoding, m.is_bigendian != 0, m.data};
@@ -48,7 +57,7 @@ inline CameraInfoMsg fromMessage(const sensor_msgs::CameraInfo& m) {
 
 inline sensor_msgs::Image toMessage(const ImageMsg& i) {
   sensor_msgs::Image m;
-  m.header.stamp = ros::Time(i.stamp.sec, i.stamp.nsec);
+  m.header.stamp = rosTime(i.stamp);
   m.header.frame_id = i.frameId;
   m.width = i.width;
   m.height = i.height;
@@ -61,7 +70,7 @@ inline sensor_msgs::Image toMessage(const ImageMsg& i) {
 
 inline sensor_msgs::CompressedImage toMessage(const CompressedImageMsg& i) {
   sensor_msgs::CompressedImage m;
-  m.header.stamp = ros::Time(i.stamp.sec, i.stamp.nsec);
+  m.header.stamp = rosTime(i.stamp);
   m.header.frame_id = i.frameId;
   m.format = i.format;
   m.data = i.data;
@@ -70,7 +79,7 @@ inline sensor_msgs::CompressedImage toMessage(const CompressedImageMsg& i) {
 
 inline sensor_msgs::CameraInfo toMessage(const CameraInfoMsg& c) {
   sensor_msgs::CameraInfo m;
-  m.header.stamp = ros::Time(c.stamp.sec, c.stamp.nsec);
+  m.header.stamp = rosTime(c.stamp);
   m.header.frame_id = c.frameId;
   m.width = c.width;
   m.height = c.height;

@@ -1,12 +1,14 @@
 // ROS 1 bags as frame sources and outputs: include/adhuc/sources/rosbag.hpp.
 // The bag itself is read and written by host/ros1/bag_file.cpp (C++17).
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <deque>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <unistd.h>
 
@@ -70,6 +72,43 @@ T pixel(const ImageMsg& m, int x, int y) {
   return v;
 }
 
+// The width and height a PNG (IHDR) or baseline/progressive JPEG (SOF0-2)
+// declares, read before decoding so that an image of another size never
+// reaches the decoder's allocation; nullopt if it is neither.
+std::optional<std::pair<int, int>> encodedSize(const std::uint8_t* p, std::size_t n) {
+  auto be16 = [&](std::size_t i) { return (int(p[i]) << 8) | int(p[i + 1]); };
+  static const std::uint8_t png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (n >= 24 && std::memcmp(p, png, 8) == 0 && std::memcmp(p + 12, "IHDR", 4) == 0) {
+    const std::uint64_t w = std::uint64_t(be16(16)) << 16 | std::uint64_t(be16(18));
+    const std::uint64_t h = std::uint64_t(be16(20)) << 16 | std::uint64_t(be16(22));
+    if (w > 16384 || h > 16384) return std::pair{-1, -1};
+    return std::pair{int(w), int(h)};
+  }
+  if (n < 4 || p[0] != 0xff || p[1] != 0xd8) return std::nullopt;
+  for (std::size_t i = 2; i + 9 < n;) {  // markers: FF xx, then a 2-byte length
+    if (p[i] != 0xff) return std::nullopt;
+    const std::uint8_t marker = p[i + 1];
+    if (marker == 0xff) {  // a fill byte
+      ++i;
+      continue;
+    }
+    // SOF0-SOF15 but DHT (C4), JPG (C8) and DAC (CC): height, then width.
+    if (marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 && marker != 0xcc)
+      return std::pair{be16(i + 7), be16(i + 5)};
+    i += 2 + std::size_t(be16(i + 2));
+  }
+  return std::nullopt;
+}
+
+// cv::imdecode, whose own errors (cv::Exception) become DataErrors.
+cv::Mat decode(const cv::Mat& bytes, int flags) {
+  try {
+    return cv::imdecode(bytes, flags);
+  } catch (const cv::Exception&) {
+    return {};
+  }
+}
+
 }  // namespace
 
 Image<float> depthFromImage(const ImageMsg& m, const std::string& where) {
@@ -97,20 +136,27 @@ Image<float> depthFromImage(const ImageMsg& m, const std::string& where) {
 // compressed_depth_image_transport: a 12-byte header (int32 format, float
 // depthQuantA, depthQuantB), then a PNG of millimetres (16UC1) or of
 // quantized inverse depth (32FC1: z = A / (v - B), 0 = no reading).
-Image<float> depthFromCompressed(const CompressedImageMsg& m, const std::string& where) {
+Image<float> depthFromCompressed(const CompressedImageMsg& m, std::pair<int, int> expected,
+                                 const std::string& where) {
   const bool metres = m.format.rfind("32FC1", 0) == 0;
   if (!metres && m.format.rfind("16UC1", 0) != 0)
     throw DataError(where + ": compressed depth format '" + m.format +
                     "' is not 16UC1 or 32FC1 compressedDepth");
-  if (m.format.find("png") == std::string::npos)
+  // "16UC1; compressedDepth png", or before ROS Noetic "16UC1; compressedDepth" (PNG too).
+  if (m.format.find("rvl") != std::string::npos || m.format.find("RVL") != std::string::npos)
     throw DataError(where + ": compressed depth format '" + m.format +
-                    "': only the PNG form of compressedDepth is read (not RVL)");
+                    "': only the PNG form of compressedDepth is read, not RVL");
   if (m.data.size() <= 12) throw DataError(where + ": compressed depth has no image after its header");
   if (m.data.size() > (std::size_t{1} << 30)) throw DataError(where + ": compressed depth of more than 1 GiB");
   float quant[2];
   std::memcpy(quant, m.data.data() + 4, sizeof quant);
+  const auto size = encodedSize(m.data.data() + 12, m.data.size() - 12);
+  if (!size || size->first != expected.first || size->second != expected.second)
+    throw DataError(where + ": compressed depth is " +
+                    (size ? std::to_string(size->first) + "x" + std::to_string(size->second) : "not a PNG") +
+                    ", the camera " + std::to_string(expected.first) + "x" + std::to_string(expected.second));
   const cv::Mat png(1, int(m.data.size() - 12), CV_8UC1, const_cast<std::uint8_t*>(m.data.data() + 12));
-  const cv::Mat v = cv::imdecode(png, cv::IMREAD_UNCHANGED);
+  const cv::Mat v = decode(png, cv::IMREAD_UNCHANGED);
   if (v.empty() || v.type() != CV_16UC1)
     throw DataError(where + ": compressed depth is not a 16-bit PNG");
   Image<float> d(v.cols, v.rows);
@@ -150,10 +196,17 @@ Image<Rgb8> colorFromImage(const ImageMsg& m, const std::string& where) {
   return c;
 }
 
-Image<Rgb8> colorFromCompressed(const CompressedImageMsg& m, const std::string& where) {
+Image<Rgb8> colorFromCompressed(const CompressedImageMsg& m, std::pair<int, int> expected,
+                                const std::string& where) {
   if (m.data.size() > (std::size_t{1} << 30)) throw DataError(where + ": compressed color of more than 1 GiB");
+  const auto size = encodedSize(m.data.data(), m.data.size());
+  if (!size || size->first != expected.first || size->second != expected.second)
+    throw DataError(where + ": compressed color (format '" + m.format + "') is " +
+                    (size ? std::to_string(size->first) + "x" + std::to_string(size->second)
+                          : "not a JPEG or PNG image") +
+                    ", depth " + std::to_string(expected.first) + "x" + std::to_string(expected.second));
   const cv::Mat bytes(1, int(m.data.size()), CV_8UC1, const_cast<std::uint8_t*>(m.data.data()));
-  const cv::Mat bgr = m.data.empty() ? cv::Mat() : cv::imdecode(bytes, cv::IMREAD_COLOR);
+  const cv::Mat bgr = decode(bytes, cv::IMREAD_COLOR);
   if (bgr.empty())
     throw DataError(where + ": compressed color (format '" + m.format +
                     "') is not a JPEG or PNG image OpenCV can decode");
@@ -302,7 +355,11 @@ struct BagSource::Impl {
         const double fps = double(times.size() - 1) / (double(times.back().ns() - times.front().ns()) * 1e-9);
         camera.fps = std::round(fps * 1000.0) / 1000.0;  // a stated rate, as 29.97 or 30
       }
-      camera.validate(file + ": " + topics.cameraInfo);
+      try {
+        camera.validate(file + ": " + topics.cameraInfo);
+      } catch (const InvalidArgument& e) {  // a bag's values are data, not the caller's arguments
+        throw DataError(e.what());
+      }
       toleranceNs = std::llround(topics.syncToleranceS.value_or(0.5 / camera.fps) * 1e9);
       std::vector<std::string> selected{topics.depth};
       if (!topics.color.empty()) selected.push_back(topics.color);
@@ -378,10 +435,15 @@ struct BagSource::Impl {
       throw DataError(file + ": " + e.message);
     }
     if (m.topic == topics.depth) {
+      if (!firstNs) firstNs = stampOf(m).ns();  // timestamps count from the first depth image
       depth.push_back(std::move(m));
     } else {
-      newestColorNs = std::max(newestColorNs, stampOf(m).ns());
+      // The latest color's stamp (not the largest seen: a recording whose
+      // stamps jump back must not stop the look-ahead).
+      newestColorNs = stampOf(m).ns();
       color.push_back(std::move(m));
+      // While depth lags (or has stopped), colors wait at most 64 deep.
+      if (color.size() > 64) color.pop_front();
     }
     return true;
   }
@@ -410,7 +472,6 @@ struct BagSource::Impl {
     RgbdFrame f;
     f.index = frames++;
     const std::int64_t ns = stampOf(d).ns();
-    if (!firstNs) firstNs = ns;
     f.timestampS = double(ns - *firstNs) * 1e-9;
     f.camera = camera;
     if (const auto* i = std::get_if<ImageMsg>(&d.msg)) {
@@ -422,7 +483,7 @@ struct BagSource::Impl {
                         std::to_string(camera.height));
       f.depthM = depthFromImage(*i, where);
     } else if (const auto* z = std::get_if<CompressedImageMsg>(&d.msg)) {
-      f.depthM = depthFromCompressed(*z, where);
+      f.depthM = depthFromCompressed(*z, {camera.width, camera.height}, where);
     } else {
       throw DataError(where + ": not an image (a camera_info on the depth topic)");
     }
@@ -441,7 +502,7 @@ struct BagSource::Impl {
                         " (color must be registered to depth: a depth_registered topic)");
       f.color = colorFromImage(*i, cwhere);
     } else if (const auto* z = std::get_if<CompressedImageMsg>(&c->msg)) {
-      f.color = colorFromCompressed(*z, cwhere);
+      f.color = colorFromCompressed(*z, {camera.width, camera.height}, cwhere);
     } else {
       throw DataError(cwhere + ": not an image (a camera_info on the color topic)");
     }
@@ -542,6 +603,8 @@ CameraInfoMsg cameraInfoMessage(const CameraIntrinsics& c) {
 
 }  // namespace
 
+std::atomic<int> nextStaging{0};  // several writers in one process stage apart
+
 struct BagWriter::Impl {
   fs::path path;
   BagWriterOptions options;
@@ -557,7 +620,8 @@ struct BagWriter::Impl {
     staging = target.kind == OutputKind::Replace
                   ? target.path.parent_path() /
                         ("." + target.path.filename().string() + ".partial-" + std::to_string(::getpid()))
-                  : fs::temp_directory_path() / ("adhuc-bag-" + std::to_string(::getpid()) + ".bag");
+                  : fs::temp_directory_path() / ("adhuc-bag-" + std::to_string(::getpid()) + "-" +
+                                                 std::to_string(nextStaging++) + ".bag");
   }
   ~Impl() {
     writer.reset();

@@ -152,9 +152,10 @@ std::optional<FrameOut> Engine::push(std::int64_t index, const rosio::ImageMsg& 
   std::optional<FrameResult> r;
   try {
     r = impl_->pipeline->push(std::move(f));
-  } catch (const InvalidArgument& e) {
-    // A frame the pipeline refuses leaves it unusable (pipeline.hpp): a new
-    // one starts with the next frame, its tracks forgotten.
+  } catch (const std::exception& e) {
+    // A frame the pipeline refuses, or a device error, leaves it unusable
+    // (pipeline.hpp): a new one starts with the next frame, its tracks
+    // forgotten.
     impl_->inFlight.clear();
     impl_->pipeline.emplace(impl_->model, *impl_->backend, impl_->parameters);
     throw InputError(std::string(e.what()) + " (the tracks start again)");

@@ -190,6 +190,10 @@ class Node {
         while (arrivals_.size() > engine_.framesInFlight()) arrivals_.pop_back();
         ++skipped_;
         ROS_WARN_THROTTLE(5, "adhuc_node: frame %lld skipped: %s", (long long)f.index, e.what());
+      } catch (const std::exception& e) {  // the device, memory, drawing: logged, counted, on
+        while (arrivals_.size() > engine_.framesInFlight()) arrivals_.pop_back();
+        ++skipped_;
+        ROS_ERROR_THROTTLE(5, "adhuc_node: frame %lld failed: %s", (long long)f.index, e.what());
       }
     }
     try {
@@ -204,7 +208,7 @@ class Node {
     const ros::WallTime arrived = arrivals_.front();
     arrivals_.pop_front();
     adhuc_msgs::People msg;
-    msg.header.stamp = ros::Time(r->stamp.sec, r->stamp.nsec);
+    msg.header.stamp = adhuc::rosio::rosTime(r->stamp);
     msg.header.frame_id = r->frameId;
     msg.frame = r->frame;
     msg.activities = engine_.activities();
