@@ -186,13 +186,10 @@ class Node {
       try {
         publish(engine_.push(f.index, f.depth, f.color ? &*f.color : nullptr, f.info));
       } catch (const adhuc::node::InputError& e) {
-        // This frame's arrival, and those the engine dropped if it started again.
-        while (arrivals_.size() > engine_.framesInFlight()) arrivals_.pop_back();
-        ++skipped_;
+        forgetLost();
         ROS_WARN_THROTTLE(5, "adhuc_node: frame %lld skipped: %s", (long long)f.index, e.what());
       } catch (const std::exception& e) {  // the device, memory, drawing: logged, counted, on
-        while (arrivals_.size() > engine_.framesInFlight()) arrivals_.pop_back();
-        ++skipped_;
+        forgetLost();
         ROS_ERROR_THROTTLE(5, "adhuc_node: frame %lld failed: %s", (long long)f.index, e.what());
       }
     }
@@ -200,6 +197,15 @@ class Node {
       publish(engine_.flush());
     } catch (const std::exception& e) {
       ROS_ERROR("adhuc_node: %s", e.what());
+    }
+  }
+
+  // After a failed frame: its arrival, and those of the frames the engine
+  // lost if it started again (threads = 2), forgotten and counted as skipped.
+  void forgetLost() {
+    while (arrivals_.size() > engine_.framesInFlight()) {
+      arrivals_.pop_back();
+      ++skipped_;
     }
   }
 
