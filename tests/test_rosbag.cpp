@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <filesystem>
@@ -101,6 +102,18 @@ TEST(BagRoundTrip, AnUnfinishedWriterLeavesNothingBehind) {
     w.write(frames[0]);
   }
   EXPECT_TRUE(fs::is_empty(dir.path));
+}
+
+TEST(BagRoundTrip, ConvertWritesABagToStandardOutputAndItsReportToStandardError) {
+  TempDir dir;
+  const fs::path bagFile = dir.path / "out.bag", err = dir.path / "err.txt";
+  const std::string cmd = std::string(ADHUC_CLI_PATH) + " convert sim:paper:1 - --frames 2 > " +
+                          bagFile.string() + " 2> " + err.string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(readAll("bag:" + bagFile.string()).size(), 2u);
+  std::ifstream in(err);
+  const std::string report((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(report.find("-: 2 frames from simulator seed 1"), std::string::npos) << report;
 }
 
 // ---- hostile bags ---------------------------------------------------------------

@@ -377,8 +377,11 @@ struct BagSource::Impl {
     try {
       return rosio::BagFileReader(p.string());
     } catch (const BagFileError& e) {
+      const bool cut = e.message.find("cut off") != std::string::npos ||
+                       e.message.find("past the end") != std::string::npos ||
+                       e.message.find("unindexed") != std::string::npos;
       throw DataError(p.string() + ": not a readable bag (" + e.message +
-                      "; a bag whose recording was cut off needs `rosbag reindex`)");
+                      (cut ? "; a bag whose recording was cut off needs `rosbag reindex`" : "") + ")");
     }
   }
 

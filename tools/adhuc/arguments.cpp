@@ -102,14 +102,30 @@ void checkArgumentsAreUtf8(const std::vector<std::string>& args) {
                  "outputs, which are UTF-8 text; give the file a UTF-8 name (or a link with one)");
 }
 
+// The arguments that are neither options nor their values (an option
+// followed by a word takes it as its value), in order; "-" is one.
+static std::vector<std::string> positionalArguments(const std::vector<std::string>& args) {
+  std::vector<std::string> positional;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (outputOptions().count(args[i]) && i + 1 < args.size())
+      ++i;
+    else if (!args[i].starts_with("-") || args[i] == "-")
+      positional.push_back(args[i]);
+    else if (i + 1 < args.size() && !args[i + 1].starts_with("-"))
+      ++i;
+  }
+  return positional;
+}
+
 bool checkOutputNames(const std::string& command, const std::vector<std::string>& args,
                       std::size_t positionalOutputs) {
   std::vector<std::pair<std::string, std::string>> outputs;
   for (std::size_t i = 0; i < args.size(); ++i)
     if (outputOptions().count(args[i]) && i + 1 < args.size())
       outputs.emplace_back(args[i], args[i + 1]), ++i;
-  if (positionalOutputs && !args.empty() && (args.back().empty() || args.back() == "-"))
-    outputs.emplace_back(command == "convert" ? "the output bag" : "the output folder", args.back());
+  const std::vector<std::string> positional = positionalArguments(args);
+  if (positionalOutputs && !positional.empty() && (positional.back().empty() || positional.back() == "-"))
+    outputs.emplace_back(command == "convert" ? "the output bag" : "the output folder", positional.back());
   std::string toStdout;
   for (const auto& [what, out] : outputs) {
     if (out.empty()) usageError(command + ": " + what + " needs a name, got an empty one");
