@@ -35,21 +35,18 @@ void BM_SimulatorFrame(benchmark::State& state, const char* preset) {
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-// 60 simulated 640x480 frames with color, written once per depth codec.
-const std::filesystem::path& recording(adhuc::openni2::DepthCodec codec) {
-  static std::map<int, std::filesystem::path> files;
-  auto& f = files[int(codec)];
+// A recording written once per process by `write` into a temporary file
+// named after `key`, removed at exit.
+template <class Write>
+std::filesystem::path cachedRecording(const std::string& key, Write write) {
+  static std::map<std::string, std::filesystem::path> files;
+  auto& f = files[key];
   if (f.empty()) {
-    f = std::filesystem::temp_directory_path() /
-        ("adhuc_bench_" + std::to_string(::getpid()) + "_" + std::to_string(int(codec)) + ".oni");
-    auto config = adhuc::sim::SimConfig::preset("paper");
-    adhuc::sim::SceneSimulator sim(config, 1);
-    adhuc::openni2::OniWriter w(f, sim.camera(), true, codec);
-    for (int i = 0; i < 60; ++i) w.write(*sim.next());
-    w.close();
+    f = std::filesystem::temp_directory_path() / ("adhuc_bench_" + std::to_string(::getpid()) + "_" + key);
+    write(f);
     static const auto cleanup = [] {
       std::atexit([] {
-        for (const auto& [c, p] : files) std::filesystem::remove(p);
+        for (const auto& [k, p] : files) std::filesystem::remove(p);
       });
       return 0;
     }();
@@ -58,8 +55,18 @@ const std::filesystem::path& recording(adhuc::openni2::DepthCodec codec) {
   return f;
 }
 
+// 60 simulated 640x480 frames with color, written once per depth codec.
+std::filesystem::path recording(adhuc::openni2::DepthCodec codec) {
+  return cachedRecording(std::to_string(int(codec)) + ".oni", [&](const std::filesystem::path& f) {
+    adhuc::sim::SceneSimulator sim(adhuc::sim::SimConfig::preset("paper"), 1);
+    adhuc::openni2::OniWriter w(f, sim.camera(), true, codec);
+    for (int i = 0; i < 60; ++i) w.write(*sim.next());
+    w.close();
+  });
+}
+
 void BM_OniFileFrame(benchmark::State& state, adhuc::openni2::DepthCodec codec) {
-  const auto& file = recording(codec);
+  const auto file = recording(codec);
   auto src = std::make_unique<adhuc::openni2::OniFileSource>(file);
   for (auto _ : state) {
     auto f = src->next();
@@ -79,7 +86,7 @@ void BM_OniFileFrame(benchmark::State& state, adhuc::openni2::DepthCodec codec) 
 
 // The structure check of a whole 60-frame recording (run at every open).
 void BM_OniCheck(benchmark::State& state, adhuc::openni2::DepthCodec codec) {
-  const auto& file = recording(codec);
+  const auto file = recording(codec);
   for (auto _ : state) benchmark::DoNotOptimize(adhuc::openni2::checkOniRecording(file).size());
   state.counters["frames_per_second"] =
       benchmark::Counter(60.0 * double(state.iterations()), benchmark::Counter::kIsRate);
@@ -88,12 +95,8 @@ void BM_OniCheck(benchmark::State& state, adhuc::openni2::DepthCodec codec) {
 // 60 simulated 640x480 frames with color as a bag, per depth encoding and
 // chunk compression (what adhuc convert writes).
 std::filesystem::path bagRecording(adhuc::bag::DepthEncoding depth, bool lz4) {
-  static std::map<int, std::filesystem::path> files;
-  auto& f = files[int(depth) * 2 + int(lz4)];
-  if (f.empty()) {
-    f = std::filesystem::temp_directory_path() /
-        ("adhuc_bench_" + std::to_string(::getpid()) + "_" + std::to_string(int(depth) * 2 + int(lz4)) +
-         ".bag");
+  const std::string key = std::to_string(int(depth)) + (lz4 ? "_lz4" : "") + ".bag";
+  return cachedRecording(key, [&](const std::filesystem::path& f) {
     adhuc::sim::SceneSimulator sim(adhuc::sim::SimConfig::preset("paper"), 1);
     adhuc::bag::BagWriterOptions o;
     o.depth = depth;
@@ -101,15 +104,7 @@ std::filesystem::path bagRecording(adhuc::bag::DepthEncoding depth, bool lz4) {
     adhuc::bag::BagWriter w(f, o);
     for (int i = 0; i < 60; ++i) w.write(*sim.next());
     w.finish();
-    static const auto cleanup = [] {
-      std::atexit([] {
-        for (const auto& [c, p] : files) std::filesystem::remove(p);
-      });
-      return 0;
-    }();
-    (void)cleanup;
-  }
-  return f;
+  });
 }
 
 void BM_BagFileFrame(benchmark::State& state, adhuc::bag::DepthEncoding depth, bool lz4) {

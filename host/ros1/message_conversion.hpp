@@ -21,24 +21,16 @@ inline ros::Time rosTime(const Stamp& s) {
   return t;
 }
 
-inline ImageMsg fromMessage(const sensor_msgs::Image& m) {
-  return {{m.header.stamp.sec, m.header.stamp.nsec}, m.header.frame_id, m.width, m.height,
-          m.step, m.encoding, m.is_bigendian != 0, m.data};
-}
-
-// The same, taking the pixels over instead of copying them.
-inline ImageMsg fromMessage(sensor_msgs::Image&& m) {
+// By value: a caller with a message of its own moves it in, and the pixels
+// are taken over, not copied.
+inline ImageMsg fromMessage(sensor_msgs::Image m) {
   return {{m.header.stamp.sec, m.header.stamp.nsec}, std::move(m.header.frame_id), m.width, m.height,
           m.step, std::move(m.encoding), m.is_bigendian != 0, std::move(m.data)};
 }
 
-inline CompressedImageMsg fromMessage(sensor_msgs::CompressedImage&& m) {
+inline CompressedImageMsg fromMessage(sensor_msgs::CompressedImage m) {
   return {{m.header.stamp.sec, m.header.stamp.nsec}, std::move(m.header.frame_id), std::move(m.format),
           std::move(m.data)};
-}
-
-inline CompressedImageMsg fromMessage(const sensor_msgs::CompressedImage& m) {
-  return {{m.header.stamp.sec, m.header.stamp.nsec}, m.header.frame_id, m.format, m.data};
 }
 
 inline CameraInfoMsg fromMessage(const sensor_msgs::CameraInfo& m) {

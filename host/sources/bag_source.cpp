@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <opencv2/imgcodecs.hpp>
@@ -555,12 +554,8 @@ ImageMsg depthMessage(const RgbdFrame& f, DepthEncoding encoding) {
   if (encoding == DepthEncoding::Float32Metres) {
     m.encoding = "32FC1";
     m.step = m.width * 4;
-    m.data.resize(std::size_t(m.step) * m.height);
-    for (int y = 0; y < f.depthM.height(); ++y)
-      for (int x = 0; x < f.depthM.width(); ++x) {
-        const float z = f.depthM.at(x, y);
-        std::memcpy(m.data.data() + (std::size_t(y) * m.width + std::size_t(x)) * 4, &z, 4);
-      }
+    m.data.resize(f.depthM.sizeBytes());  // rows of little-endian floats, as the image holds them
+    std::memcpy(m.data.data(), f.depthM.data(), f.depthM.sizeBytes());
     return m;
   }
   m.encoding = "16UC1";
@@ -582,13 +577,8 @@ ImageMsg colorMessage(const RgbdFrame& f) {
   m.height = std::uint32_t(f.color.height());
   m.encoding = "rgb8";
   m.step = m.width * 3;
-  m.data.resize(std::size_t(m.step) * m.height);
-  for (int y = 0; y < f.color.height(); ++y)
-    for (int x = 0; x < f.color.width(); ++x) {
-      const Rgb8 p = f.color.at(x, y);
-      std::uint8_t* q = m.data.data() + (std::size_t(y) * m.width + std::size_t(x)) * 3;
-      q[0] = p.r, q[1] = p.g, q[2] = p.b;
-    }
+  m.data.resize(f.color.sizeBytes());  // packed R, G, B: rgb8's own layout
+  std::memcpy(m.data.data(), f.color.data(), f.color.sizeBytes());
   return m;
 }
 
@@ -699,13 +689,7 @@ struct BagWriter::Impl {
       fs::rename(staging, target.path, ec);
       if (ec) throw Error(path.string() + ": cannot move the finished bag into place (" + ec.message() + ")");
     } else {  // a FIFO, a device, standard output: the finished bag copied through
-      std::ifstream in(staging, std::ios::binary);
-      AtomicFileWriter w(path);
-      std::string chunk(1 << 20, '\0');
-      while (in.read(chunk.data(), std::streamsize(chunk.size())) || in.gcount() > 0)
-        w.write(std::string_view(chunk.data(), std::size_t(in.gcount())));
-      if (in.bad()) throw Error(staging.string() + ": cannot read the finished bag back");
-      w.commit();
+      copyFileThrough(staging, path);
       std::error_code ec;
       fs::remove(staging, ec);
     }

@@ -145,6 +145,17 @@ OutputTarget resolveOutput(const fs::path& path) {
   throw InvalidArgument(p + ": is " + kindOf(st.st_mode) + "; name a file to write");
 }
 
+void copyFileThrough(const std::filesystem::path& from, const std::filesystem::path& to) {
+  std::ifstream in(from, std::ios::binary);
+  if (!in) throw Error(from.string() + ": cannot read the finished file back");
+  AtomicFileWriter w(to);
+  std::string chunk(1 << 20, '\0');
+  while (in.read(chunk.data(), std::streamsize(chunk.size())) || in.gcount() > 0)
+    w.write(std::string_view(chunk.data(), std::size_t(in.gcount())));
+  if (in.bad()) throw Error(from.string() + ": cannot read the finished file back");
+  w.commit();
+}
+
 int openWriteThrough(const OutputTarget& t) {
   const std::string p = t.path.string();
   if (t.kind == OutputKind::StandardOutput) {

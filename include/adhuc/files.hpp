@@ -30,6 +30,10 @@ OutputTarget resolveOutput(const std::filesystem::path& path);
 int openWriteThrough(const OutputTarget& target);
 
 void writeFileAtomically(const std::filesystem::path& path, std::string_view bytes);
+// A finished file written elsewhere (a video, a bag: formats their writers
+// seek in) written to `to` as AtomicFileWriter writes it: for a target that
+// cannot be renamed onto (a FIFO, a device, '-'). Errors name the file.
+void copyFileThrough(const std::filesystem::path& from, const std::filesystem::path& to);
 
 // Staging files and folders (an AtomicFileWriter's temporary, a dataset's
 // hidden `.NAME.partial-PID` folder, a video's partial file) are removed when

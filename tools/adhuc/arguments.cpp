@@ -102,30 +102,40 @@ void checkArgumentsAreUtf8(const std::vector<std::string>& args) {
                  "outputs, which are UTF-8 text; give the file a UTF-8 name (or a link with one)");
 }
 
-// The arguments that are neither options nor their values (an option
-// followed by a word takes it as its value), in order; "-" is one.
-static std::vector<std::string> positionalArguments(const std::vector<std::string>& args) {
-  std::vector<std::string> positional;
+// What each argument is: an output option's value, another option's value
+// (an option followed by a word takes it), or positional ("-" is one).
+struct ArgumentRoles {
+  std::vector<std::pair<std::string, std::string>> outputs;  // (option, path)
+  std::vector<std::string> optionValues, positional;
+};
+
+static ArgumentRoles argumentRoles(const std::vector<std::string>& args) {
+  ArgumentRoles r;
   for (std::size_t i = 0; i < args.size(); ++i) {
-    if (outputOptions().count(args[i]) && i + 1 < args.size())
+    if (outputOptions().count(args[i]) && i + 1 < args.size()) {
+      r.outputs.emplace_back(args[i], args[i + 1]);
       ++i;
-    else if (!args[i].starts_with("-") || args[i] == "-")
-      positional.push_back(args[i]);
-    else if (i + 1 < args.size() && !args[i + 1].starts_with("-"))
-      ++i;
+    } else if (!args[i].starts_with("-") || args[i] == "-") {
+      r.positional.push_back(args[i]);
+    } else if (i + 1 < args.size() && !args[i + 1].starts_with("-")) {
+      r.optionValues.push_back(args[++i]);
+    }
   }
-  return positional;
+  return r;
+}
+
+// The label of the positional output (import's folder, convert's bag).
+static std::string positionalOutputName(const std::string& command) {
+  return command == "convert" ? "the output bag" : "the output folder";
 }
 
 bool checkOutputNames(const std::string& command, const std::vector<std::string>& args,
                       std::size_t positionalOutputs) {
-  std::vector<std::pair<std::string, std::string>> outputs;
-  for (std::size_t i = 0; i < args.size(); ++i)
-    if (outputOptions().count(args[i]) && i + 1 < args.size())
-      outputs.emplace_back(args[i], args[i + 1]), ++i;
-  const std::vector<std::string> positional = positionalArguments(args);
+  const ArgumentRoles roles = argumentRoles(args);
+  auto outputs = roles.outputs;
+  const auto& positional = roles.positional;
   if (positionalOutputs && !positional.empty() && (positional.back().empty() || positional.back() == "-"))
-    outputs.emplace_back(command == "convert" ? "the output bag" : "the output folder", positional.back());
+    outputs.emplace_back(positionalOutputName(command), positional.back());
   std::string toStdout;
   for (const auto& [what, out] : outputs) {
     if (out.empty()) usageError(command + ": " + what + " needs a name, got an empty one");
@@ -171,21 +181,13 @@ void writePicture(const std::string& name, const cv::Mat& img) {
 
 void refuseOutputsOverInputs(const std::string& command, const std::vector<std::string>& args,
                              std::size_t positionalOutputs) {
-  std::vector<std::pair<std::string, std::string>> outputs;  // (what, path)
-  std::vector<std::string> inputs, positional;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (outputOptions().count(args[i]) && i + 1 < args.size()) {
-      outputs.emplace_back(args[i], args[i + 1]);
-      ++i;
-    } else if (!args[i].starts_with("-") || args[i] == "-") {
-      positional.push_back(args[i]);
-    } else if (i + 1 < args.size() && !args[i + 1].starts_with("-")) {
-      inputs.push_back(args[++i]);  // an option's value: an input if it names a file
-    }
-  }
-  // `import utd-mhad DEPTH OUT`: the last positional arguments are outputs.
+  ArgumentRoles roles = argumentRoles(args);
+  auto& outputs = roles.outputs;  // (what, path)
+  auto& positional = roles.positional;
+  std::vector<std::string> inputs = roles.optionValues;  // an option's value: an input if it names a file
+  // `import utd-mhad DEPTH OUT`, `convert SOURCE OUT`: the last positional arguments are outputs.
   for (std::size_t k = 0; k < positionalOutputs && !positional.empty(); ++k) {
-    outputs.emplace_back("the output folder", positional.back());
+    outputs.emplace_back(positionalOutputName(command), positional.back());
     positional.pop_back();
   }
   inputs.insert(inputs.end(), positional.begin(), positional.end());

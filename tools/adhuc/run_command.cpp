@@ -271,7 +271,7 @@ class RunWriter {
       if (videoTarget_->kind == OutputKind::Replace)
         fs::rename(partialVideo(), videoTarget_->path, ec);  // the finished video appears at once
       else
-        copyThrough(partialVideo(), o_.video);  // a FIFO, a device, standard output
+        copyFileThrough(partialVideo(), o_.video);  // a FIFO, a device, standard output
       if (ec) {
         fs::remove(partialVideo(), ec);
         throw Error(o_.video + ": cannot write the video (" + ec.message() + ")");
@@ -300,15 +300,6 @@ class RunWriter {
     if (t.kind != OutputKind::Replace)
       return fs::temp_directory_path() / ("adhuc-video-" + std::to_string(::getpid()) + ".avi");
     return t.path.parent_path() / ("." + t.path.filename().string() + ".partial.avi");
-  }
-  static void copyThrough(const fs::path& from, const std::string& to) {
-    std::ifstream in(from, std::ios::binary);
-    AtomicFileWriter w(to);
-    std::string chunk(1 << 20, '\0');
-    while (in.read(chunk.data(), std::streamsize(chunk.size())) || in.gcount() > 0)
-      w.write(std::string_view(chunk.data(), std::size_t(in.gcount())));
-    if (in.bad()) throw Error(from.string() + ": cannot read the finished video back");
-    w.commit();
   }
   static void createDrawFolder(const std::string& dir) {
     std::error_code ec;
