@@ -2,6 +2,7 @@
 // The bag itself is read and written by host/ros1/bag_file.cpp (C++17).
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -554,7 +555,8 @@ ImageMsg depthMessage(const RgbdFrame& f, DepthEncoding encoding) {
   if (encoding == DepthEncoding::Float32Metres) {
     m.encoding = "32FC1";
     m.step = m.width * 4;
-    m.data.resize(f.depthM.sizeBytes());  // rows of little-endian floats, as the image holds them
+    m.bigEndian = std::endian::native == std::endian::big;  // the floats as this machine holds them
+    m.data.resize(f.depthM.sizeBytes());
     std::memcpy(m.data.data(), f.depthM.data(), f.depthM.sizeBytes());
     return m;
   }
