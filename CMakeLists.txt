@@ -57,6 +57,24 @@ adhuc_embed_text(
   INPUT ${CMAKE_CURRENT_SOURCE_DIR}/models/baseline_windows_sim.json
   FUNCTION embeddedSimWindowModel)
 
+# The engine's fingerprint (recognition/feature_cache.hpp): a digest of every
+# file that decides what the library computes, remade when any of them changes.
+file(GLOB_RECURSE ADHUC_FINGERPRINTED CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/host/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/host/*.hpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/adhuc/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/include/adhuc/*.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl ${CMAKE_CURRENT_SOURCE_DIR}/models/*.json)
+list(SORT ADHUC_FINGERPRINTED)
+string(REPLACE ";" "\n" ADHUC_FINGERPRINT_LIST "${CMAKE_CURRENT_SOURCE_DIR};${ADHUC_FINGERPRINTED}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint_files.txt "${ADHUC_FINGERPRINT_LIST}\n")
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint.cpp
+          -DLIST=${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint_files.txt
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/engine_fingerprint_script.cmake
+  DEPENDS ${ADHUC_FINGERPRINTED} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/engine_fingerprint_script.cmake
+  COMMENT "Fingerprinting the engine's sources"
+  VERBATIM)
+
 # A shared library: its dependencies (OpenCL, OpenCV, PCL, ...) stay private,
 # so a user's project needs none of their packages to link against it.
 add_library(adhuc SHARED
@@ -86,6 +104,7 @@ add_library(adhuc SHARED
   host/recognition/activity_model.cpp
   host/recognition/instances.cpp
   host/recognition/training.cpp
+  host/recognition/feature_cache.cpp
   host/pipeline/pipeline.cpp
   host/saliency/saliency_response_op.cpp
   host/saliency/local_maxima_op.cpp
@@ -116,7 +135,8 @@ add_library(adhuc SHARED
   host/evaluation/tracking_metrics.cpp
   host/evaluation/paired_comparison.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_window_model.cpp)
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_window_model.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint.cpp)
 add_library(adhuc::adhuc ALIAS adhuc)
 # What the fuzz programs reach (fuzz/targets.cpp): the file readers and the
 # model loaders, instrumented for libFuzzer's coverage when ADHUC_FUZZ is on.
@@ -136,6 +156,7 @@ set_source_files_properties(
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_window_model.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint.cpp
   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc opencv_objdetect nlohmann_json::nlohmann_json
                                     PkgConfig::MATIO PkgConfig::OPENNI2 ${PCL_LIBRARIES} Threads::Threads ZLIB::ZLIB

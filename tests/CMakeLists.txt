@@ -28,6 +28,7 @@ add_executable(adhuc_tests
   test_window_training.cpp
   test_features.cpp
   test_recognition.cpp
+  test_feature_cache.cpp
   test_fuzz_regressions.cpp
   test_faults.cpp
   test_frame_feed.cpp
@@ -106,6 +107,16 @@ gtest_discover_tests(adhuc_conformance_tests
              LABELS long
   DISCOVERY_TIMEOUT 60)
 endif()
+
+# Feature extraction as a Slurm job array on a real one-node cluster on
+# loopback (tools/slurm/, docs/cluster.md): the model from the cache must be
+# the one-process model byte for byte. Skipped (77) only where Slurm or the
+# shared data is absent; tools/setup.sh installs slurm-wlm and munge.
+add_test(NAME slurm_job_array
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/check_job_array.sh $<TARGET_FILE:adhuc_cli>
+          ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared/data)
+set_tests_properties(slurm_job_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600
+                     RUN_SERIAL TRUE)
 
 # The installed package works for a project outside this tree. Not in the
 # sanitizer builds, whose library needs the sanitizer runtime to link.

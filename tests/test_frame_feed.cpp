@@ -48,7 +48,8 @@ struct CountingSource final : FrameSource {
 
 SequenceOpener counting(std::int64_t first, std::int64_t count, std::int64_t failAt = -1) {
   return {"counting", std::nullopt, count,
-          [=] { return std::unique_ptr<FrameSource>(new CountingSource(first, count, failAt)); }};
+          [=] { return std::unique_ptr<FrameSource>(new CountingSource(first, count, failAt)); },
+          "counting"};
 }
 
 // A source that reads frame i only once the test has allowed i + 1 frames:
@@ -89,7 +90,8 @@ struct GatedSource final : FrameSource {
 
 SequenceOpener gated(std::shared_ptr<Gate> gate, std::int64_t count) {
   return {"gated", std::nullopt, count,
-          [=] { return std::unique_ptr<FrameSource>(new GatedSource(gate, count)); }};
+          [=] { return std::unique_ptr<FrameSource>(new GatedSource(gate, count)); },
+          "gated"};
 }
 
 // Waits until `done` holds for the feed's counts.

@@ -23,6 +23,7 @@ PACKAGES=(
   libvisualization-msgs-dev libmessage-filters-dev       #   markers for rviz, synchronised topics
   ros-std-msgs ros-geometry-msgs python3-genmsg python3-gencpp  # adhuc_msgs, generated
   ros-core python3-rosbag python3-rostopic               #   rosmaster, roslaunch, rosbag play
+  slurm-wlm munge                                        # job arrays (docs/cluster.md)
 )
 
 started=$SECONDS

@@ -19,7 +19,7 @@ std::vector<Instance> collectInstances(Backend& backend, FrameSource& source,
   pp.extractFeatures = true;
   Pipeline pipeline(backend, pp);
   struct TrackFeature {
-    std::int64_t frame;
+    Instance::Place place;
     std::vector<std::uint16_t> descriptor;
     int channel;
   };
@@ -46,7 +46,7 @@ std::vector<Instance> collectInstances(Backend& backend, FrameSource& source,
     stats.features += std::int64_t(feats.size());
     for (const auto& ft : feats) {
       for (std::size_t k = 0; k < q.size(); ++k) q[k] = quantizeDescriptorValue(ft.descriptor[k]);
-      byTrack[ft.person].push_back({ft.frame, q, ft.channel});
+      byTrack[ft.person].push_back({{ft.frame, ft.x, ft.y}, q, ft.channel});
     }
     if (f->truth)
       for (const auto& p : *f->truth) {
@@ -88,9 +88,10 @@ std::vector<Instance> collectInstances(Backend& backend, FrameSource& source,
       if (best >= 0 && 2 * bestVotes > frames) {
         in.track = best;
         for (const auto& tf : byTrack[best])
-          if (tf.frame >= seg.start && tf.frame <= seg.end) {
+          if (tf.place.frame >= seg.start && tf.place.frame <= seg.end) {
             in.descriptors.addQuantized(tf.descriptor);
             in.channels.push_back(tf.channel);
+            in.places.push_back(tf.place);
           }
       }
       out.push_back(std::move(in));

@@ -13,6 +13,7 @@
 #include "adhuc/error.hpp"
 #include "adhuc/localization/hog_rejector.hpp"
 #include "adhuc/recognition/chi_squared.hpp"
+#include "adhuc/recognition/feature_cache.hpp"
 
 namespace adhuc::recognition {
 
@@ -47,19 +48,39 @@ std::function<void(const RgbdFrame&)> windowModelCheck(const ActivityModel* mode
 
 Collection collect(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
                    const PipelineParameters& parameters, std::int64_t maxFrames, unsigned workers,
-                   const TrainingProgress& progress, const ActivityModel* trainedWith) {
+                   const TrainingProgress& progress, const ActivityModel* trainedWith,
+                   const FeatureCache* cache) {
   const std::int64_t total = knownFrames(sequences, maxFrames);
   std::vector<std::vector<Instance>> parts(sequences.size());
   std::vector<CollectionStats> stats(sequences.size());
+  std::vector<char> cached(sequences.size(), 0);
   std::atomic<std::size_t> next{0};
   std::atomic<std::int64_t> frames{0};
   std::mutex reporting;
   std::exception_ptr failure;
+  // A cache holds no frames to find a color frame in: a window model
+  // mismatch is refused before anything is read.
+  if (cache && trainedWith &&
+      parameters.localizer.value_or(trainedWith->localizer) == localization::LocalizerKind::Baseline)
+    if (const auto why = windowModelMismatch(
+            *trainedWith, localization::BaselineLocalizer(parameters.baseline)))
+      throw InvalidArgument(*why + " (with the feature cache " + cache->folder().string() + ")");
   auto work = [&] {
     try {
       auto backend = makeBackend(device);
       for (std::size_t s; (s = next++) < sequences.size();) {
         const auto& seq = sequences[s];
+        if (cache)
+          if (auto hit = cache->load(seq)) {
+            parts[s] = std::move(hit->instances);
+            stats[s] = hit->stats;
+            cached[s] = 1;
+            const auto n = frames += hit->stats.frames;
+            if (!progress.frames) continue;
+            std::lock_guard lock(reporting);
+            progress.frames(n, total, seq.name);
+            continue;
+          }
         PipelineParameters pp = parameters;
         pp.sourceFrames = seq.frames;
         const auto refuse = windowModelCheck(trainedWith, pp, seq.name);
@@ -72,6 +93,7 @@ Collection collect(const DeviceSelection& device, const std::vector<SequenceOpen
                                       std::lock_guard lock(reporting);
                                       progress.frames(n, total, seq.name);
                                     });
+        if (cache) cache->store(seq, {parts[s], stats[s]});
       }
     } catch (...) {
       std::lock_guard lock(reporting);
@@ -92,6 +114,7 @@ Collection collect(const DeviceSelection& device, const std::vector<SequenceOpen
     c.stats.frames += stats[s].frames;
     c.stats.pipelineMs += stats[s].pipelineMs;
     c.stats.features += stats[s].features;
+    (cached[s] ? c.fromCache : c.extracted) += 1;
   }
   if (progress.frames) progress.frames(c.stats.frames, c.stats.frames, "");
   c.workers = int(n);
@@ -115,19 +138,35 @@ ActivityModel untrainedModel(const TrainingParameters& p) {
   return model;
 }
 
-namespace {
-
-std::vector<float> histogramOf(Backend& backend, const Instance& in, const ActivityModel& model) {
-  return model.histogram(assignWords(backend, in.descriptors, model.codebook), in.channels);
-}
-
-// The pipeline that finds and describes the people of `model`'s instances.
 PipelineParameters collectionParameters(PipelineParameters p, const ActivityModel& model) {
   p.localizer = p.localizer.value_or(model.localizer);
   p.representation = model.representation;
   p.features = model.features;
   p.extractFeatures = true;
   return p;
+}
+
+Collection fillFeatureCache(const DeviceSelection& device,
+                            const std::vector<SequenceOpener>& sequences,
+                            const PipelineParameters& collection, std::int64_t maxFrames,
+                            unsigned workers, const std::filesystem::path& folder,
+                            const TrainingProgress& progress) {
+  const FeatureCache cache(folder, collectionKey(collection, maxFrames));
+  return collect(device, sequences, collection, maxFrames, workers, progress, nullptr, &cache);
+}
+
+namespace {
+
+std::vector<float> histogramOf(Backend& backend, const Instance& in, const ActivityModel& model) {
+  return model.histogram(assignWords(backend, in.descriptors, model.codebook), in.channels);
+}
+
+// The cache `folder` names for this collection, if any.
+std::optional<FeatureCache> openCache(const std::optional<std::filesystem::path>& folder,
+                                      const PipelineParameters& collection,
+                                      std::int64_t maxFrames) {
+  if (!folder) return std::nullopt;
+  return FeatureCache(*folder, collectionKey(collection, maxFrames));
 }
 
 }  // namespace
@@ -137,8 +176,10 @@ ActivityModel train(const DeviceSelection& device, const std::vector<SequenceOpe
                     TrainingSummary* summary) {
   ActivityModel model = untrainedModel(p);
   auto backend = makeBackend(device);
-  const Collection c = collect(device, sequences, collectionParameters(p.pipeline, model),
-                               p.maxFrames, p.workers, progress);
+  const PipelineParameters pp = collectionParameters(p.pipeline, model);
+  const auto cache = openCache(p.featureCache, pp, p.maxFrames);
+  const Collection c = collect(device, sequences, pp, p.maxFrames, p.workers, progress, nullptr,
+                               cache ? &*cache : nullptr);
   std::set<std::string> activities;
   DescriptorMatrix all(description::kDescriptorLength);
   TrainingSummary s;
@@ -223,10 +264,13 @@ void score(Evaluation& e, const std::vector<Instance>& instances,
 
 Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
                     const ActivityModel& model, const PipelineParameters& parameters,
-                    std::int64_t maxFrames, unsigned workers, const TrainingProgress& progress) {
+                    std::int64_t maxFrames, unsigned workers, const TrainingProgress& progress,
+                    const std::optional<std::filesystem::path>& featureCache) {
   auto backend = makeBackend(device);
   const PipelineParameters pp = collectionParameters(parameters, model);
-  const Collection c = collect(device, sequences, pp, maxFrames, workers, progress, &model);
+  const auto cache = openCache(featureCache, pp, maxFrames);
+  const Collection c =
+      collect(device, sequences, pp, maxFrames, workers, progress, &model, cache ? &*cache : nullptr);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<float>> histograms;
   std::vector<std::size_t> which;

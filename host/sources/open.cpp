@@ -2,6 +2,7 @@
 #include "adhuc/sources/open.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 
 #include "adhuc/error.hpp"
@@ -62,6 +63,46 @@ std::string notAFileOrFolder(const fs::file_status& st) {
   }
 }
 
+// SequenceOpener::identity of files: every regular file at or under `path`
+// (a file, or a folder walked in name order), by its name relative to
+// `path`, its size and its modification time, digested (FNV-1a 64). Not its
+// absolute path: a folder moved with its times kept is the same input.
+// Empty if any of it cannot be read (opening the input then says why).
+std::string filesIdentity(const fs::path& path) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  const bool folder = fs::is_directory(path, ec);
+  if (folder) {
+    for (fs::recursive_directory_iterator it(path, ec), end; !ec && it != end; it.increment(ec))
+      if (it->is_regular_file(ec)) files.push_back(it->path());
+  } else {
+    files.push_back(path);
+  }
+  if (ec) return {};
+  std::sort(files.begin(), files.end());
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const std::string& v) {
+    for (const unsigned char c : v) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0xffu) * 1099511628211ull;
+  };
+  for (const auto& f : files) {
+    const auto size = fs::file_size(f, ec);
+    if (ec) return {};
+    const auto time = fs::last_write_time(f, ec).time_since_epoch().count();
+    if (ec) return {};
+    mix(folder ? fs::relative(f, path).generic_string() : f.filename().string());
+    mix(std::to_string(size));
+    mix(std::to_string(time));
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return "files " + std::to_string(files.size()) + " " + hex;
+}
+
+std::string simIdentity(const std::string& preset, std::uint64_t seed) {
+  return "simulator preset " + preset + " seed " + std::to_string(seed);
+}
+
 bool keep(std::optional<armi::Split> split, std::optional<armi::Split> only) {
   return !only || !split || *split == *only;
 }
@@ -80,9 +121,11 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
         const auto split = i % 2 == 0 ? armi::Split::Train : armi::Split::Test;
         if (!keep(split, only)) continue;
         const std::uint64_t seed = seeds[i];
-        out.push_back({"sim:paper:" + std::to_string(seed), split, std::nullopt, [config, seed]() {
+        out.push_back({"sim:paper:" + std::to_string(seed), split, std::nullopt,
+                       [config, seed]() {
                          return std::unique_ptr<FrameSource>(new sim::SceneSimulator(config, seed));
-                       }});
+                       },
+                       simIdentity("paper", seed)});
       }
       return out;
     }
@@ -108,20 +151,27 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
       out.push_back({"sim:" + preset + ":" + std::to_string(seed), std::nullopt, std::nullopt,
                      [config, seed]() {
                        return std::unique_ptr<FrameSource>(new sim::SceneSimulator(config, seed));
-                     }});
+                     },
+                     simIdentity(preset, seed)});
     return out;
   }
   if (spec.starts_with("bag:")) {
     const bag::BagSpec b = bag::BagSpec::parse(spec.substr(4));
     out.push_back({spec, std::nullopt, std::nullopt,
-                   [b]() { return std::unique_ptr<FrameSource>(new bag::BagSource(b)); }});
+                   [b]() { return std::unique_ptr<FrameSource>(new bag::BagSource(b)); },
+                   [&] {
+                     const std::string files = filesIdentity(b.file);
+                     return files.empty() ? files : "bag " + spec.substr(4) + " " + files;
+                   }()});
     return out;
   }
   if (spec == "openni2" || spec.starts_with("openni2:")) {
     const std::string uri = spec == "openni2" ? "device" : "device:" + spec.substr(8);
-    out.push_back({spec, std::nullopt, std::nullopt, [uri]() {
+    out.push_back({spec, std::nullopt, std::nullopt,
+                   [uri]() {
                      return std::unique_ptr<FrameSource>(new openni2::OpenNi2Source(uri));
-                   }});
+                   },
+                   /*identity=*/""});
     return out;
   }
   const fs::path p(spec);
@@ -135,13 +185,16 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
     const std::string ext = p.extension().string();
     if (ext == ".pcd") {
       out.push_back({spec, std::nullopt, 1,
-                     [p]() { return std::unique_ptr<FrameSource>(new SingleCloudSource(p)); }});
+                     [p]() { return std::unique_ptr<FrameSource>(new SingleCloudSource(p)); },
+                     filesIdentity(p)});
     } else if (ext == ".oni") {
       // Read by the engine (checked, then decoded frame by frame), not by
       // OpenNI2's player: no real-time pacing, no seeks (docs/formats.md).
-      out.push_back({spec, std::nullopt, std::nullopt, [p]() {
+      out.push_back({spec, std::nullopt, std::nullopt,
+                     [p]() {
                        return std::unique_ptr<FrameSource>(new openni2::OniFileSource(p));
-                     }});
+                     },
+                     filesIdentity(p)});
     } else {
       throw InvalidArgument("source '" + spec + "': not a .pcd or .oni file");
     }
@@ -149,14 +202,22 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
   }
   if (fs::exists(p / "dataset.json")) {
     const armi::DatasetIndex index = armi::readIndex(p);
+    const std::string datasetIdentity = filesIdentity(p / "dataset.json");
     for (const auto& s : index.sequences) {
       if (!keep(s.split, only)) continue;
       const fs::path dir = p / s.id;
       const auto activities = index.activities;
-      out.push_back({dir.string(), s.split, std::nullopt, [dir, activities]() {
+      out.push_back({dir.string(), s.split, std::nullopt,
+                     [dir, activities]() {
                        return std::unique_ptr<FrameSource>(
                            new armi::SequenceSource(dir, activities));
-                     }});
+                     },
+                     [&] {
+                       const std::string files = filesIdentity(dir);
+                       return files.empty() || datasetIdentity.empty()
+                                  ? std::string()
+                                  : "dataset.json " + datasetIdentity + ", sequence " + files;
+                     }()});
     }
     return out;
   }
@@ -169,12 +230,15 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
     grabber = grabber || (n.starts_with("frame_") && n.find("_depth.") != std::string::npos);
   }
   if (grabber) {
-    out.push_back({spec, std::nullopt, std::nullopt, [p]() {
+    out.push_back({spec, std::nullopt, std::nullopt,
+                   [p]() {
                      return std::unique_ptr<FrameSource>(new pcd::GrabberSequenceSource(p));
-                   }});
+                   },
+                   filesIdentity(p)});
   } else if (pcds) {
     out.push_back({spec, std::nullopt, std::nullopt,
-                   [p]() { return std::unique_ptr<FrameSource>(new pcd::PcdSequenceSource(p)); }});
+                   [p]() { return std::unique_ptr<FrameSource>(new pcd::PcdSequenceSource(p)); },
+                   filesIdentity(p)});
   } else {
     throw InvalidArgument("source '" + spec +
                           "': a folder with no dataset.json, *.pcd or frame_*_depth.* files");

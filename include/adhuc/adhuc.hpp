@@ -22,6 +22,7 @@
 #include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/recognition/chi_squared.hpp"
 #include "adhuc/recognition/codebook.hpp"
+#include "adhuc/recognition/feature_cache.hpp"
 #include "adhuc/recognition/instances.hpp"
 #include "adhuc/recognition/training.hpp"
 #include "adhuc/saliency/frame_history.hpp"

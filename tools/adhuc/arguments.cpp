@@ -1,5 +1,6 @@
 // Checks of the whole command line made before any command starts its work:
 // every argument is UTF-8 text, and no output names one of the inputs.
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -74,10 +75,19 @@ bool pngByDefault(const std::string& name) {
   }
 }
 
+// Whether `features` makes a feature cache (a folder) rather than one file.
+bool makesFeatureCache(const std::string& command, const std::vector<std::string>& args) {
+  return command == "features" && std::any_of(args.begin(), args.end(), [](const std::string& a) {
+           return a == "--representation" || a == "--shard";
+         });
+}
+
 // Outputs that are folders: "-" (standard output) means nothing for them.
-bool isFolderOutput(const std::string& command, const std::string& option) {
+bool isFolderOutput(const std::string& command, const std::string& option,
+                    const std::vector<std::string>& args) {
   return option == "--draw" || (command == "sim" && option == "--out") ||
-         option == "the output folder";
+         option == "the output folder" ||
+         (makesFeatureCache(command, args) && (option == "--out" || option == "-o"));
 }
 
 // p made absolute and normal, with symlinks resolved as far as it exists.
@@ -139,13 +149,13 @@ bool checkOutputNames(const std::string& command, const std::vector<std::string>
   std::string toStdout;
   for (const auto& [what, out] : outputs) {
     if (out.empty()) usageError(command + ": " + what + " needs a name, got an empty one");
-    if (out == "-" && isFolderOutput(command, what))
+    if (out == "-" && isFolderOutput(command, what, args))
       usageError(command + ": " + what + " is a folder; '-' (standard output) cannot be one");
     if (out == "-" && !toStdout.empty())
       usageError(command + ": " + toStdout + " and " + what +
                  " both name '-': only one output can go to standard output");
     if (out == "-") toStdout = what;
-    if (!isFolderOutput(command, what)) {
+    if (!isFolderOutput(command, what, args)) {
       try {
         resolveOutput(out);  // a folder, a block device, a socket: refused now, not after the work
       } catch (const InvalidArgument& e) {
@@ -161,7 +171,8 @@ bool checkOutputNames(const std::string& command, const std::vector<std::string>
   // given a file: another output cannot take it from them.
   const std::map<std::string, std::set<std::string>> results{
       {"run", {"--json"}}, {"track", {"--out", "-o"}}, {"features", {"--out", "-o"}}};
-  if (const auto it = results.find(command); it != results.end() && !toStdout.empty()) {
+  if (const auto it = results.find(command);
+      it != results.end() && !toStdout.empty() && !makesFeatureCache(command, args)) {
     bool given = false;
     for (const auto& [what, out] : outputs) given = given || it->second.count(what) > 0;
     if (!given)

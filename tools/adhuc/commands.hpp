@@ -56,6 +56,8 @@ int cmdEvalTracking(const std::vector<std::string>& args);
 int cmdTrainRejector(const std::vector<std::string>& args);
 int cmdTrainBaseline(const std::vector<std::string>& args);
 int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& device);
+// `features ... --representation NAME --out DIR`: a feature cache (docs/cluster.md).
+int cmdFeatureCache(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device);
 int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& device);

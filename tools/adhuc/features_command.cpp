@@ -105,6 +105,8 @@ void writeBinary(std::ostream& out, std::uint32_t sequence, const Feature& f) {
 }  // namespace
 
 int cmdFeatures(const std::vector<std::string>& args, const DeviceSelection& device) {
+  for (const auto& a : args)
+    if (a == "--representation" || a == "--shard") return cmdFeatureCache(args, device);
   PipelineOptions o;
   std::string source, out, draw, jsonOut, format = "text";
   bool describe = true, compare = false;

@@ -74,9 +74,16 @@ commands:
                           each person's human-centred features and HOG3D descriptors
                           (docs/formats.md); --draw pictures them (the paper's Fig. 5h);
                           --compare-whole-frame also runs a whole-frame cuboid detector
+  features SOURCE --representation NAME --out DIR [--shard I/N] [--workers N]
+      [--delta M] [--sigma0 S] [--cuboid-side N] [--harris-side N] [--split ...]
+                          a feature cache: every sequence's instances and descriptors,
+                          one file each, as train and eval collect them; --shard I/N
+                          (I from 0) takes sequences I, I+N, ...; a rerun extracts
+                          only what is missing (docs/cluster.md)
   train SOURCE -o MODEL [--split train|test|all] [--words N] [--samples N]
       [--iterations N] [--seed S] [--name NAME] [--workers N]
       [--representation NAME] [--delta M] [--sigma0 S] [--cuboid-side N] [--harris-side N]
+      [--features DIR]
                           learn the codebook and the one-vs-all chi-squared SVMs from
                           the instances of a labelled source (default split: train);
                           --representation: adhuc (default); the whole-frame baselines
@@ -91,16 +98,19 @@ commands:
                           --harris-side: the Harris3D points' descriptor side in
                           sigma_l (Laptev et al.: 18; also dlmc-stip's)
   eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S] [--workers N]
+      [--features DIR]
                           the paper's Table I for a labelled source (default split:
                           test): per-activity and overall accuracy, frames/s
                           (sequences run on --workers threads, default one per core;
                           frames/s is per stream: --workers 1 for one stream alone)
   compare SOURCE [--representations A,B,..] [--json FILE] [--chart PNG] [--words N]
-      [--frames N] [--sequences N] [--workers N]
+      [--frames N] [--sequences N] [--workers N] [--features DIR]
                           Table I: train every representation (default: all) on the
                           source's training split and evaluate it on its test split,
                           the same codebook size and SVM protocol, in one run;
-                          every row is paired with AdHuC's (McNemar's exact test)
+                          every row is paired with AdHuC's (McNemar's exact test);
+                          --features DIR: each row's cache in DIR/NAME, so an
+                          interrupted run resumes where it stopped
   paired A.json B.json [--rows NAME,NAME]
                           two rows of eval or compare JSON files (--rows: which, in
                           compare files of several) paired on their common test

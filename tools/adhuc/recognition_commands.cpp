@@ -81,6 +81,7 @@ struct TrainOptions {
   recognition::SvmParameters svm;
   unsigned workers = 0;  // 0: one per core
   std::string name;
+  std::optional<fs::path> featureCache;  // --features DIR (recognition/feature_cache.hpp)
 };
 
 // The library's progress reports as bars and lines on stderr.
@@ -118,6 +119,7 @@ recognition::TrainingParameters trainingParameters(const PipelineOptions& o, con
   p.svm = t.svm;
   p.maxFrames = o.maxFrames;
   p.workers = t.workers;
+  p.featureCache = t.featureCache;
   p.features = features::representationParameters(t.representation, p.features);
   if (t.delta) {
     if (!(*t.delta > 0.0) || *t.delta > 8.0) usageError("train: --delta must be in (0, 8] metres");
@@ -159,6 +161,9 @@ recognition::ActivityModel trainModel(const DeviceSelection& device,
             << localizerLine(*p.pipeline.localizer) << ", " << makeBackend(device)->description()
             << "\n";
   const auto started = std::chrono::steady_clock::now();
+  if (p.featureCache)
+    std::cerr << "train: feature cache " << p.featureCache->string()
+              << " (sequences it holds are read, the others extracted into it)\n";
   Bars bars;
   auto model = recognition::train(device, sequences, p, bars.progress());
   minutes =
@@ -194,9 +199,21 @@ bool trainOption(const std::vector<std::string>& args, std::size_t& i, TrainOpti
     t.cuboidSideSigmas = parseReal(cmd + ": " + a, value());
   else if (a == "--harris-side")  // Harris3D's descriptor side in sigma_l (Laptev et al.: 18)
     t.harrisSideSigmas = parseReal(cmd + ": " + a, value());
+  else if (a == "--features")  // a feature cache folder (docs/cluster.md)
+    t.featureCache = fs::path(value());
   else
     return false;
   return true;
+}
+
+// "I/N" with 0 <= I < N.
+std::pair<std::size_t, std::size_t> parseShard(const std::string& cmd, const std::string& v) {
+  const std::size_t slash = v.find('/');
+  if (slash == std::string::npos) usageError(cmd + ": --shard needs I/N (I from 0 to N-1)");
+  const auto count = std::size_t(parseNumber("--shard", v.substr(slash + 1), 1, 100000));
+  const auto index = std::size_t(parseNumber("--shard", v.substr(0, slash), 0, 100000));
+  if (index >= count) usageError(cmd + ": --shard " + v + ": I must be below N (I from 0)");
+  return {index, count};
 }
 
 }  // namespace
@@ -231,6 +248,74 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
   return 0;
 }
 
+// What train and eval with the same options read: with --split, that
+// split; without, the training sequences train takes and the test sequences
+// eval takes (--sequences N: the first N of each), in the source's order.
+std::vector<SequenceOpener> cachedSequences(const std::string& source, const PipelineOptions& o) {
+  if (o.split) return limit(openSequences(source, o.split), o);
+  std::set<std::string> wanted;
+  for (const auto split : {armi::Split::Train, armi::Split::Test})
+    for (const auto& s : limit(openSequences(source, split), o)) wanted.insert(s.name);
+  std::vector<SequenceOpener> out;
+  for (auto& s : openSequences(source))
+    if (wanted.erase(s.name)) out.push_back(std::move(s));
+  return out;
+}
+
+// adhuc features SOURCE --representation NAME --out DIR [--shard I/N]: the
+// feature cache of every sequence (docs/cluster.md), as train collects it.
+int cmdFeatureCache(const std::vector<std::string>& args, const DeviceSelection& device) {
+  PipelineOptions o;  // every split: train and eval both read the cache
+  std::string source, out;
+  TrainOptions t;
+  std::optional<std::pair<std::size_t, std::size_t>> shard;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (pipelineOption(args, i, o, "features")) continue;
+    const std::string& a = args[i];
+    const bool featureOption = a == "--workers" || a == "--delta" || a == "--sigma0" ||
+                               a == "--cuboid-side" || a == "--harris-side";
+    if (featureOption && trainOption(args, i, t, "features")) continue;
+    if ((a == "-o" || a == "--out") && i + 1 < args.size())
+      out = args[++i];
+    else if (a == "--representation" && i + 1 < args.size())
+      t.representation = features::representationNamed(args[++i]);
+    else if (a == "--shard" && i + 1 < args.size())
+      shard = parseShard("features", args[++i]);
+    else if (!a.starts_with("-") && source.empty())
+      source = a;
+    else
+      usageError("features: unknown option '" + a + "' (with --representation: a feature cache)");
+  }
+  if (source.empty() || out.empty())
+    usageError("features: a feature cache needs a source and --out DIR");
+  if (o.paperLocalizers)
+    usageError("features: --localizer paper is for compare; a cache holds one representation");
+  auto sequences = cachedSequences(source, o);
+  if (sequences.empty()) usageError("features: '" + source + "' holds no sequence");
+  const std::size_t all = sequences.size();
+  if (shard) sequences = recognition::shardOf(sequences, shard->first, shard->second);
+  const auto p = trainingParameters(o, t, source);
+  const auto collection =
+      recognition::collectionParameters(p.pipeline, recognition::untrainedModel(p));
+  std::cerr << "features: " << features::representationName(t.representation) << " into " << out
+            << ", " << sequences.size() << " of " << all << " sequences";
+  if (shard) std::cerr << " (shard " << shard->first << "/" << shard->second << ")";
+  std::cerr << ", " << localizerLine(*collection.localizer) << ", "
+            << makeBackend(device)->description() << "\n";
+  const auto started = std::chrono::steady_clock::now();
+  Bars bars;
+  const auto c = recognition::fillFeatureCache(device, sequences, collection, o.maxFrames,
+                                               t.workers, out, bars.progress());
+  std::int64_t descriptors = 0;
+  for (const auto& in : c.instances) descriptors += in.descriptors.rows();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::cerr << "features: " << c.extracted << " sequences extracted, " << c.fromCache
+            << " already in the cache; " << c.instances.size() << " instances, " << descriptors
+            << " descriptors, " << c.stats.frames << " frames; " << std::fixed
+            << std::setprecision(1) << s << " s on " << c.workers << " worker(s)\n";
+  return 0;
+}
+
 namespace {
 
 using recognition::Evaluation;
@@ -259,14 +344,18 @@ nlohmann::json outcomesJson(const Evaluation& e) {
 // recipe (people found as for training unless --localizer says otherwise).
 Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
                     const PipelineOptions& o, const recognition::ActivityModel& model,
-                    unsigned workers) {
+                    unsigned workers, const std::optional<fs::path>& featureCache) {
   PipelineParameters pp = pipelineParameters(o, /*localization=*/false);
   if (o.localizerGiven) pp.localizer = localizerFor(o, model.representation);
   std::cerr << "eval: " << features::representationName(model.representation) << " features, "
             << localizerLine(pp.localizer.value_or(model.localizer)) << ", "
             << makeBackend(device)->description() << "\n";
+  if (featureCache)
+    std::cerr << "eval: feature cache " << featureCache->string()
+              << " (its frame rates are those measured when each sequence was extracted)\n";
   Bars bars;
-  return recognition::evaluate(device, sequences, model, pp, o.maxFrames, workers, bars.progress());
+  return recognition::evaluate(device, sequences, model, pp, o.maxFrames, workers, bars.progress(),
+                               featureCache);
 }
 
 // Accuracy per activity of `columns` (null where no test instance had it).
@@ -318,11 +407,14 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
   o.split = armi::Split::Test;
   std::string source, modelFile, jsonOut, confusionOut;
   unsigned workers = 0;  // 0: one per core
+  std::optional<fs::path> featureCache;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (pipelineOption(args, i, o, "eval")) continue;
     const std::string& a = args[i];
     if (a == "--workers" && i + 1 < args.size())
       workers = unsigned(parseNumber(a, args[++i], 1, 64));
+    else if (a == "--features" && i + 1 < args.size())
+      featureCache = fs::path(args[++i]);
     else if ((a == "--model" || a == "--json" || a == "--confusion") && i + 1 < args.size())
       (a == "--model" ? modelFile : a == "--json" ? jsonOut : confusionOut) = args[++i];
     else if (!a.starts_with("-") && source.empty())
@@ -334,7 +426,7 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
   const auto model = recognition::ActivityModel::load(modelFile);
   const auto sequences = limit(openSequences(source, o.split), o);
   if (sequences.empty()) usageError("eval: '" + source + "' holds no sequence");
-  const Evaluation e = evaluate(device, sequences, o, model, workers);
+  const Evaluation e = evaluate(device, sequences, o, model, workers, featureCache);
   const auto& acts = model.activities;
   const int n = int(acts.size());
   const auto& confusion = e.confusion;
@@ -456,11 +548,13 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
     std::cerr << "compare: " << features::representationName(r) << "\n";
     Row row{r, {}, {}, 0.0};
     t.representation = r;
+    TrainOptions rowOptions = t;  // each row's cache: a folder of its own, named after it
+    if (t.featureCache) rowOptions.featureCache = *t.featureCache / features::representationName(r);
     // One representation that cannot be trained here (e.g. no feature at
     // all, so no codebook) is reported and skipped; the others still run.
     try {
-      row.model = trainModel(device, train, o, t, source, row.trainMinutes);
-      row.evaluation = evaluate(device, test, o, row.model, t.workers);
+      row.model = trainModel(device, train, o, rowOptions, source, row.trainMinutes);
+      row.evaluation = evaluate(device, test, o, row.model, t.workers, rowOptions.featureCache);
     } catch (const Error& e) {
       std::cerr << "compare: " << features::representationName(r) << ": skipped: " << e.what()
                 << "\n";

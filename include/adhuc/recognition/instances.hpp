@@ -31,6 +31,11 @@ struct Instance {
   int track = -1;                   // the matched system track; -1: never matched
   DescriptorMatrix descriptors{description::kDescriptorLength};  // the track's, in [start, end]
   std::vector<int> channels;  // each descriptor's histogram channel (Feature::channel)
+  struct Place {
+    std::int64_t frame = 0;  // Feature::frame
+    int x = 0, y = 0;        // Feature::x, y
+  };
+  std::vector<Place> places;  // each descriptor's frame and pixel
 };
 
 struct CollectionStats {

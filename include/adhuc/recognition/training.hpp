@@ -8,6 +8,7 @@
 // Sequences are shared among workers, each with its own Backend; results
 // keep the sequences' order, so they do not depend on the number of workers.
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <optional>
@@ -35,19 +36,31 @@ struct TrainingProgress {
 
 struct Collection {
   std::vector<Instance> instances;  // in the sequences' order
-  CollectionStats stats;
+  CollectionStats stats;  // with the cache: as measured when each sequence was extracted
   int workers = 1;
+  std::size_t fromCache = 0, extracted = 0;  // sequences read from the cache, and run
 };
+
+class FeatureCache;
 
 // Every instance of `sequences` (at most `maxFrames` frames of each; < 0:
 // all), each sequence on a fresh Pipeline(`parameters`) whose sourceFrames is
 // the sequence's length. `trainedWith`: the model the instances are for; one
 // trained on the baseline's people is refused at the first frame where the
 // baseline would run with another window model (InvalidArgument naming the
-// sequence and frame). `workers` 0: one per core.
+// sequence and frame; with a cache, before any is read). `workers` 0: one
+// per core. `cache` (recognition/feature_cache.hpp, made for these
+// parameters): each sequence it holds is read from it, each it lacks is run
+// and stored in it as soon as it is done.
 Collection collect(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
                    const PipelineParameters& parameters, std::int64_t maxFrames, unsigned workers,
-                   const TrainingProgress& progress = {}, const ActivityModel* trainedWith = nullptr);
+                   const TrainingProgress& progress = {}, const ActivityModel* trainedWith = nullptr,
+                   const FeatureCache* cache = nullptr);
+
+// The pipeline that finds and describes the people of `model`'s instances:
+// `p` with the model's localizer (unless `p` sets one), representation and
+// feature parameters.
+PipelineParameters collectionParameters(PipelineParameters p, const ActivityModel& model);
 
 struct TrainingParameters {
   std::string name;  // the model's; empty: "trained on <source>" is the caller's to give
@@ -61,6 +74,9 @@ struct TrainingParameters {
   SvmParameters svm;
   std::int64_t maxFrames = -1;  // per sequence
   unsigned workers = 0;         // 0: one per core
+  // A feature cache folder (recognition/feature_cache.hpp): read where it
+  // holds a sequence, filled where it does not. Unset: no cache.
+  std::optional<std::filesystem::path> featureCache;
 };
 
 struct TrainingSummary {
@@ -108,10 +124,23 @@ struct Evaluation {
 // Runs `model` over the test instances of `sequences` as the engine runs:
 // its own localization and tracking (parameters.localizer unset: the
 // model's); instances never matched to a track count wrong, and so do those
-// of activities the model does not know.
+// of activities the model does not know. `featureCache`: as
+// TrainingParameters::featureCache (its fps then counts the time measured
+// when each sequence was extracted).
 Evaluation evaluate(const DeviceSelection& device, const std::vector<SequenceOpener>& sequences,
                     const ActivityModel& model, const PipelineParameters& parameters,
                     std::int64_t maxFrames = -1, unsigned workers = 0,
-                    const TrainingProgress& progress = {});
+                    const TrainingProgress& progress = {},
+                    const std::optional<std::filesystem::path>& featureCache = std::nullopt);
+
+// Fills the feature cache `folder` with the collection of every sequence
+// (`collection`: collectionParameters of the model to be trained; each
+// sequence the folder already holds is checked and kept): `adhuc features
+// --out DIR`, one shard of a job array (shardOf).
+Collection fillFeatureCache(const DeviceSelection& device,
+                            const std::vector<SequenceOpener>& sequences,
+                            const PipelineParameters& collection, std::int64_t maxFrames,
+                            unsigned workers, const std::filesystem::path& folder,
+                            const TrainingProgress& progress = {});
 
 }  // namespace adhuc::recognition

@@ -25,6 +25,11 @@ struct SequenceOpener {
   std::optional<armi::Split> split;                    // where the input says
   std::optional<std::int64_t> frames;                  // where known before opening
   std::function<std::unique_ptr<FrameSource>()> open;  // opened when needed
+  // What the sequence is made of, cheaply and without reading its frames,
+  // for caches of what was computed from it (recognition/feature_cache.hpp):
+  // a simulated scene's preset and seed; for files and folders their paths,
+  // sizes and modification times. Empty: no identity (a live sensor).
+  std::string identity;
 };
 
 // The sequences `spec` names, optionally only those of one split (inputs

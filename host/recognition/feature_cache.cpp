@@ -1,0 +1,431 @@
+// The feature cache: include/adhuc/recognition/feature_cache.hpp; its files
+// are described in docs/formats.md ("feature cache").
+#include "adhuc/recognition/feature_cache.hpp"
+
+#include <bit>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "adhuc/error.hpp"
+#include "adhuc/files.hpp"
+#include "adhuc/kernel_abi.h"
+#include "adhuc/localization/hog_rejector.hpp"
+#include "adhuc/version.hpp"
+#include "localization/fnv1a.hpp"
+
+namespace adhuc::detail {
+const char* engineSourceDigest();  // generated: cmake/engine_fingerprint_script.cmake
+}
+
+namespace adhuc::recognition {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+static_assert(std::endian::native == std::endian::little,
+              "the cache's files are little-endian, written as the memory holds them");
+
+namespace {
+
+constexpr const char* kManifestFormat = "adhuc-feature-cache/1";
+constexpr char kFileMagic[8] = {'A', 'D', 'H', 'U', 'C', 'F', 'C', '1'};
+
+std::string hex16(std::uint64_t v) {
+  char s[17];
+  std::snprintf(s, sizeof s, "%016llx", static_cast<unsigned long long>(v));
+  return s;
+}
+
+std::uint64_t digest(std::string_view bytes) {
+  localization::detail::Fnv1a h;
+  h.bytes(bytes);
+  return h.h;
+}
+
+json localizerJson(const localization::Localizer::Parameters& p) {
+  const auto& pl = p.planes;
+  const auto& d = p.depthOfInterest;
+  return {{"grid_step", p.gridStep},
+          {"neighbour_jump_m", p.neighbourJumpM},
+          {"min_points", p.minPoints},
+          {"min_height_m", p.minHeightM},
+          {"max_height_m", p.maxHeightM},
+          {"max_size_m2", p.maxSizeM2},
+          {"planarity_ratio", p.planarityRatio},
+          {"max_person_width_m", p.maxPersonWidthM},
+          {"head_prominence_m", p.headProminenceM},
+          {"merge_distance_m", p.mergeDistanceM},
+          {"body_depth_m", p.bodyDepthM},
+          {"body_motion_m", p.bodyMotionM},
+          {"sudden_growth_factor", p.suddenGrowthFactor},
+          {"last_person_merge_m", p.lastPersonMergeM},
+          {"hog", p.useHog ? (p.hog ? p.hog : localization::HogModel::simDefault())->fingerprint()
+                           : std::string("none")},
+          {"planes",
+           {{"inlier_distance_m", pl.inlierDistanceM},
+            {"max_tilt_deg", pl.maxTiltDeg},
+            {"track_distance_m", pl.trackDistanceM},
+            {"iterations", pl.iterations},
+            {"min_inliers", pl.minInliers},
+            {"rescan_frames", pl.rescanFrames}}},
+          {"depth_of_interest",
+           {{"width_m", d.widthM},
+            {"bandwidth_m", d.bandwidthM},
+            {"bin_m", d.binM},
+            {"min_depth_m", d.minDepthM},
+            {"max_depth_m", d.maxDepthM},
+            {"min_points", d.minPoints}}}};
+}
+
+json baselineJson(const localization::BaselineLocalizer::Parameters& p) {
+  return {{"windows", p.windows},
+          {"first_scale", p.firstScale},
+          {"scale_step", p.scaleStep},
+          {"group_overlap", p.groupOverlap},
+          {"depth_band_m", p.depthBandM},
+          {"grid_step", p.gridStep},
+          {"model", (p.model ? p.model : localization::simWindowModel())->fingerprint()}};
+}
+
+json trackerJson(const tracking::Tracker::Parameters& p, std::optional<float> birthHogMargin) {
+  return {{"loose_distance_m", p.looseDistanceM},
+          {"appearance_weight", p.appearanceWeight},
+          {"confirm_frames", p.confirmFrames},
+          {"hidden_birth_depth_m", p.hiddenBirthDepthM},
+          {"birth_hog_margin", p.birthHogMargin},
+          {"birth_hog_margin_set", birthHogMargin ? json(*birthHogMargin) : json(nullptr)},
+          {"max_lost_frames", p.maxLostFrames},
+          {"reid_speed_mps", p.reidSpeedMps},
+          {"reid_max_distance_m", p.reidMaxDistanceM},
+          {"reid_min_confidence", p.reidMinConfidence},
+          {"velocity_damping", p.velocityDamping},
+          {"appearance",
+           {{"selectors", p.appearance.selectors},
+            {"measurement_noise", p.appearance.measurementNoise},
+            {"process_noise", p.appearance.processNoise}}}};
+}
+
+json featuresJson(const features::HumanCenteredFeatures::Parameters& p) {
+  const auto& d = p.detection;
+  const auto& h = p.harris3d;
+  return {{"sigma_px", d.sigmaPx},
+          {"delta_m", d.deltaM},
+          {"tau", d.tau},
+          {"omega_tau", d.omegaTau},
+          {"alpha", d.alpha},
+          {"threshold", d.threshold},
+          {"suppression_radius_px", d.suppressionRadiusPx},
+          {"sigma0", p.support.sigma0},
+          {"tau0", p.support.tau0},
+          {"fixed_support_depth_m", p.support.fixedSupportDepthM},
+          {"describe", p.describe},
+          {"cuboid_side_sigmas", p.cuboidSideSigmas},
+          {"harris3d",
+           {{"sigma_sq", h.sigmaSq},
+            {"tau_sq", h.tauSq},
+            {"s", h.s},
+            {"k", h.k},
+            {"threshold", h.threshold},
+            {"depth", h.depth},
+            {"side_sigmas", p.harris3dSideSigmas},
+            {"frames_taus", p.harris3dFramesTaus}}}};
+}
+
+// The first key path where two parameter documents differ, with both values.
+std::string firstDifference(const json& a, const json& b, const std::string& at = "") {
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [k, v] : a.items()) {
+      const std::string path = at.empty() ? k : at + "." + k;
+      if (!b.contains(k)) return path + " (only in one)";
+      const std::string d = firstDifference(v, b[k], path);
+      if (!d.empty()) return d;
+    }
+    for (const auto& [k, v] : b.items())
+      if (!a.contains(k)) return (at.empty() ? k : at + "." + k) + " (only in one)";
+    return "";
+  }
+  return a == b ? "" : at + " (" + a.dump() + " against " + b.dump() + ")";
+}
+
+// ---- the per-sequence file ------------------------------------------------------
+
+class Writer {
+ public:
+  template <class T>
+  void put(const T& v) {
+    bytes_.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void text(const std::string& s) {
+    put(std::uint32_t(s.size()));
+    bytes_ += s;
+  }
+  template <class T>
+  void array(const T* data, std::size_t n) {
+    bytes_.append(reinterpret_cast<const char*>(data), n * sizeof(T));
+  }
+  std::string& bytes() { return bytes_; }
+
+ private:
+  std::string bytes_;
+};
+
+class Reader {
+ public:
+  Reader(std::string_view bytes, std::string file) : bytes_(bytes), file_(std::move(file)) {}
+  template <class T>
+  T get(const char* field) {
+    T v;
+    std::memcpy(&v, take(sizeof v, field), sizeof v);
+    return v;
+  }
+  std::string text(const char* field, std::size_t most) {
+    const auto n = get<std::uint32_t>(field);
+    if (n > most) fail(field, "a length of " + std::to_string(n) + " bytes");
+    return std::string(take(n, field), n);
+  }
+  template <class T>
+  void array(T* out, std::size_t n, const char* field) {
+    if (n && n > (bytes_.size() - at_) / sizeof(T)) fail(field, "the file ends early");
+    std::memcpy(out, take(n * sizeof(T), field), n * sizeof(T));
+  }
+  bool done() const { return at_ == bytes_.size(); }
+  [[noreturn]] void fail(const std::string& field, const std::string& what) const {
+    throw DataError(file_ + ": feature cache file, " + field + ": " + what + " (at byte " +
+                    std::to_string(at_) + "); remove it to extract that sequence again");
+  }
+
+ private:
+  const char* take(std::size_t n, const char* field) {
+    if (n > bytes_.size() - at_) fail(field, "the file ends early");
+    const char* p = bytes_.data() + at_;
+    at_ += n;
+    return p;
+  }
+  std::string_view bytes_;
+  std::size_t at_ = 0;
+  std::string file_;
+};
+
+void writeInstance(Writer& w, const Instance& in) {
+  const int rows = in.descriptors.rows();
+  if (in.channels.size() != std::size_t(rows) || in.places.size() != std::size_t(rows))
+    throw InvalidArgument("feature cache: an instance of " + in.sequence +
+                          " has descriptors, channels and places of different counts");
+  w.put(std::int32_t(in.person));
+  w.text(in.activity);
+  w.put(std::int64_t(in.start));
+  w.put(std::int64_t(in.end));
+  w.put(std::int32_t(in.track));
+  w.put(std::uint32_t(rows));
+  w.array(in.descriptors.values().data(), in.descriptors.values().size());
+  for (const int c : in.channels) w.put(std::int32_t(c));
+  for (const auto& p : in.places) {
+    w.put(std::int64_t(p.frame));
+    w.put(std::int32_t(p.x));
+    w.put(std::int32_t(p.y));
+  }
+}
+
+Instance readInstance(Reader& r, const SequenceOpener& s) {
+  Instance in;
+  in.sequence = s.name;
+  in.split = s.split;
+  in.person = r.get<std::int32_t>("instance person");
+  in.activity = r.text("instance activity", 4096);
+  in.start = r.get<std::int64_t>("instance start");
+  in.end = r.get<std::int64_t>("instance end");
+  if (in.end < in.start) r.fail("instance end", "before its start");
+  in.track = r.get<std::int32_t>("instance track");
+  const auto rows = r.get<std::uint32_t>("instance descriptors");
+  if (in.track < 0 && rows) r.fail("instance descriptors", "descriptors without a track");
+  const std::size_t dims = std::size_t(description::kDescriptorLength);
+  std::vector<std::uint16_t> row(dims);
+  std::vector<std::uint16_t> all;
+  if (rows > (1u << 26)) r.fail("instance descriptors", std::to_string(rows) + " rows");
+  all.resize(std::size_t(rows) * dims);
+  r.array(all.data(), all.size(), "instance descriptors");
+  for (const auto v : all)
+    if (v > ADHUC_MAX_WORD_VALUE)
+      r.fail("instance descriptors", "a value of " + std::to_string(v) + " (at most " +
+                                         std::to_string(ADHUC_MAX_WORD_VALUE) + ")");
+  in.descriptors.reserve(rows);
+  for (std::uint32_t k = 0; k < rows; ++k)
+    in.descriptors.addQuantized(std::span<const std::uint16_t>(all.data() + k * dims, dims));
+  in.channels.resize(rows);
+  for (auto& c : in.channels) {
+    c = r.get<std::int32_t>("instance channels");
+    if (c < 0 || c > 64) r.fail("instance channels", "channel " + std::to_string(c));
+  }
+  in.places.resize(rows);
+  for (auto& p : in.places) {
+    p.frame = r.get<std::int64_t>("instance places");
+    p.x = r.get<std::int32_t>("instance places");
+    p.y = r.get<std::int32_t>("instance places");
+    if (p.frame < in.start || p.frame > in.end)
+      r.fail("instance places", "a descriptor of frame " + std::to_string(p.frame) +
+                                    " outside its segment");
+  }
+  return in;
+}
+
+std::string readWhole(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw DataError(file.string() + ": cannot open the feature cache file");
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw DataError(file.string() + ": cannot read the feature cache file");
+  return bytes;
+}
+
+json manifest(const CollectionKey& k) {
+  return {{"format", kManifestFormat},
+          {"representation", k.representation},
+          {"max_frames", k.maxFrames},
+          {"engine", k.engine},
+          {"parameters", json::parse(k.parameters)}};
+}
+
+}  // namespace
+
+std::string engineFingerprint() {
+  return hex16(digest(std::string(kVersionString) + " " + detail::engineSourceDigest()));
+}
+
+CollectionKey collectionKey(const PipelineParameters& p, std::int64_t maxFrames) {
+  if (!p.localizer || !p.representation)
+    throw InvalidArgument("feature cache: a collection needs its localizer and representation set");
+  const json parameters{
+      {"localizer", localization::localizerKindName(*p.localizer)},
+      {"engine_localizer", localizerJson(p.engine)},
+      {"baseline", baselineJson(p.baseline)},
+      {"engine_on_depth_only", p.engineOnDepthOnly},
+      {"tracker", trackerJson(p.tracker, p.birthHogMargin)},
+      {"forget_unseen", p.forgetUnseen},
+      {"window_frames", p.windowFrames},
+      {"features", featuresJson(p.features)}};
+  return {features::representationName(*p.representation), parameters.dump(), maxFrames,
+          engineFingerprint()};
+}
+
+FeatureCache::FeatureCache(fs::path dir, CollectionKey key)
+    : dir_(std::move(dir)), key_(std::move(key)) {
+  std::error_code ec;
+  if (fs::exists(dir_, ec) && !fs::is_directory(dir_, ec))
+    throw InvalidArgument(dir_.string() + ": a feature cache is a folder; this is a file");
+  fs::create_directories(dir_, ec);
+  if (ec) throw Error(dir_.string() + ": cannot make the feature cache folder: " + ec.message());
+  const fs::path file = dir_ / "cache.json";
+  const json want = manifest(key_);
+  if (!fs::exists(file, ec)) {
+    writeFileAtomically(file, want.dump(1) + "\n");
+    return;
+  }
+  json have;
+  try {
+    have = json::parse(readWhole(file));
+  } catch (const json::exception& e) {
+    throw DataError(file.string() + ": not a feature cache's cache.json: " + e.what());
+  }
+  const std::string where = file.string() + ": this folder caches ";
+  const std::string what = "; name another folder for this one (--features, --out)";
+  if (!have.is_object() || have.value("format", "") != kManifestFormat)
+    throw DataError(file.string() + ": not a feature cache's cache.json (format is not " +
+                    kManifestFormat + ")");
+  if (have.value("representation", "") != key_.representation)
+    throw DataError(where + "the " + have.value("representation", "?") +
+                    " representation, not " + key_.representation + what);
+  if (have.value("max_frames", std::int64_t(-2)) != key_.maxFrames)
+    throw DataError(where + "collections of " + have["max_frames"].dump() +
+                    " frames a sequence (-1: all), not " + std::to_string(key_.maxFrames) + what);
+  if (have.value("engine", "") != key_.engine)
+    throw DataError(where + "features of another build of the engine (" +
+                    have.value("engine", "?") + ", this one is " + key_.engine + ")" + what);
+  const std::string d = firstDifference(have.value("parameters", json()), want["parameters"]);
+  if (!d.empty()) throw DataError(where + "features made with other parameters: " + d + what);
+}
+
+fs::path FeatureCache::fileFor(const SequenceOpener& s) const {
+  std::string stem;
+  for (const char c : s.name.substr(s.name.size() > 48 ? s.name.size() - 48 : 0))
+    stem += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' ? c : '_';
+  return dir_ / (stem + "." + hex16(digest(s.name)) + ".features");
+}
+
+std::optional<CachedSequence> FeatureCache::load(const SequenceOpener& s) const {
+  if (s.identity.empty())
+    throw InvalidArgument(s.name + ": has no identity to cache its features by (a live sensor?)");
+  const fs::path file = fileFor(s);
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return std::nullopt;
+  const std::string bytes = readWhole(file);
+  Reader r(bytes, file.string());
+  char magic[8];
+  r.array(magic, 8, "magic");
+  if (std::memcmp(magic, kFileMagic, 8) != 0) r.fail("magic", "not ADHUCFC1");
+  if (bytes.size() < 16) r.fail("checksum", "the file ends early");
+  std::uint64_t sum;
+  std::memcpy(&sum, bytes.data() + bytes.size() - 8, 8);
+  if (sum != digest(std::string_view(bytes).substr(0, bytes.size() - 8)))
+    r.fail("checksum", "the bytes do not match their checksum (damaged or cut short)");
+  Reader body(std::string_view(bytes).substr(0, bytes.size() - 8), file.string());
+  body.array(magic, 8, "magic");
+  json header;
+  try {
+    header = json::parse(body.text("header", 1 << 20));
+  } catch (const json::exception& e) {
+    body.fail("header", e.what());
+  }
+  if (!header.is_object()) body.fail("header", "not an object");
+  if (header.value("sequence", "") != s.name)
+    body.fail("header.sequence", "made for " + header.value("sequence", "?") + ", not " + s.name);
+  if (header.value("identity", "") != s.identity)
+    body.fail("header.identity", "made from an input that has changed since (" +
+                                     header.value("identity", "?") + ", now " + s.identity + ")");
+  if (header.value("key", "") != hex16(digest(manifest(key_).dump())))
+    body.fail("header.key", "made for another collection than this folder's cache.json");
+  CachedSequence c;
+  try {
+    c.stats.frames = header.at("frames").get<std::int64_t>();
+    c.stats.pipelineMs = header.at("pipeline_ms").get<double>();
+    c.stats.features = header.at("features").get<std::int64_t>();
+  } catch (const json::exception& e) {
+    body.fail("header", e.what());
+  }
+  const auto n = body.get<std::uint32_t>("instances");
+  for (std::uint32_t i = 0; i < n; ++i) c.instances.push_back(readInstance(body, s));
+  if (!body.done()) body.fail("instances", "bytes after the last instance");
+  return c;
+}
+
+void FeatureCache::store(const SequenceOpener& s, const CachedSequence& c) const {
+  if (s.identity.empty())
+    throw InvalidArgument(s.name + ": has no identity to cache its features by (a live sensor?)");
+  Writer w;
+  w.array(kFileMagic, 8);
+  const json header{{"sequence", s.name},
+                    {"identity", s.identity},
+                    {"key", hex16(digest(manifest(key_).dump()))},
+                    {"frames", c.stats.frames},
+                    {"pipeline_ms", c.stats.pipelineMs},
+                    {"features", c.stats.features}};
+  w.text(header.dump());
+  w.put(std::uint32_t(c.instances.size()));
+  for (const auto& in : c.instances) writeInstance(w, in);
+  w.put(digest(w.bytes()));
+  writeFileAtomically(fileFor(s), w.bytes());
+}
+
+std::vector<SequenceOpener> shardOf(const std::vector<SequenceOpener>& sequences,
+                                    std::size_t index, std::size_t count) {
+  if (count == 0 || index >= count)
+    throw InvalidArgument("shard " + std::to_string(index) + "/" + std::to_string(count) +
+                          ": needs 0 <= I < N");
+  std::vector<SequenceOpener> out;
+  for (std::size_t i = index; i < sequences.size(); i += count) out.push_back(sequences[i]);
+  return out;
+}
+
+}  // namespace adhuc::recognition
