@@ -142,6 +142,7 @@ add_library(adhuc::adhuc ALIAS adhuc)
 # model loaders, instrumented for libFuzzer's coverage when ADHUC_FUZZ is on.
 file(GLOB ADHUC_FUZZED_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/sources/*.cpp)
 list(APPEND ADHUC_FUZZED_SOURCES host/error.cpp host/recognition/activity_model.cpp
+                                 host/recognition/feature_cache.cpp
                                  host/recognition/codebook.cpp host/localization/hog_rejector.cpp)
 adhuc_fuzz_coverage(${ADHUC_FUZZED_SOURCES})
 target_include_directories(adhuc

@@ -11,11 +11,12 @@ endif()
 # The targets, compiled once for every program.
 add_library(adhuc_fuzz_targets OBJECT targets.cpp)
 target_link_libraries(adhuc_fuzz_targets PRIVATE adhuc::adhuc)
+target_include_directories(adhuc_fuzz_targets PRIVATE ${PROJECT_SOURCE_DIR}/host)
 adhuc_project_options(adhuc_fuzz_targets)
 adhuc_fuzz_coverage(targets.cpp)
 
 set(ADHUC_FUZZ_TARGETS armi_dataset armi_camera armi_labels armi_frame_png pcd utd_mat
-    oni oni_frame activity_model hog_model)
+    oni oni_frame activity_model hog_model feature_cache)
 if(ADHUC_HAVE_ROS)
   list(APPEND ADHUC_FUZZ_TARGETS rosbag)
 endif()

@@ -24,6 +24,7 @@
 #include "adhuc/sources/armi_dataset.hpp"
 #include "adhuc/sources/openni2.hpp"
 #include "adhuc/sources/rosbag.hpp"
+#include "targets.hpp"
 
 namespace fs = std::filesystem;
 using namespace adhuc;
@@ -227,6 +228,31 @@ void modelSeeds(const fs::path& out, const fs::path& work) {
   put(out, "hog_model", "rejector_sim.json", slurp(work / "rejector.json"));
 }
 
+// A feature cache's sequence file as FeatureCache::store writes it, less its
+// final checksum (the target appends it): one instance with three
+// descriptors over two channels, one never matched.
+void featureCacheSeeds(const fs::path& out, const fs::path& work) {
+  const recognition::FeatureCache cache(work / "feature_cache", fuzz::featureCacheFuzzKey());
+  const SequenceOpener sequence = fuzz::featureCacheFuzzSequence();
+  recognition::CachedSequence c;
+  c.stats = {60, 1234.5, 3};
+  recognition::Instance a;
+  a.person = 1, a.activity = "wave", a.start = 5, a.end = 50, a.track = 2;
+  std::vector<std::uint16_t> row(static_cast<std::size_t>(description::kDescriptorLength));
+  for (int r = 0; r < 3; ++r) {
+    for (std::size_t k = 0; k < row.size(); ++k) row[k] = std::uint16_t((k * 13 + r * 101) % 1001);
+    a.descriptors.addQuantized(row);
+    a.channels.push_back(r % 2);
+    a.places.push_back({6 + r, 40 + r, 30 + r});
+  }
+  recognition::Instance b;
+  b.person = 2, b.activity = "clap", b.start = 0, b.end = 59;
+  c.instances = {a, b};
+  cache.store(sequence, c);
+  const std::string bytes = slurp(cache.fileFor(sequence));
+  put(out, "feature_cache", "two_instances.features", bytes.substr(0, bytes.size() - 8));
+}
+
 // Two 8x6 bags as adhuc convert writes them: depth 16UC1 with color,
 // uncompressed; depth 32FC1 alone, LZ4 chunks.
 void bagSeeds(const fs::path& out, const fs::path& work) {
@@ -272,6 +298,7 @@ int main(int argc, char** argv) {
     matSeeds(out, work);
     modelSeeds(out, work);
     bagSeeds(out, work);
+    featureCacheSeeds(out, work);
     fs::remove_all(work);
   } catch (const std::exception& e) {
     std::cerr << "adhuc_fuzz_seeds: " << e.what() << "\n";

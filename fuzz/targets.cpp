@@ -8,6 +8,7 @@
 #include <string>
 
 #include "adhuc/localization/hog_rejector.hpp"
+#include "localization/fnv1a.hpp"
 #include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/sources/armi_dataset.hpp"
 #include "adhuc/sources/openni2.hpp"
@@ -171,6 +172,18 @@ bool hogModel(const std::uint8_t* d, std::size_t n) {
                      [](const fs::path& f) { localization::HogModel::load(f); });
 }
 
+bool featureCache(const std::uint8_t* d, std::size_t n) {
+  static const recognition::FeatureCache cache(scratch() / "feature_cache", featureCacheFuzzKey());
+  static const SequenceOpener sequence = featureCacheFuzzSequence();
+  std::string bytes(reinterpret_cast<const char*>(d), n);
+  localization::detail::Fnv1a h;
+  h.bytes(bytes);
+  bytes.append(reinterpret_cast<const char*>(&h.h), sizeof h.h);  // little-endian, as written
+  writeFile(cache.fileFor(sequence), reinterpret_cast<const std::uint8_t*>(bytes.data()),
+            bytes.size());
+  return accepted([&] { cache.load(sequence); });
+}
+
 }  // namespace
 
 const std::vector<Target>& targets() {
@@ -187,6 +200,7 @@ const std::vector<Target>& targets() {
       {"oni_frame", "an .oni stream's frames: NONE, 16z, 16zT, 8z, JPEG (checkOniFrame)", oniFrame},
       {"activity_model", "activity model file (ActivityModel::load)", activityModel},
       {"hog_model", "HOG rejector model file (HogModel::load)", hogModel},
+      {"feature_cache", "a feature cache's sequence file (FeatureCache::load)", featureCache},
     };
     // Only in a build with ROS (tools/fuzz.sh says when it is left out).
     if (bag::available()) v.push_back({"rosbag", "ROS bags (bag::BagSource, all frames)", rosbag});

@@ -15,6 +15,8 @@
 #include <string_view>
 #include <vector>
 
+#include "adhuc/recognition/feature_cache.hpp"
+
 namespace adhuc::fuzz {
 
 struct Target {
@@ -25,5 +27,18 @@ struct Target {
 
 const std::vector<Target>& targets();
 const Target* findTarget(std::string_view name);
+
+// The feature_cache target's folder key and sequence (fuzz/seeds.cpp writes
+// its seeds with the same): fixed, not the engine's fingerprint, so that
+// the seeds stay valid as the engine changes. Its input is a sequence's
+// file without the final checksum, which the target appends (as the PNG
+// mutator makes CRCs right), so that mutations reach the header and the
+// instances.
+inline recognition::CollectionKey featureCacheFuzzKey() {
+  return {"adhuc", "{\"fuzz\": true}", -1, "0000000000000000"};
+}
+inline SequenceOpener featureCacheFuzzSequence() {
+  return {"fuzz:sequence", armi::Split::Train, std::nullopt, {}, "fuzz identity"};
+}
 
 }  // namespace adhuc::fuzz

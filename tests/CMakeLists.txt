@@ -115,8 +115,7 @@ endif()
 add_test(NAME slurm_job_array
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/check_job_array.sh $<TARGET_FILE:adhuc_cli>
           ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared/data)
-set_tests_properties(slurm_job_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600
-                     RUN_SERIAL TRUE)
+set_tests_properties(slurm_job_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600)
 
 # The installed package works for a project outside this tree. Not in the
 # sanitizer builds, whose library needs the sanitizer runtime to link.

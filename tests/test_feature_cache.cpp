@@ -54,7 +54,7 @@ CachedSequence someCollection(const std::string& sequence) {
   a.end = 70;
   a.track = 5;
   for (int r = 0; r < 3; ++r) {
-    std::vector<std::uint16_t> row(std::size_t(description::kDescriptorLength));
+    std::vector<std::uint16_t> row(static_cast<std::size_t>(description::kDescriptorLength));
     for (std::size_t k = 0; k < row.size(); ++k) row[k] = std::uint16_t((r * 7919 + k * 31) % (ADHUC_MAX_WORD_VALUE + 1));
     a.descriptors.addQuantized(row);
     a.channels.push_back(r % 2);

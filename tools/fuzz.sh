@@ -20,7 +20,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 targets_all=(armi_dataset armi_camera armi_labels armi_frame_png pcd utd_mat oni oni_frame
-             activity_model hog_model)
+             activity_model hog_model feature_cache)
 
 if [ -n "${ADHUC_FUZZ_BUILD_DIR:-}" ]; then
   build=$ADHUC_FUZZ_BUILD_DIR

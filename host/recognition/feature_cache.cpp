@@ -185,14 +185,17 @@ class Reader {
   std::string text(const char* field, std::size_t most) {
     const auto n = get<std::uint32_t>(field);
     if (n > most) fail(field, "a length of " + std::to_string(n) + " bytes");
+    if (n == 0) return {};
     return std::string(take(n, field), n);
   }
   template <class T>
   void array(T* out, std::size_t n, const char* field) {
-    if (n && n > (bytes_.size() - at_) / sizeof(T)) fail(field, "the file ends early");
+    if (n == 0) return;  // `out` may be an empty vector's null data()
+    if (n > (bytes_.size() - at_) / sizeof(T)) fail(field, "the file ends early");
     std::memcpy(out, take(n * sizeof(T), field), n * sizeof(T));
   }
   bool done() const { return at_ == bytes_.size(); }
+  std::size_t remaining() const { return bytes_.size() - at_; }
   [[noreturn]] void fail(const std::string& field, const std::string& what) const {
     throw DataError(file_ + ": feature cache file, " + field + ": " + what + " (at byte " +
                     std::to_string(at_) + "); remove it to extract that sequence again");
@@ -243,10 +246,11 @@ Instance readInstance(Reader& r, const SequenceOpener& s) {
   const auto rows = r.get<std::uint32_t>("instance descriptors");
   if (in.track < 0 && rows) r.fail("instance descriptors", "descriptors without a track");
   const std::size_t dims = std::size_t(description::kDescriptorLength);
-  std::vector<std::uint16_t> row(dims);
-  std::vector<std::uint16_t> all;
-  if (rows > (1u << 26)) r.fail("instance descriptors", std::to_string(rows) + " rows");
-  all.resize(std::size_t(rows) * dims);
+  // Each row: its values, its channel and its place (frame, x, y).
+  const std::size_t rowBytes = dims * sizeof(std::uint16_t) + 4 + 16;
+  if (rows > r.remaining() / rowBytes)
+    r.fail("instance descriptors", std::to_string(rows) + " rows: the file ends early");
+  std::vector<std::uint16_t> all(std::size_t(rows) * dims);
   r.array(all.data(), all.size(), "instance descriptors");
   for (const auto v : all)
     if (v > ADHUC_MAX_WORD_VALUE)
@@ -379,21 +383,24 @@ std::optional<CachedSequence> FeatureCache::load(const SequenceOpener& s) const 
     body.fail("header", e.what());
   }
   if (!header.is_object()) body.fail("header", "not an object");
-  if (header.value("sequence", "") != s.name)
-    body.fail("header.sequence", "made for " + header.value("sequence", "?") + ", not " + s.name);
-  if (header.value("identity", "") != s.identity)
-    body.fail("header.identity", "made from an input that has changed since (" +
-                                     header.value("identity", "?") + ", now " + s.identity + ")");
-  if (header.value("key", "") != hex16(digest(manifest(key_).dump())))
-    body.fail("header.key", "made for another collection than this folder's cache.json");
+  std::string sequence, identity, key;
   CachedSequence c;
   try {
+    sequence = header.at("sequence").get<std::string>();
+    identity = header.at("identity").get<std::string>();
+    key = header.at("key").get<std::string>();
     c.stats.frames = header.at("frames").get<std::int64_t>();
     c.stats.pipelineMs = header.at("pipeline_ms").get<double>();
     c.stats.features = header.at("features").get<std::int64_t>();
   } catch (const json::exception& e) {
     body.fail("header", e.what());
   }
+  if (sequence != s.name) body.fail("header.sequence", "made for " + sequence + ", not " + s.name);
+  if (identity != s.identity)
+    body.fail("header.identity", "made from an input that has changed since (" + identity +
+                                     ", now " + s.identity + ")");
+  if (key != hex16(digest(manifest(key_).dump())))
+    body.fail("header.key", "made for another collection than this folder's cache.json");
   const auto n = body.get<std::uint32_t>("instances");
   for (std::uint32_t i = 0; i < n; ++i) c.instances.push_back(readInstance(body, s));
   if (!body.done()) body.fail("instances", "bytes after the last instance");

@@ -17,6 +17,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <unistd.h>
 
 #include "adhuc/adhuc.hpp"
 #include "adhuc/recognition/activity_model.hpp"
@@ -31,29 +32,38 @@ using recognition::Instance;
 
 namespace {
 
-// A progress bar on stderr, redrawn at most ~10 times a second.
+// A progress bar on stderr, redrawn in place at most ~10 times a second on
+// a terminal; elsewhere (a log, a batch job's output) a line every 10 s.
 class ProgressBar {
  public:
-  explicit ProgressBar(std::string what) : what_(std::move(what)) {}
+  explicit ProgressBar(std::string what) : what_(std::move(what)), terminal_(::isatty(2) == 1) {}
   void show(std::int64_t done, std::int64_t total, const std::string& note = {}) {
     const auto now = std::chrono::steady_clock::now();
+    const bool finished = total > 0 && done >= total;
     // Without a total (sources that do not know their length) every call is
     // "not done yet".
-    if ((total <= 0 || done < total) && now - last_ < std::chrono::milliseconds(100)) return;
+    const auto period = terminal_ ? std::chrono::milliseconds(100) : std::chrono::seconds(10);
+    if (!finished && now - last_ < period) return;
+    if (!terminal_ && finished && done == lastDone_) return;
     last_ = now;
+    lastDone_ = done;
     const int width = 30;
     const int filled = total > 0 ? int(width * std::min(done, total) / total) : 0;
-    std::cerr << "\r" << what_ << " [" << std::string(std::size_t(filled), '#')
-              << std::string(std::size_t(width - filled), ' ') << "] " << done;
+    std::cerr << (terminal_ ? "\r" : "") << what_ << " ["
+              << std::string(std::size_t(filled), '#') << std::string(std::size_t(width - filled), ' ')
+              << "] " << done;
     if (total > 0) std::cerr << "/" << total;
     if (!note.empty()) std::cerr << " " << note;
-    std::cerr << "   " << std::flush;
-    if (total > 0 && done >= total) std::cerr << "\n";
+    std::cerr << (terminal_ ? "   " : "") << std::flush;
+    if (finished || !terminal_) std::cerr << "\n";
   }
+  bool open() const { return terminal_; }
 
  private:
   std::string what_;
+  bool terminal_;
   std::chrono::steady_clock::time_point last_{};
+  std::int64_t lastDone_ = -1;
 };
 
 // Who finds the people a representation's features are taken from: the
@@ -95,8 +105,9 @@ struct Bars {
       frames.show(done, total, sequence);
     };
     p.codebook = [this](const std::string& stage, int done, int total) {
-      (stage == "seeding" ? seeding : lloyd).show(done, total);
-      barOpen = done < total;  // k-means may converge before its last iteration
+      auto& bar = stage == "seeding" ? seeding : lloyd;
+      bar.show(done, total);
+      barOpen = bar.open() && done < total;  // k-means may converge before its last iteration
     };
     p.log = [this](const std::string& line) {
       std::cerr << (barOpen ? "\n" : "") << line << "\n";

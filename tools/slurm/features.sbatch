@@ -11,6 +11,9 @@
 set -euo pipefail
 : "${SLURM_ARRAY_TASK_ID:?run as a job array: sbatch --array=0-N-1}"
 : "${ADHUC_BIN:?}" "${ADHUC_SOURCE:?}" "${ADHUC_CACHE:?}" "${ADHUC_REPRESENTATION:?}"
+# PoCL's CPU device would start a thread per core of the node: keep to the
+# task's allocation.
+export POCL_MAX_PTHREAD_COUNT=${POCL_MAX_PTHREAD_COUNT:-${SLURM_CPUS_PER_TASK:-1}}
 # shellcheck disable=SC2086 # ADHUC_OPTIONS is a list of words
 exec "$ADHUC_BIN" features "$ADHUC_SOURCE" --representation "$ADHUC_REPRESENTATION" \
   --out "$ADHUC_CACHE" --shard "$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT" \

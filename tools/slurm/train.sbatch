@@ -9,6 +9,7 @@
 #SBATCH --cpus-per-task=1
 set -euo pipefail
 : "${ADHUC_BIN:?}" "${ADHUC_SOURCE:?}" "${ADHUC_CACHE:?}" "${ADHUC_MODEL:?}" "${ADHUC_EVAL:?}"
+export POCL_MAX_PTHREAD_COUNT=${POCL_MAX_PTHREAD_COUNT:-${SLURM_CPUS_PER_TASK:-1}}
 # shellcheck disable=SC2086 # the option variables are lists of words
 "$ADHUC_BIN" train "$ADHUC_SOURCE" --representation "$ADHUC_REPRESENTATION" \
   --features "$ADHUC_CACHE" --workers "${SLURM_CPUS_PER_TASK:-1}" -o "$ADHUC_MODEL" \
