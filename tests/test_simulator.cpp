@@ -2,12 +2,14 @@
 // switchable, and written as a dataset the ARMI reader accepts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <set>
 
 #include "adhuc/sources/armi_dataset.hpp"
+#include "adhuc/sources/open.hpp"
 #include "adhuc/sources/simulator.hpp"
 
 namespace fs = std::filesystem;
@@ -169,6 +171,28 @@ TEST(Simulator, BenchmarkHasAtLeast500InstancesSplitInHalves) {
   }
   EXPECT_GE(total, 500u);
   EXPECT_NEAR(double(train) / double(total), 0.5, 0.05);
+}
+
+// Sized so that a 3-point difference between two rows is significant with
+// up to 15% of the test instances discordant (docs/benchmark.md, "Sizing"):
+// at least 720 test instances; the benchmark's scenes first, in its splits.
+TEST(Simulator, TheLargeBenchmarkHoldsTheBenchmarkAndEnoughTestInstances) {
+  const auto small = sim::benchmarkSeeds(), large = sim::largeBenchmarkSeeds();
+  ASSERT_GT(large.size(), small.size());
+  EXPECT_TRUE(std::equal(small.begin(), small.end(), large.begin()));
+  std::size_t test = 0, total = 0;
+  for (std::size_t i = 0; i < large.size(); ++i) {
+    const sim::SceneSimulator scene(sim::SimConfig::preset("paper"), large[i]);
+    for (const auto& p : scene.segments().people) {
+      total += p.segments.size();
+      if (i % 2 == 1) test += p.segments.size();
+    }
+  }
+  EXPECT_GE(test, 720u);
+  EXPECT_NEAR(double(test) / double(total), 0.5, 0.05);
+  const auto opened = openSequences("sim:benchmark-large", armi::Split::Test);
+  EXPECT_EQ(opened.size(), large.size() / 2);
+  EXPECT_EQ(opened.front().name, "sim:paper:" + std::to_string(large[1]));
 }
 
 TEST(Simulator, WrittenSceneIsAnArmiDataset) {

@@ -114,8 +114,8 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
   std::vector<SequenceOpener> out;
   if (spec.starts_with("sim:")) {
     const std::string rest = spec.substr(4);
-    if (rest == "benchmark") {
-      const auto seeds = sim::benchmarkSeeds();
+    if (rest == "benchmark" || rest == "benchmark-large") {
+      const auto seeds = rest == "benchmark" ? sim::benchmarkSeeds() : sim::largeBenchmarkSeeds();
       const sim::SimConfig config = sim::SimConfig::preset("paper");
       for (std::size_t i = 0; i < seeds.size(); ++i) {
         const auto split = i % 2 == 0 ? armi::Split::Train : armi::Split::Test;
@@ -134,7 +134,7 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
     const auto names = sim::SimConfig::presetNames();
     if (std::find(names.begin(), names.end(), preset) == names.end())
       throw InvalidArgument("source '" + spec + "': unknown preset '" + preset +
-                            "' (easy, paper, hard or benchmark)");
+                            "' (easy, paper, hard, benchmark or benchmark-large)");
     std::uint64_t first = 1, last = 1;
     if (colon != std::string::npos) {
       const std::string seeds = rest.substr(colon + 1);

@@ -427,7 +427,8 @@ int dispatch(const Args& a) {
   if (a.command == "run") return adhuc::cli::cmdRun(a.rest, selection(a));
   if (a.command == "demo") return adhuc::cli::cmdDemo(a.rest, selection(a));
   if (a.command == "version") {
-    std::cout << "adhuc " << adhuc::kVersionString << "\n";
+    std::cout << "adhuc " << adhuc::kVersionString << " (engine build "
+              << adhuc::recognition::engineFingerprint() << ")\n";
     return 0;
   }
   usageError("unknown command '" + a.command + "'");

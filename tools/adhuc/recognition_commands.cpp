@@ -455,6 +455,7 @@ int cmdEval(const std::vector<std::string>& args, const DeviceSelection& device)
     for (const auto& row : confusion) conf.push_back(row);
     const nlohmann::json doc{{"format", "adhuc-eval/1"},
                              {"source", source},
+                             {"engine", recognition::engineFingerprint()},
                              {"model", modelFile},
                              {"representation", features::representationName(model.representation)},
                              {"localizer", localization::localizerKindName(e.localizer)},
@@ -589,7 +590,10 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
   std::cout << "\n"
             << train.size() << " training and " << test.size()
             << " test sequences; every representation trained and tested in this run with "
-            << t.codebook.words << " words and the same SVM protocol\n";
+            << t.codebook.words << " words and the same SVM protocol, by the engine build "
+            << recognition::engineFingerprint()
+            << (t.featureCache ? " (its feature caches refuse features of any other)" : "")
+            << "\n";
   for (const auto kind :
        {localization::LocalizerKind::AdHuC, localization::LocalizerKind::Baseline}) {
     std::string who;
@@ -644,6 +648,7 @@ int cmdCompare(const std::vector<std::string>& args, const DeviceSelection& devi
     for (const auto& [name, why] : skipped) skip.push_back({{"name", name}, {"why", why}});
     const nlohmann::json doc{{"format", "adhuc-compare/1"},
                              {"source", source},
+                             {"engine", recognition::engineFingerprint()},
                              {"training_sequences", train.size()},
                              {"test_sequences", test.size()},
                              {"words", t.codebook.words},

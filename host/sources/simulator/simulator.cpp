@@ -350,6 +350,12 @@ std::vector<std::uint64_t> benchmarkSeeds() {
   return seeds;
 }
 
+std::vector<std::uint64_t> largeBenchmarkSeeds() {
+  std::vector<std::uint64_t> seeds;
+  for (std::uint64_t s = 1; s <= 120; ++s) seeds.push_back(1000 + s);
+  return seeds;
+}
+
 void writeDataset(const SimConfig& config, const std::vector<std::uint64_t>& seeds, bool split,
                   const std::filesystem::path& out,
                   const std::function<void(std::int64_t, std::int64_t)>& onFrame) {

@@ -2,6 +2,7 @@
 // One way to name an input on the command line or in a program:
 //   sim:PRESET[:SEED[-LAST]]  simulated scenes (presets easy, paper, hard)
 //   sim:benchmark             the project's ARMI benchmark scenes (docs/benchmark.md)
+//   sim:benchmark-large       three times as many, the benchmark's first
 //   DIR with dataset.json     every sequence of an ARMI dataset
 //   FILE.pcd                  one organized point cloud (one frame)
 //   DIR of *.pcd              a PCD sequence

@@ -83,6 +83,10 @@ class SceneSimulator final : public FrameSource {
 // The project's standard ARMI benchmark: the "paper" preset over these seeds,
 // even positions train, odd positions test (docs/benchmark.md).
 std::vector<std::uint64_t> benchmarkSeeds();
+// The large benchmark (`sim:benchmark-large`): the same preset over three
+// times the scenes, the benchmark's 40 first, so that a 3-point difference
+// between two rows of Table I is significant (docs/benchmark.md, "Sizing").
+std::vector<std::uint64_t> largeBenchmarkSeeds();
 
 // Writes scenes as one ARMI dataset (atomically); split: alternate train/test
 // when `split` is true, else none. onFrame(done, total) reports progress.
