@@ -65,13 +65,15 @@ file(GLOB_RECURSE ADHUC_FINGERPRINTED CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl ${CMAKE_CURRENT_SOURCE_DIR}/models/*.json)
 list(SORT ADHUC_FINGERPRINTED)
 string(REPLACE ";" "\n" ADHUC_FINGERPRINT_LIST "${CMAKE_CURRENT_SOURCE_DIR};${ADHUC_FINGERPRINTED}")
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint_files.txt "${ADHUC_FINGERPRINT_LIST}\n")
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint_files.txt
+     CONTENT "${ADHUC_FINGERPRINT_LIST}\n")
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint.cpp
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint.cpp
           -DLIST=${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint_files.txt
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/engine_fingerprint_script.cmake
   DEPENDS ${ADHUC_FINGERPRINTED} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/engine_fingerprint_script.cmake
+          ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint_files.txt
   COMMENT "Fingerprinting the engine's sources"
   VERBATIM)
 

@@ -230,7 +230,7 @@ void modelSeeds(const fs::path& out, const fs::path& work) {
 
 // A feature cache's sequence file as FeatureCache::store writes it, less its
 // final checksum (the target appends it): one instance with three
-// descriptors over two channels, one never matched.
+// descriptors, one never matched.
 void featureCacheSeeds(const fs::path& out, const fs::path& work) {
   const recognition::FeatureCache cache(work / "feature_cache", fuzz::featureCacheFuzzKey());
   const SequenceOpener sequence = fuzz::featureCacheFuzzSequence();
@@ -242,7 +242,7 @@ void featureCacheSeeds(const fs::path& out, const fs::path& work) {
   for (int r = 0; r < 3; ++r) {
     for (std::size_t k = 0; k < row.size(); ++k) row[k] = std::uint16_t((k * 13 + r * 101) % 1001);
     a.descriptors.addQuantized(row);
-    a.channels.push_back(r % 2);
+    a.channels.push_back(0);  // AdHuC's one histogram channel
     a.places.push_back({6 + r, 40 + r, 30 + r});
   }
   recognition::Instance b;

@@ -5,12 +5,15 @@
 // is the one-process model byte for byte (on real UTD-MHAD clips).
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <iterator>
 
 #include "adhuc/adhuc.hpp"
 #include "adhuc/kernel_abi.h"
 #include "error_of.hpp"
+#include "localization/fnv1a.hpp"
 #include "shared_data.hpp"
 #include "temp_dir.hpp"
 
@@ -42,7 +45,7 @@ SequenceOpener namedSequence(const std::string& name, const std::string& identit
           identity};
 }
 
-// Two instances, one matched with descriptors of two channels, one never matched.
+// Two instances, one matched with three descriptors, one never matched.
 CachedSequence someCollection(const std::string& sequence) {
   CachedSequence c;
   c.stats = {120, 987.25, 3};
@@ -57,7 +60,7 @@ CachedSequence someCollection(const std::string& sequence) {
     std::vector<std::uint16_t> row(static_cast<std::size_t>(description::kDescriptorLength));
     for (std::size_t k = 0; k < row.size(); ++k) row[k] = std::uint16_t((r * 7919 + k * 31) % (ADHUC_MAX_WORD_VALUE + 1));
     a.descriptors.addQuantized(row);
-    a.channels.push_back(r % 2);
+    a.channels.push_back(0);  // AdHuC has one histogram channel
     a.places.push_back({11 + r, 100 + r, 200 - r});
   }
   recognition::Instance b;
@@ -103,6 +106,10 @@ TEST(FeatureCache, WhatIsStoredComesBackExactly) {
       EXPECT_EQ(y.places[k].y, x.places[k].y);
     }
   }
+  // A folder named two ways is one input.
+  std::filesystem::create_directories(tmp.path / "data" / "seq");
+  EXPECT_EQ(cache.fileFor(namedSequence((tmp.path / "data" / "seq").string(), "x")),
+            cache.fileFor(namedSequence((tmp.path / "data" / ".." / "data" / "seq").string(), "x")));
   // One file per sequence, named so that names with '/' and ':' stay apart.
   EXPECT_NE(cache.fileFor(seq), cache.fileFor(namedSequence("sim/paper/7", "x")));
   EXPECT_EQ(cache.fileFor(seq).parent_path(), tmp.path / "cache");
@@ -175,6 +182,55 @@ TEST(FeatureCache, DamagedForeignOrStaleFilesAreRefusedByName) {
 
   // A live sensor has no identity to cache by.
   EXPECT_NE(errorOf([&] { cache.load(namedSequence("openni2", "")); }).find("no identity"),
+            std::string::npos);
+}
+
+// A sequence file made by hand: the magic, a header, no instance, the checksum.
+std::string handMadeFile(const std::string& header) {
+  std::string b = "ADHUCFC1";
+  const auto n = std::uint32_t(header.size());
+  b.append(reinterpret_cast<const char*>(&n), 4);
+  b += header;
+  const std::uint32_t none = 0;
+  b.append(reinterpret_cast<const char*>(&none), 4);
+  adhuc::localization::detail::Fnv1a h;
+  h.bytes(b);
+  b.append(reinterpret_cast<const char*>(&h.h), 8);
+  return b;
+}
+
+TEST(FeatureCache, HostileNumbersAndTypesAreDataErrorsNamingTheField) {
+  TempDir tmp;
+  const FeatureCache cache(tmp.path / "cache", adhucKey());
+  const auto seq = namedSequence("a", "files 1 00000000000000aa");
+  cache.store(seq, someCollection("a"));
+  const std::string good = readFile(cache.fileFor(seq));
+  std::uint32_t n;
+  std::memcpy(&n, good.data() + 8, 4);
+  auto header = nlohmann::json::parse(good.substr(12, n));
+  writeFile(cache.fileFor(seq), handMadeFile(header.dump()));
+  EXPECT_TRUE(cache.load(seq).has_value());
+  for (const auto& [field, value] :
+       std::vector<std::pair<std::string, nlohmann::json>>{{"frames", 1e300},
+                                                           {"frames", -1},
+                                                           {"features", "many"},
+                                                           {"pipeline_ms", -5.0},
+                                                           {"sequence", 7},
+                                                           {"key", nullptr}}) {
+    auto bad = header;
+    bad[field] = value;
+    writeFile(cache.fileFor(seq), handMadeFile(bad.dump()));
+    const std::string e = errorOf([&] { cache.load(seq); });
+    EXPECT_NE(e.find("header." + field), std::string::npos) << field << ": " << e;
+  }
+  writeFile(cache.fileFor(seq), handMadeFile("[1, 2"));
+  EXPECT_NE(errorOf([&] { cache.load(seq); }).find("not valid JSON"), std::string::npos);
+  // A cache.json with fields of the wrong type is refused, not thrown through.
+  auto manifest = nlohmann::json::parse(readFile(tmp.path / "cache" / "cache.json"));
+  manifest["representation"] = 1;
+  writeFile(tmp.path / "cache" / "cache.json", manifest.dump());
+  EXPECT_NE(errorOf([&] { FeatureCache(tmp.path / "cache", adhucKey()); })
+                .find("the (none) representation, not adhuc"),
             std::string::npos);
 }
 
@@ -266,6 +322,8 @@ TEST(FeatureCache, ShardedResumedExtractionTrainsTheOneProcessModelByteForByte) 
   const auto cached = recognition::train(device, train, p, {}, &summary);
   cached.save(tmp.path / "cached.json");
   EXPECT_GT(summary.descriptors, 0);
+  EXPECT_EQ(summary.fromCache, 6u);  // every training sequence read, none run
+  EXPECT_EQ(summary.extracted, 0u);
   EXPECT_EQ(readFile(tmp.path / "direct.json"), readFile(tmp.path / "cached.json"));
 
   const auto test = openSequences(source, armi::Split::Test);
@@ -279,6 +337,8 @@ TEST(FeatureCache, ShardedResumedExtractionTrainsTheOneProcessModelByteForByte) 
 
   // A model whose people the baseline found does not read AdHuC's cache.
   p.pipeline.localizer = localization::LocalizerKind::Baseline;
-  EXPECT_NE(errorOf([&] { recognition::train(device, train, p); }).find("localizer"),
-            std::string::npos);
+  const std::string refused = errorOf([&] { recognition::train(device, train, p); });
+  EXPECT_NE(refused.find("other parameters: localizer (\"adhuc\" against \"baseline\")"),
+            std::string::npos)
+      << refused;
 }

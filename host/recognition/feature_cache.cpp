@@ -2,12 +2,16 @@
 // are described in docs/formats.md ("feature cache").
 #include "adhuc/recognition/feature_cache.hpp"
 
+#include <unistd.h>
+
 #include <bit>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 
 #include "adhuc/error.hpp"
@@ -16,6 +20,7 @@
 #include "adhuc/localization/hog_rejector.hpp"
 #include "adhuc/version.hpp"
 #include "localization/fnv1a.hpp"
+#include "sources/files.hpp"
 
 namespace adhuc::detail {
 const char* engineSourceDigest();  // generated: cmake/engine_fingerprint_script.cmake
@@ -233,12 +238,35 @@ void writeInstance(Writer& w, const Instance& in) {
   }
 }
 
-Instance readInstance(Reader& r, const SequenceOpener& s) {
+// Whether `s` is well-formed UTF-8 (no overlong forms, surrogates or code
+// points past U+10FFFF): activity names go into JSON outputs.
+bool isUtf8(const std::string& s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const int n = c < 0x80 ? 0 : (c >> 5) == 6 ? 1 : (c >> 4) == 14 ? 2 : (c >> 3) == 30 ? 3 : -1;
+    if (n < 0) return false;
+    if (n > 0 && i + std::size_t(n) >= s.size()) return false;  // cut short
+    std::uint32_t cp = n == 0 ? c : c & (0x3fu >> n);
+    for (int k = 1; k <= n; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + std::size_t(k)]);
+      if ((d >> 6) != 2) return false;
+      cp = (cp << 6) | (d & 0x3fu);
+    }
+    static constexpr std::uint32_t least[] = {0, 0x80, 0x800, 0x10000};
+    if (cp < least[n] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return false;
+    i += std::size_t(n) + 1;
+  }
+  return true;
+}
+
+Instance readInstance(Reader& r, const SequenceOpener& s, int channels) {
   Instance in;
   in.sequence = s.name;
   in.split = s.split;
   in.person = r.get<std::int32_t>("instance person");
-  in.activity = r.text("instance activity", 4096);
+  in.activity = r.text("instance activity", 256);
+  if (in.activity.empty() || !isUtf8(in.activity))
+    r.fail("instance activity", "not a name (empty, or not UTF-8)");
   in.start = r.get<std::int64_t>("instance start");
   in.end = r.get<std::int64_t>("instance end");
   if (in.end < in.start) r.fail("instance end", "before its start");
@@ -262,7 +290,9 @@ Instance readInstance(Reader& r, const SequenceOpener& s) {
   in.channels.resize(rows);
   for (auto& c : in.channels) {
     c = r.get<std::int32_t>("instance channels");
-    if (c < 0 || c > 64) r.fail("instance channels", "channel " + std::to_string(c));
+    if (c < 0 || c >= channels)
+      r.fail("instance channels", "channel " + std::to_string(c) + " of a representation with " +
+                                      std::to_string(channels));
   }
   in.places.resize(rows);
   for (auto& p : in.places) {
@@ -314,6 +344,37 @@ CollectionKey collectionKey(const PipelineParameters& p, std::int64_t maxFrames)
           engineFingerprint()};
 }
 
+namespace {
+
+// Creates `file` holding `text` unless it exists: written under a name no
+// other process or node uses, then hard-linked into place, which fails if
+// another got there first (shards of a job array start together).
+void createOnce(const fs::path& file, const std::string& text) {
+  std::error_code ec;
+  if (fs::exists(file, ec)) return;
+  char host[256] = "host";
+  ::gethostname(host, sizeof host - 1);
+  std::random_device random;
+  const fs::path staged = file.string() + ".new-" + host + "-" + std::to_string(::getpid()) +
+                          "-" + hex16((std::uint64_t(random()) << 32) ^ random());
+  writeFileAtomically(staged, text);
+  const int linked = ::link(staged.c_str(), file.c_str());
+  const int why = errno;
+  fs::remove(staged, ec);
+  if (linked != 0 && why != EEXIST)
+    throw Error(file.string() + ": cannot create the feature cache's cache.json: " +
+                std::strerror(why));
+}
+
+// A string or integer field of cache.json, or what stands for "absent or of
+// another type" in the messages.
+std::string stringField(const json& j, const char* key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : std::string("(none)");
+}
+
+}  // namespace
+
 FeatureCache::FeatureCache(fs::path dir, CollectionKey key)
     : dir_(std::move(dir)), key_(std::move(key)) {
   std::error_code ec;
@@ -323,39 +384,50 @@ FeatureCache::FeatureCache(fs::path dir, CollectionKey key)
   if (ec) throw Error(dir_.string() + ": cannot make the feature cache folder: " + ec.message());
   const fs::path file = dir_ / "cache.json";
   const json want = manifest(key_);
-  if (!fs::exists(file, ec)) {
-    writeFileAtomically(file, want.dump(1) + "\n");
-    return;
-  }
-  json have;
-  try {
-    have = json::parse(readWhole(file));
-  } catch (const json::exception& e) {
-    throw DataError(file.string() + ": not a feature cache's cache.json: " + e.what());
-  }
+  createOnce(file, want.dump(1) + "\n");
+  const json have = files::parseJsonText(readWhole(file), file.string(), 16);
   const std::string where = file.string() + ": this folder caches ";
   const std::string what = "; name another folder for this one (--features, --out)";
-  if (!have.is_object() || have.value("format", "") != kManifestFormat)
+  if (!have.is_object() || stringField(have, "format") != kManifestFormat)
     throw DataError(file.string() + ": not a feature cache's cache.json (format is not " +
                     kManifestFormat + ")");
-  if (have.value("representation", "") != key_.representation)
-    throw DataError(where + "the " + have.value("representation", "?") +
+  if (stringField(have, "representation") != key_.representation)
+    throw DataError(where + "the " + stringField(have, "representation") +
                     " representation, not " + key_.representation + what);
-  if (have.value("max_frames", std::int64_t(-2)) != key_.maxFrames)
-    throw DataError(where + "collections of " + have["max_frames"].dump() +
+  const auto frames = have.find("max_frames");
+  if (frames == have.end() || !frames->is_number_integer() ||
+      frames->get<std::int64_t>() != key_.maxFrames)
+    throw DataError(where + "collections of " + (frames == have.end() ? "?" : frames->dump()) +
                     " frames a sequence (-1: all), not " + std::to_string(key_.maxFrames) + what);
-  if (have.value("engine", "") != key_.engine)
+  if (stringField(have, "engine") != key_.engine)
     throw DataError(where + "features of another build of the engine (" +
-                    have.value("engine", "?") + ", this one is " + key_.engine + ")" + what);
-  const std::string d = firstDifference(have.value("parameters", json()), want["parameters"]);
+                    stringField(have, "engine") + ", this one is " + key_.engine + ")" + what);
+  const auto parameters = have.find("parameters");
+  const std::string d =
+      firstDifference(parameters == have.end() ? json() : *parameters, want["parameters"]);
   if (!d.empty()) throw DataError(where + "features made with other parameters: " + d + what);
 }
 
+namespace {
+
+// The name a sequence is cached under: a file or folder by its absolute,
+// normal path (so that data/utd and ./data/utd are one input), anything
+// else (sim:..., bag:...) as it is named.
+std::string cachedName(const SequenceOpener& s) {
+  std::error_code ec;
+  if (s.name.find(':') != std::string::npos || !fs::exists(s.name, ec)) return s.name;
+  const fs::path p = fs::weakly_canonical(fs::absolute(s.name, ec), ec);
+  return ec ? s.name : p.string();
+}
+
+}  // namespace
+
 fs::path FeatureCache::fileFor(const SequenceOpener& s) const {
+  const std::string name = cachedName(s);
   std::string stem;
-  for (const char c : s.name.substr(s.name.size() > 48 ? s.name.size() - 48 : 0))
+  for (const char c : name.substr(name.size() > 48 ? name.size() - 48 : 0))
     stem += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' ? c : '_';
-  return dir_ / (stem + "." + hex16(digest(s.name)) + ".features");
+  return dir_ / (stem + "." + hex16(digest(name)) + ".features");
 }
 
 std::optional<CachedSequence> FeatureCache::load(const SequenceOpener& s) const {
@@ -376,33 +448,40 @@ std::optional<CachedSequence> FeatureCache::load(const SequenceOpener& s) const 
     r.fail("checksum", "the bytes do not match their checksum (damaged or cut short)");
   Reader body(std::string_view(bytes).substr(0, bytes.size() - 8), file.string());
   body.array(magic, 8, "magic");
-  json header;
-  try {
-    header = json::parse(body.text("header", 1 << 20));
-  } catch (const json::exception& e) {
-    body.fail("header", e.what());
-  }
+  const json header = files::parseJsonText(body.text("header", 1 << 20), file.string(), 8);
   if (!header.is_object()) body.fail("header", "not an object");
-  std::string sequence, identity, key;
+  auto text = [&](const char* k) {
+    const auto it = header.find(k);
+    if (it == header.end() || !it->is_string()) body.fail(std::string("header.") + k, "no text");
+    return it->get<std::string>();
+  };
+  // Counts a run can reach: at most 2^40 (a year of frames at 30 Hz is 2^30).
+  auto count = [&](const char* k) {
+    const auto it = header.find(k);
+    if (it == header.end() || !it->is_number_integer() || it->get<std::int64_t>() < 0 ||
+        it->get<std::int64_t>() > (std::int64_t{1} << 40))
+      body.fail(std::string("header.") + k, "not a count from 0 to 2^40");
+    return it->get<std::int64_t>();
+  };
+  const std::string sequence = text("sequence"), identity = text("identity"), key = text("key");
   CachedSequence c;
-  try {
-    sequence = header.at("sequence").get<std::string>();
-    identity = header.at("identity").get<std::string>();
-    key = header.at("key").get<std::string>();
-    c.stats.frames = header.at("frames").get<std::int64_t>();
-    c.stats.pipelineMs = header.at("pipeline_ms").get<double>();
-    c.stats.features = header.at("features").get<std::int64_t>();
-  } catch (const json::exception& e) {
-    body.fail("header", e.what());
-  }
-  if (sequence != s.name) body.fail("header.sequence", "made for " + sequence + ", not " + s.name);
+  c.stats.frames = count("frames");
+  c.stats.features = count("features");
+  const auto ms = header.find("pipeline_ms");
+  if (ms == header.end() || !ms->is_number() || !(ms->get<double>() >= 0) ||
+      !(ms->get<double>() < 1e15))
+    body.fail("header.pipeline_ms", "not a time in milliseconds");
+  c.stats.pipelineMs = ms->get<double>();
+  if (sequence != cachedName(s))
+    body.fail("header.sequence", "made for " + sequence + ", not " + cachedName(s));
   if (identity != s.identity)
     body.fail("header.identity", "made from an input that has changed since (" + identity +
                                      ", now " + s.identity + ")");
   if (key != hex16(digest(manifest(key_).dump())))
     body.fail("header.key", "made for another collection than this folder's cache.json");
   const auto n = body.get<std::uint32_t>("instances");
-  for (std::uint32_t i = 0; i < n; ++i) c.instances.push_back(readInstance(body, s));
+  const int channels = features::histogramChannels(features::representationNamed(key_.representation));
+  for (std::uint32_t i = 0; i < n; ++i) c.instances.push_back(readInstance(body, s, channels));
   if (!body.done()) body.fail("instances", "bytes after the last instance");
   return c;
 }
@@ -412,7 +491,7 @@ void FeatureCache::store(const SequenceOpener& s, const CachedSequence& c) const
     throw InvalidArgument(s.name + ": has no identity to cache its features by (a live sensor?)");
   Writer w;
   w.array(kFileMagic, 8);
-  const json header{{"sequence", s.name},
+  const json header{{"sequence", cachedName(s)},
                     {"identity", s.identity},
                     {"key", hex16(digest(manifest(key_).dump()))},
                     {"frames", c.stats.frames},

@@ -186,6 +186,8 @@ ActivityModel train(const DeviceSelection& device, const std::vector<SequenceOpe
   s.instances = c.instances.size();
   s.stats = c.stats;
   s.workers = c.workers;
+  s.fromCache = c.fromCache;
+  s.extracted = c.extracted;
   for (const auto& in : c.instances) {
     if (in.track < 0) {
       ++s.unmatched;
@@ -201,6 +203,10 @@ ActivityModel train(const DeviceSelection& device, const std::vector<SequenceOpe
   }
   s.descriptors = all.rows();
   if (summary) *summary = s;
+  if (progress.log && cache)
+    progress.log("train: " + std::to_string(s.fromCache) + " sequences read from the feature cache " +
+                 cache->folder().string() + ", " + std::to_string(s.extracted) +
+                 " extracted into it");
   if (progress.log)
     progress.log("train: " + std::to_string(s.instances) + " instances, " +
                  std::to_string(s.used) + " with features (" + std::to_string(s.unmatched) +

@@ -64,17 +64,21 @@ std::string notAFileOrFolder(const fs::file_status& st) {
 }
 
 // SequenceOpener::identity of files: every regular file at or under `path`
-// (a file, or a folder walked in name order), by its name relative to
-// `path`, its size and its modification time, digested (FNV-1a 64). Not its
-// absolute path: a folder moved with its times kept is the same input.
-// Empty if any of it cannot be read (opening the input then says why).
+// (a file, or a folder walked in name order; links followed, a dangling one
+// skipped), by its name relative to `path`, its size and its modification
+// time, digested (FNV-1a 64). The identity leaves out where the folder is;
+// a feature cache finds a sequence by its absolute path
+// (recognition/feature_cache.hpp). Empty if the file or folder itself cannot
+// be read (opening the input then says why).
 std::string filesIdentity(const fs::path& path) {
   std::vector<fs::path> files;
   std::error_code ec;
   const bool folder = fs::is_directory(path, ec);
   if (folder) {
-    for (fs::recursive_directory_iterator it(path, ec), end; !ec && it != end; it.increment(ec))
-      if (it->is_regular_file(ec)) files.push_back(it->path());
+    for (fs::recursive_directory_iterator it(path, ec), end; !ec && it != end; it.increment(ec)) {
+      std::error_code entry;
+      if (it->is_regular_file(entry)) files.push_back(it->path());
+    }
   } else {
     files.push_back(path);
   }

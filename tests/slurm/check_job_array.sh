@@ -8,7 +8,7 @@
 #   check_job_array.sh ADHUC_BIN SOURCE_TREE SHARED_DATA
 set -euo pipefail
 adhuc=$1 tree=$2 data=$3
-for t in slurmctld slurmd munged sbatch; do
+for t in slurmctld slurmd munged mungekey sbatch sinfo scontrol squeue scancel python3; do
   command -v "$t" >/dev/null || { echo "SKIP: $t is missing (tools/setup.sh installs slurm-wlm, munge)"; exit 77; }
 done
 [ -d "$data/utd-mhad-a1-a13/Depth" ] || { echo "SKIP: $data/utd-mhad-a1-a13 is absent"; exit 77; }
@@ -24,7 +24,8 @@ mkdir "$work/clips"
 for a in 1 2 3; do for s in 1 2; do for t in 1 2; do
   ln -s "$data/utd-mhad-a1-a13/Depth/a${a}_s${s}_t${t}_depth.mat" "$work/clips/"
 done; done; done
-"$adhuc" import utd-mhad "$work/clips" "$work/utd" --train-subjects 1 --test-subjects 2 2>/dev/null
+"$adhuc" import utd-mhad "$work/clips" "$work/utd" --train-subjects 1 --test-subjects 2 \
+  2>"$work/import.log" || { cat "$work/import.log"; exit 1; }
 
 options="--words 16 --samples 500 --name slurm-check"
 # shellcheck disable=SC2086
@@ -46,6 +47,9 @@ for i in 0 1 2; do
     fail "shard $i did not extract its 4 sequences"
 done
 grep -q '"overall"' "$work/run/eval.json" || fail "no evaluation written"
+# Training read every training sequence from the cache, extracting none.
+grep -q "train: 6 sequences read from the feature cache .*, 0 extracted into it" \
+  "$work"/run/logs/train-*.log || fail "train did not read its 6 sequences from the cache"
 
 # Rerun a shard: nothing to do. Lose one file: only that one again.
 "$adhuc" features "$work/utd" --representation adhuc --out "$work/run/cache" --shard 1/3 \

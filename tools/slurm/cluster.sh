@@ -20,6 +20,14 @@ free_port() {
 }
 
 stop() {
+  # Jobs first, so that no task outlives the cluster (and its folder).
+  if [ -f "$state/slurm.conf" ] && [ -f "$state/slurmctld.pid" ]; then
+    SLURM_CONF="$state/slurm.conf" scancel --full --user "$(id -un)" 2>/dev/null || true
+    for _ in $(seq 50); do
+      [ -z "$(SLURM_CONF="$state/slurm.conf" squeue -h -o %i 2>/dev/null || true)" ] && break
+      sleep 0.1
+    done
+  fi
   for d in slurmd slurmctld munged; do
     if [ -f "$state/$d.pid" ]; then
       kill "$(cat "$state/$d.pid")" 2>/dev/null || true
@@ -33,6 +41,7 @@ stop() {
       rm -f "$state/$d.pid"
     fi
   done
+  rm -f "$state/slurm.conf"
 }
 
 wait_for() {  # what, seconds, command...
@@ -53,7 +62,7 @@ case "$action" in
   *) usage ;;
 esac
 
-for t in munged mungekey slurmctld slurmd sinfo; do
+for t in munged mungekey slurmctld slurmd sinfo scontrol squeue scancel python3; do
   command -v "$t" >/dev/null || { echo "cluster.sh: $t is missing (tools/setup.sh installs slurm-wlm and munge)" >&2; exit 69; }
 done
 if [ -e "$state/slurm.conf" ]; then

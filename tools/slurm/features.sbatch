@@ -3,6 +3,8 @@
 # runs `adhuc features SOURCE --shard I/N`, sequences I, I+N, I+2N, ...
 # Submitted by tools/slurm/submit.sh, which sets (sbatch --export):
 #   ADHUC_BIN ADHUC_SOURCE ADHUC_CACHE ADHUC_REPRESENTATION ADHUC_OPTIONS
+#   ADHUC_SHARDS (N; so that tasks resubmitted alone, --array=3,7, keep
+#   their share; without it, the array's own task count)
 # A task killed (time limit, preemption, node failure) and run again
 # extracts only the sequences its shard still lacks.
 #SBATCH --job-name=adhuc-features
@@ -16,5 +18,5 @@ set -euo pipefail
 export POCL_MAX_PTHREAD_COUNT=${POCL_MAX_PTHREAD_COUNT:-${SLURM_CPUS_PER_TASK:-1}}
 # shellcheck disable=SC2086 # ADHUC_OPTIONS is a list of words
 exec "$ADHUC_BIN" features "$ADHUC_SOURCE" --representation "$ADHUC_REPRESENTATION" \
-  --out "$ADHUC_CACHE" --shard "$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT" \
+  --out "$ADHUC_CACHE" --shard "$SLURM_ARRAY_TASK_ID/${ADHUC_SHARDS:-$SLURM_ARRAY_TASK_COUNT}" \
   --workers "${SLURM_CPUS_PER_TASK:-1}" ${ADHUC_OPTIONS:-}

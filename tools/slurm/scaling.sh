@@ -33,16 +33,17 @@ echo "| shards | wall (s) | speed-up over 1 | sequences | frames |"
 echo "|---|---|---|---|---|"
 first=""
 for n in $counts; do
-  export ADHUC_CACHE="$work/cache-$n"
+  export ADHUC_CACHE="$work/cache-$n" ADHUC_SHARDS="$n"
   mkdir -p "$work/logs-$n"
   t0=$(date +%s.%N)
   job=$(sbatch --parsable --export=ALL --array="0-$((n - 1))" --cpus-per-task=1 \
     --output="$work/logs-$n/%a.log" "$here/features.sbatch")
   job=${job%%;*}
-  while squeue -h -j "$job" -o %i | grep -q .; do sleep 0.5; done
+  while [ -n "$(squeue -h -j "$job" -o %i 2>/dev/null || true)" ]; do sleep 0.5; done
   t1=$(date +%s.%N)
-  if scontrol -o show job "$job" | grep -o 'JobState=[A-Z_]*' | grep -qv COMPLETED; then
-    echo "scaling.sh: a task of the $n-shard array failed:" >&2
+  states=$({ scontrol -o show job "$job" 2>/dev/null || true; } | { grep -o 'JobState=[A-Z_]*' || true; } | sort -u)
+  if [ "$states" != "JobState=COMPLETED" ]; then
+    echo "scaling.sh: the $n-shard array ended ${states:-unseen by the controller}:" >&2
     tail -n 20 "$work/logs-$n"/*.log >&2
     exit 1
   fi

@@ -9,7 +9,8 @@
 # Submits an array of N tasks (features.sbatch: `adhuc features SOURCE
 # --shard I/N` into OUT_DIR/cache) and a job that starts when every task has
 # succeeded (train.sbatch: OUT_DIR/model.json and OUT_DIR/eval.json). --options
-# go to every adhuc command (e.g. "--frames 300 --sequences 12"), the same
+# go to every adhuc command (e.g. "--frames 300 --sequences 12"; words
+# without spaces, split on blanks), the same
 # for each so that train finds the cache it expects; --train-options to train
 # only (e.g. "--words 1000"). Prints the two job ids; --wait waits for both and
 # fails if either did. SOURCE must be readable at the same path on every
@@ -59,7 +60,8 @@ esac
 
 export ADHUC_BIN ADHUC_SOURCE="$source_spec" ADHUC_CACHE="$out/cache" \
   ADHUC_REPRESENTATION="$representation" ADHUC_OPTIONS="$options" \
-  ADHUC_TRAIN_OPTIONS="$train_options" ADHUC_MODEL="$out/model.json" ADHUC_EVAL="$out/eval.json"
+  ADHUC_TRAIN_OPTIONS="$train_options" ADHUC_MODEL="$out/model.json" ADHUC_EVAL="$out/eval.json" \
+  ADHUC_SHARDS="$shards"
 array=$(sbatch --parsable --export=ALL --array="0-$((shards - 1))" --cpus-per-task="$cpus" \
   "${extra[@]}" --output="$out/logs/features-%A_%a.log" "$here/features.sbatch")
 array=${array%%;*}
@@ -71,8 +73,8 @@ echo "features array $array ($shards tasks), train and eval $train; logs in $out
 
 # Both jobs leave the queue when done; their end states come from scontrol
 # while the controller remembers them (MinJobAge, 300 s by default).
-state() { scontrol -o show job "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | sort -u | tr '\n' ' '; }
-while squeue -h -j "$array,$train" -o %i 2>/dev/null | grep -q .; do sleep 2; done
+state() { { scontrol -o show job "$1" 2>/dev/null || true; } | { grep -o 'JobState=[A-Z_]*' || true; } | sort -u | tr '\n' ' '; }
+while [ -n "$(squeue -h -j "$array,$train" -o %i 2>/dev/null || true)" ]; do sleep 2; done
 s_array=$(state "$array") s_train=$(state "$train")
 echo "features: ${s_array:-gone}; train and eval: ${s_train:-gone}"
 if [ "$(echo "$s_array $s_train" | tr ' ' '\n' | grep -v '^$' | sort -u)" != "JobState=COMPLETED" ]; then

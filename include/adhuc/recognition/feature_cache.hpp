@@ -29,9 +29,10 @@
 
 namespace adhuc::recognition {
 
-// 16 hex digits naming this build of the engine: a digest of every library
-// source, header, kernel and embedded model it was built from, and its
-// version. Two builds from the same sources agree.
+// 16 hex digits naming the engine's sources: a digest of every library
+// source, header, kernel and embedded model this build was made from, and
+// its version. Two builds from the same sources agree; the compiler and
+// its flags are not in it.
 std::string engineFingerprint();
 
 // What decides a collection's instances besides its input.
@@ -46,6 +47,9 @@ struct CollectionKey {
 // `collection`: the pipeline parameters instances are collected with
 // (collectionParameters in training.hpp): its representation and localizer set.
 CollectionKey collectionKey(const PipelineParameters& collection, std::int64_t maxFrames);
+
+// A sequence is found by its name (a file or folder by its absolute path),
+// so one input named two ways is one cache file.
 
 // One sequence's collection as cached.
 struct CachedSequence {

@@ -84,6 +84,7 @@ struct TrainingSummary {
   int descriptors = 0;
   CollectionStats stats;
   int workers = 1;
+  std::size_t fromCache = 0, extracted = 0;  // sequences (with TrainingParameters::featureCache)
 };
 
 // The model's fields before training (name, representation, localizer and

@@ -28,8 +28,9 @@ struct SequenceOpener {
   std::function<std::unique_ptr<FrameSource>()> open;  // opened when needed
   // What the sequence is made of, cheaply and without reading its frames,
   // for caches of what was computed from it (recognition/feature_cache.hpp):
-  // a simulated scene's preset and seed; for files and folders their paths,
-  // sizes and modification times. Empty: no identity (a live sensor).
+  // a simulated scene's preset and seed; for files and folders the names
+  // (relative to the input), sizes and modification times of the files.
+  // Empty: no identity (a live sensor).
   std::string identity;
 };
 
