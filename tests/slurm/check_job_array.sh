@@ -51,6 +51,13 @@ grep -q '"overall"' "$work/run/eval.json" || fail "no evaluation written"
 grep -q "train: 6 sequences read from the feature cache .*, 0 extracted into it" \
   "$work"/run/logs/train-*.log || fail "train did not read its 6 sequences from the cache"
 
+# The array alone into a cache folder of one's choosing (as a compare's DIR/NAME).
+ADHUC_BIN=$adhuc "$tree/tools/slurm/submit.sh" "$work/utd" "$work/run2" --shards 2 \
+  --cache "$work/table/adhuc" --features-only --wait
+files=$(find "$work/table/adhuc" -name '*.features' | wc -l)
+[ "$files" = 12 ] || fail "--features-only --cache: $files cache files, expected 12"
+[ ! -e "$work/run2/model.json" ] || fail "--features-only trained a model"
+
 # Rerun a shard: nothing to do. Lose one file: only that one again.
 "$adhuc" features "$work/utd" --representation adhuc --out "$work/run/cache" --shard 1/3 \
   2>"$work/rerun.log"
