@@ -17,6 +17,7 @@
 #include "adhuc/kernel_abi.h"
 #include "adhuc/recognition/chi_squared.hpp"
 #include "adhuc/sources/frame_source.hpp"
+#include "recognition/parameters_json.hpp"
 #include "sources/files.hpp"
 
 namespace adhuc::recognition {
@@ -342,9 +343,39 @@ void trainSvms(Backend& backend, ActivityModel& model, const Image<float>& histo
   model.trainingHistograms = histograms;
 }
 
+namespace detail {
+
+nlohmann::json featureParametersJson(const features::HumanCenteredFeatures::Parameters& p) {
+  const auto& d = p.detection;
+  const auto& h = p.harris3d;
+  return {{"sigma_px", d.sigmaPx},
+          {"delta_m", d.deltaM},
+          {"tau", d.tau},
+          {"omega_tau", d.omegaTau},
+          {"alpha", d.alpha},
+          {"threshold", d.threshold},
+          {"suppression_radius_px", d.suppressionRadiusPx},
+          {"sigma0", p.support.sigma0},
+          {"tau0", p.support.tau0},
+          {"fixed_support_depth_m", p.support.fixedSupportDepthM},
+          {"cuboid_side_sigmas", p.cuboidSideSigmas},
+          {"harris3d",
+           {{"sigma_sq", h.sigmaSq},
+            {"tau_sq", h.tauSq},
+            {"s", h.s},
+            {"k", h.k},
+            {"threshold", h.threshold},
+            {"side_sigmas", p.harris3dSideSigmas},
+            {"frames_taus", p.harris3dFramesTaus}}}};
+}
+
+}  // namespace detail
+
 void ActivityModel::save(const std::filesystem::path& file) const {
   using nlohmann::json;
-  const auto& d = features.detection;
+  json featuresJson = detail::featureParametersJson(features);
+  featuresJson["representation"] = features::representationName(representation);
+  featuresJson["localizer"] = localization::localizerKindName(localizer);
   json svmJson = json::array();
   for (std::size_t a = 0; a < svms.size(); ++a)
     svmJson.push_back({{"activity", activities[a]},
@@ -354,28 +385,7 @@ void ActivityModel::save(const std::filesystem::path& file) const {
   const json doc{{"format", kFormat},
                  {"name", name},
                  {"activities", activities},
-                 {"features",
-                  {{"representation", features::representationName(representation)},
-                   {"localizer", localization::localizerKindName(localizer)},
-                   {"sigma_px", d.sigmaPx},
-                   {"delta_m", d.deltaM},
-                   {"tau", d.tau},
-                   {"omega_tau", d.omegaTau},
-                   {"alpha", d.alpha},
-                   {"threshold", d.threshold},
-                   {"suppression_radius_px", d.suppressionRadiusPx},
-                   {"sigma0", features.support.sigma0},
-                   {"tau0", features.support.tau0},
-                   {"fixed_support_depth_m", features.support.fixedSupportDepthM},
-                   {"cuboid_side_sigmas", features.cuboidSideSigmas},
-                   {"harris3d",
-                    {{"sigma_sq", features.harris3d.sigmaSq},
-                     {"tau_sq", features.harris3d.tauSq},
-                     {"s", features.harris3d.s},
-                     {"k", features.harris3d.k},
-                     {"threshold", features.harris3d.threshold},
-                     {"side_sigmas", features.harris3dSideSigmas},
-                     {"frames_taus", features.harris3dFramesTaus}}}}},
+                 {"features", featuresJson},
                  {"codebook",
                   {{"words", codebook.words.rows()},
                    {"dims", codebook.words.dims()},

@@ -20,6 +20,7 @@
 #include "adhuc/localization/hog_rejector.hpp"
 #include "adhuc/version.hpp"
 #include "localization/fnv1a.hpp"
+#include "recognition/parameters_json.hpp"
 #include "sources/files.hpp"
 
 namespace adhuc::detail {
@@ -114,30 +115,13 @@ json trackerJson(const tracking::Tracker::Parameters& p, std::optional<float> bi
             {"process_noise", p.appearance.processNoise}}}};
 }
 
+// The model file's feature parameters and what only a collection needs:
+// whether features were described, and Harris3D's channel.
 json featuresJson(const features::HumanCenteredFeatures::Parameters& p) {
-  const auto& d = p.detection;
-  const auto& h = p.harris3d;
-  return {{"sigma_px", d.sigmaPx},
-          {"delta_m", d.deltaM},
-          {"tau", d.tau},
-          {"omega_tau", d.omegaTau},
-          {"alpha", d.alpha},
-          {"threshold", d.threshold},
-          {"suppression_radius_px", d.suppressionRadiusPx},
-          {"sigma0", p.support.sigma0},
-          {"tau0", p.support.tau0},
-          {"fixed_support_depth_m", p.support.fixedSupportDepthM},
-          {"describe", p.describe},
-          {"cuboid_side_sigmas", p.cuboidSideSigmas},
-          {"harris3d",
-           {{"sigma_sq", h.sigmaSq},
-            {"tau_sq", h.tauSq},
-            {"s", h.s},
-            {"k", h.k},
-            {"threshold", h.threshold},
-            {"depth", h.depth},
-            {"side_sigmas", p.harris3dSideSigmas},
-            {"frames_taus", p.harris3dFramesTaus}}}};
+  json j = detail::featureParametersJson(p);
+  j["describe"] = p.describe;
+  j["harris3d"]["depth"] = p.harris3d.depth;
+  return j;
 }
 
 // The first key path where two parameter documents differ, with both values.
@@ -325,7 +309,7 @@ json manifest(const CollectionKey& k) {
 }  // namespace
 
 std::string engineFingerprint() {
-  return hex16(digest(std::string(kVersionString) + " " + detail::engineSourceDigest()));
+  return hex16(digest(std::string(kVersionString) + " " + adhuc::detail::engineSourceDigest()));
 }
 
 CollectionKey collectionKey(const PipelineParameters& p, std::int64_t maxFrames) {
@@ -384,6 +368,7 @@ FeatureCache::FeatureCache(fs::path dir, CollectionKey key)
   if (ec) throw Error(dir_.string() + ": cannot make the feature cache folder: " + ec.message());
   const fs::path file = dir_ / "cache.json";
   const json want = manifest(key_);
+  keyDigest_ = hex16(digest(want.dump()));
   createOnce(file, want.dump(1) + "\n");
   const json have = files::parseJsonText(readWhole(file), file.string(), 16);
   const std::string where = file.string() + ": this folder caches ";
@@ -477,7 +462,7 @@ std::optional<CachedSequence> FeatureCache::load(const SequenceOpener& s) const 
   if (identity != s.identity)
     body.fail("header.identity", "made from an input that has changed since (" + identity +
                                      ", now " + s.identity + ")");
-  if (key != hex16(digest(manifest(key_).dump())))
+  if (key != keyDigest_)
     body.fail("header.key", "made for another collection than this folder's cache.json");
   const auto n = body.get<std::uint32_t>("instances");
   const int channels = features::histogramChannels(features::representationNamed(key_.representation));
@@ -493,7 +478,7 @@ void FeatureCache::store(const SequenceOpener& s, const CachedSequence& c) const
   w.array(kFileMagic, 8);
   const json header{{"sequence", cachedName(s)},
                     {"identity", s.identity},
-                    {"key", hex16(digest(manifest(key_).dump()))},
+                    {"key", keyDigest_},
                     {"frames", c.stats.frames},
                     {"pipeline_ms", c.stats.pipelineMs},
                     {"features", c.stats.features}};

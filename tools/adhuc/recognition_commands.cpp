@@ -264,12 +264,18 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
 // eval takes (--sequences N: the first N of each), in the source's order.
 std::vector<SequenceOpener> cachedSequences(const std::string& source, const PipelineOptions& o) {
   if (o.split) return limit(openSequences(source, o.split), o);
-  std::set<std::string> wanted;
-  for (const auto split : {armi::Split::Train, armi::Split::Test})
-    for (const auto& s : limit(openSequences(source, split), o)) wanted.insert(s.name);
+  auto all = openSequences(source);
+  const std::size_t most = o.maxSequences ? o.maxSequences : all.size();
+  std::size_t train = 0, test = 0;  // taken so far of each split's list
   std::vector<SequenceOpener> out;
-  for (auto& s : openSequences(source))
-    if (wanted.erase(s.name)) out.push_back(std::move(s));
+  for (auto& s : all) {
+    // One without a split is in both lists, as openSequences keeps it for either.
+    const bool inTrain = !s.split || *s.split == armi::Split::Train;
+    const bool inTest = !s.split || *s.split == armi::Split::Test;
+    const bool forTrain = inTrain && train++ < most;
+    const bool forTest = inTest && test++ < most;
+    if (forTrain || forTest) out.push_back(std::move(s));
+  }
   return out;
 }
 

@@ -81,6 +81,7 @@ class FeatureCache {
  private:
   std::filesystem::path dir_;
   CollectionKey key_;
+  std::string keyDigest_;  // of cache.json's fields: each sequence file records it
 };
 
 // Sequence `i` belongs to shard `index` of `count` when i % count == index:
