@@ -12,11 +12,24 @@ function(adhuc_project_options target)
   endif()
 endfunction()
 
-# AddressSanitizer + UBSan (tools/test.sh's build-asan/, with clang); the fuzz
-# programs need them too, so ADHUC_FUZZ implies them.
+# AddressSanitizer + UBSan (tools/test.sh's build-asan/, GCC); the fuzz
+# programs (build-fuzz/, clang) need them too, so ADHUC_FUZZ implies them.
+# ADHUC_SANITIZE_FLAGS come after the build type's flags and so win over them:
+# by default -O1 with line tables only (OSS-Fuzz's flags for its ASan builds:
+# GCC's -g1, clang's -gline-tables-only), enough for a report's file:line
+# stack. Cost measured here against RelWithDebInfo's -O2 -g: a unit compiles
+# 2.2 to 2.5 times faster (test_cli.cpp 86.7 s against 40.0 s); the suite's run
+# time in docs/experiments/2026-12-20-ci-time.md.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  set(adhuc_sanitize_default "-O1;-gline-tables-only")
+else()
+  set(adhuc_sanitize_default "-O1;-g1")
+endif()
+set(ADHUC_SANITIZE_FLAGS "${adhuc_sanitize_default}" CACHE STRING
+    "Optimization and debug flags of the sanitizer trees (ADHUC_SANITIZE, ADHUC_FUZZ)")
 if(ADHUC_SANITIZE OR ADHUC_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer -g)
+                      -fno-omit-frame-pointer ${ADHUC_SANITIZE_FLAGS})
   add_link_options(-fsanitize=address,undefined)
 endif()
 
