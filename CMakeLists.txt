@@ -31,7 +31,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc objdetect video
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
-find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation people)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus people)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)

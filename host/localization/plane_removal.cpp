@@ -1,10 +1,14 @@
 // Ground and ceiling removal, METHOD.md sec. 1 step 1, with PCL's RANSAC.
-#include <pcl/ModelCoefficients.h>
+// PCL's sample-consensus model and RANSAC directly, the steps
+// pcl::SACSegmentation::segment takes with optimized coefficients (PCL 1.13),
+// so the library needs pcl_sample_consensus only: pcl_segmentation brings
+// pcl_features, pcl_filters and pcl_ml, about 190,000 symbol relocations and
+// 0.2 s at the start of every process that links the engine (and pcl_ml its
+// own LIBSVM copy; docs/experiments/2026-12-20-ci-time.md).
 #include <pcl/console/print.h>
 #include <pcl/point_types.h>
-#include <pcl/sample_consensus/method_types.h>
-#include <pcl/sample_consensus/model_types.h>
-#include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_perpendicular_plane.h>
 
 #include <cmath>
 
@@ -24,25 +28,26 @@ std::optional<Plane> fitPlane(const OrganizedCloud& cloud, const std::vector<int
     const Vec3& q = cloud.points[std::size_t(i)];
     pts->push_back({q[0], q[1], q[2]});
   }
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setOptimizeCoefficients(true);
-  seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setAxis(Eigen::Vector3f(0, 1, 0));  // the camera's vertical (y is down)
-  seg.setEpsAngle(p.maxTiltDeg * float(M_PI) / 180.0f);
-  seg.setDistanceThreshold(p.inlierDistanceM);
-  seg.setMaxIterations(p.iterations);
-  seg.setInputCloud(pts);
-  pcl::PointIndices inliers;
-  pcl::ModelCoefficients c;
-  seg.segment(inliers, c);
-  if (int(inliers.indices.size()) < p.minInliers || c.values.size() != 4) return std::nullopt;
+  using Model = pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>;
+  const Model::Ptr model(new Model(pts, /*random=*/false));  // fixed seed: repeatable
+  model->setAxis(Eigen::Vector3f(0, 1, 0));                   // the camera's vertical (y is down)
+  model->setEpsAngle(double(p.maxTiltDeg * float(M_PI) / 180.0f));
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, double(p.inlierDistanceM));
+  ransac.setMaxIterations(p.iterations);
+  if (!ransac.computeModel(0)) return std::nullopt;
+  pcl::Indices inliers;
+  ransac.getInliers(inliers);
+  Eigen::VectorXf coarse(model->getModelSize()), c(model->getModelSize());
+  ransac.getModelCoefficients(coarse);
+  model->optimizeModelCoefficients(inliers, coarse, c);  // least squares over the inliers
+  model->selectWithinDistance(c, double(p.inlierDistanceM), inliers);
+  if (int(inliers.size()) < p.minInliers || c.size() != 4) return std::nullopt;
   Plane pl;
   const float n =
-      std::sqrt(c.values[0] * c.values[0] + c.values[1] * c.values[1] + c.values[2] * c.values[2]);
+      std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
   if (!(n > 0)) return std::nullopt;
-  pl.normal = {c.values[0] / n, c.values[1] / n, c.values[2] / n};
-  pl.d = c.values[3] / n;
+  pl.normal = {c[0] / n, c[1] / n, c[2] / n};
+  pl.d = c[3] / n;
   if (pl.normal[1] > 0) {  // make the normal point up (-y)
     pl.normal = {-pl.normal[0], -pl.normal[1], -pl.normal[2]};
     pl.d = -pl.d;

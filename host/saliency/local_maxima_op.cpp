@@ -16,7 +16,8 @@ LocalMaximaProblem LocalMaximaOp::makeProblem(int width, int height, Rect region
   p.radius = radius;
   p.surface = PassThroughWindow::around(1.0 + 5.0 * unit(rng), 0.4);
   p.depth = Image<float>(width, height);
-  for (auto& z : p.depth.pixels()) z = conformance::randomDepth(rng, p.surface);
+  conformance::PixelRandom pixels(seed);  // the per-pixel draws (random_frames.hpp)
+  for (auto& z : p.depth.pixels()) z = conformance::randomDepth(pixels, p.surface);
   const int w = std::max(region.width, 0), h = std::max(region.height, 0);
   p.response = Image<std::int64_t>(w, h);
   // Large values near the int64 range the response can reach (< 2^54).
@@ -24,9 +25,9 @@ LocalMaximaProblem LocalMaximaOp::makeProblem(int width, int height, Rect region
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       if (plateaus) {
-        p.response.at(x, y) = std::int64_t(rng() % 4) << 50;
+        p.response.at(x, y) = std::int64_t(pixels.below(4)) << 50;
       } else {
-        const double v = 2.0 + std::sin(fx * x) * std::cos(fy * y) + 0.01 * unit(rng);
+        const double v = 2.0 + std::sin(fx * x) * std::cos(fy * y) + 0.01 * pixels.unit();
         p.response.at(x, y) = std::int64_t(v * double(std::int64_t(1) << 51));
       }
     }

@@ -5,6 +5,8 @@
 #include <limits>
 #include <random>
 
+#include "conformance/random_frames.hpp"
+
 namespace adhuc::saliency {
 
 SpatialFilterProblem SpatialFilterOp::makeProblem(int width, int height, Rect region, double sigma,
@@ -15,33 +17,16 @@ SpatialFilterProblem SpatialFilterOp::makeProblem(int width, int height, Rect re
   Problem p{"",     Image<std::uint16_t>(width, height),     Image<float>(width, height),
             region, PassThroughWindow::around(centre, 0.25), GaussianTaps::make(sigma)};
   const int sampleKind = int(seed % 3);  // 0: full 16-bit, 1: 8-bit intensity, 2: depth in mm
-  const float inf = std::numeric_limits<float>::infinity();
+  conformance::PixelRandom pixels(seed);  // the per-pixel draws (random_frames.hpp)
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
-      const double u = unit(rng);
-      float z;
-      if (u < 0.60)
-        z = float(p.window.nearM + (p.window.farM - p.window.nearM) * unit(rng));
-      else if (u < 0.75)
-        z = float(0.3 + 8.7 * unit(rng));
-      else if (u < 0.80)
-        z = std::numeric_limits<float>::quiet_NaN();
-      else if (u < 0.85)
-        z = 0.0f;
-      else if (u < 0.87)
-        z = inf;
-      else if (u < 0.88)
-        z = -inf;
-      else if (u < 0.94)
-        z = p.window.nearM;  // passes: H(0) = 1
-      else
-        z = p.window.farM;  // does not pass
+      const float z = conformance::randomDepth(pixels, p.window);
       p.depth.at(x, y) = z;
       std::uint16_t s;
       if (sampleKind == 0)
-        s = std::uint16_t(rng() & 0xffffu);
+        s = std::uint16_t(pixels.next() >> 48);
       else if (sampleKind == 1)
-        s = std::uint16_t(rng() & 0xffu);
+        s = std::uint16_t(pixels.next() >> 56);
       else
         s = std::isfinite(z) && z > 0 ? std::uint16_t(std::min(65535.0, std::round(z * 1000.0)))
                                       : 0;
