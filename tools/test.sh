@@ -47,14 +47,18 @@ else
   ctest --test-dir build --output-on-failure -j"$jobs" -LE long
 fi
 
-step "adhuc conformance, per PoCL work-group method"
+step "adhuc conformance under POCL_WORK_GROUP_METHOD=workitemrepl (loopvec: the pocl_loopvec tests above)"
 # Debian 12's PoCL 3.1 knows loopvec and workitemrepl (not cbs, PoCL 4); a
 # method it does not know falls back to "auto" with a warning, which fails
-# this step so that a method is never claimed without having run. One process
-# per operation, as many at once as there are cores (PoCL compiles each
-# program afresh, POCL_KERNEL_CACHE=0, and full replication compiles slowly).
+# this step so that a method is never claimed without having run. loopvec,
+# with and without vectors, is the ctest suite's (pocl_loopvec.* and
+# pocl_loopvec_width1.*: every operation, seeds 977 and 20260613, the seed
+# `adhuc conformance` uses by default), so it is not run a second time here.
+# One process per operation, as many at once as there are cores (PoCL
+# compiles each program afresh, POCL_KERNEL_CACHE=0, and full replication
+# compiles slowly).
 mapfile -t operations < <(build/bin/adhuc conformance --list)
-for method in loopvec workitemrepl; do
+for method in workitemrepl; do
   echo "-- POCL_WORK_GROUP_METHOD=$method"
   dir="build/conformance-$method"
   rm -rf "$dir"
