@@ -10,6 +10,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -224,6 +225,32 @@ TEST(InterruptedWriter, LeavesNoStagingFolderBehind) {
     EXPECT_FALSE(anyStartsWith(tmp.path, ".scene.partial-"));
     EXPECT_FALSE(fs::exists(out));
   }
+}
+
+TEST(ConcurrentWriters, TwoWritersOfOneFileAtOnceLeaveOneWholeFile) {
+  // Two writers of one file at the same moment (two threads here; two tasks
+  // of a job array on a shared folder alike): each has its own temporary, so
+  // the file is always one writer's whole bytes and no temporary is left.
+  TempDir tmp;
+  const fs::path file = tmp.path / "shared.bin";
+  const std::string a(4u << 20, 'a'), b(4u << 20, 'b');
+  std::atomic<int> failures{0};
+  auto writer = [&](const std::string& bytes) {
+    for (int i = 0; i < 20; ++i) {
+      try {
+        writeFileAtomically(file, bytes);
+      } catch (const std::exception&) {
+        ++failures;
+      }
+    }
+  };
+  std::thread t1(writer, std::cref(a)), t2(writer, std::cref(b));
+  t1.join();
+  t2.join();
+  EXPECT_EQ(failures.load(), 0);
+  const std::string now = readAll(file);
+  EXPECT_TRUE(now == a || now == b) << now.size() << " bytes, neither writer's whole file";
+  EXPECT_EQ(namesIn(tmp.path), std::vector<std::string>{"shared.bin"});
 }
 
 TEST(InterruptedWriter, TheNextWriterRemovesAKilledWritersStagingFolder) {

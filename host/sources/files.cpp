@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -116,9 +117,18 @@ fs::path followLinks(fs::path p) {
   return p;
 }
 
+// NAME.tmp-HOST-PID-N: unique to this writer even when two processes on two
+// machines with one shared folder (a cluster's job array), or two threads of
+// one process, write the same file at once; the file is created with O_EXCL.
 fs::path tmpFor(const OutputTarget& t) {
   if (t.kind != OutputKind::Replace) return {};
-  return t.path.string() + ".tmp-" + std::to_string(::getpid());
+  static std::atomic<unsigned long> written{0};
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+  for (char* c = host; *c; ++c)
+    if (*c == '/') *c = '_';
+  return t.path.string() + ".tmp-" + host + "-" + std::to_string(::getpid()) + "-" +
+         std::to_string(written.fetch_add(1));
 }
 }  // namespace
 
@@ -184,7 +194,7 @@ AtomicFileWriter::AtomicFileWriter(std::filesystem::path path)
     fd_ = openWriteThrough(target_);
     return;
   }
-  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd_ < 0) throw Error(tmp_.string() + ": cannot create: " + std::strerror(errno));
 }
 
