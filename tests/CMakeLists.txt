@@ -115,7 +115,11 @@ endif()
 add_test(NAME slurm_job_array
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/check_job_array.sh $<TARGET_FILE:adhuc_cli>
           ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared/data)
-set_tests_properties(slurm_job_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600)
+# COST: ctest starts the costliest tests first; on a fresh clone (no
+# Testing/Temporary/CTestCostData.txt yet) only this tells it which they are,
+# so a 30-100 s test does not start last and run alone on one core.
+set_tests_properties(slurm_job_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600
+                                                COST 60)
 
 # The installed package works for a project outside this tree. Not in the
 # sanitizer builds, whose library needs the sanitizer runtime to link.
@@ -134,4 +138,5 @@ if(NOT ADHUC_SANITIZE AND NOT ADHUC_TSAN AND NOT ADHUC_FUZZ)
       -DCPACK=${CMAKE_CPACK_COMMAND}
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_check
       -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_deb.cmake)
+  set_tests_properties(install_and_consume_package debian_package PROPERTIES COST 30)
 endif()
