@@ -81,6 +81,6 @@ if(ADHUC_BUILD_TESTS)
   target_compile_definitions(adhuc_ros_tests PRIVATE ADHUC_ROS_PACKAGES="${ADHUC_ROS_PACKAGES}")
   add_dependencies(adhuc_ros_tests adhuc_node adhuc_cli adhuc_ros_packages)
   # COST 100: started first on a fresh clone (the two-node test takes 30-100 s;
-# tests/CMakeLists.txt says why).
-gtest_discover_tests(adhuc_ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ros COST 100)
+  # tests/CMakeLists.txt says why).
+  gtest_discover_tests(adhuc_ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ros COST 100)
 endif()

@@ -58,32 +58,31 @@ step "adhuc conformance under POCL_WORK_GROUP_METHOD=workitemrepl (loopvec: the 
 # compiles each program afresh, POCL_KERNEL_CACHE=0, and full replication
 # compiles slowly).
 mapfile -t operations < <(build/bin/adhuc conformance --list)
-for method in workitemrepl; do
-  echo "-- POCL_WORK_GROUP_METHOD=$method"
-  dir="build/conformance-$method"
-  rm -rf "$dir"
-  mkdir -p "$dir"
-  printf '%s\n' "${operations[@]}" |
-    POCL_WORK_GROUP_METHOD=$method POCL_FULL_REPLICATION_THRESHOLD=256 POCL_KERNEL_CACHE=0 \
-    xargs -P "$jobs" -I{} sh -c \
-      'build/bin/adhuc conformance --device opencl --operation "$1" >"$2/$1.out" 2>&1; echo $? >"$2/$1.rc"' \
-      _ {} "$dir"
-  failed=0
-  for op in "${operations[@]}"; do
-    if [ "$op" = "${operations[0]}" ]; then grep -E "^(reference|device|seed):" "$dir/$op.out" || true; fi
-    grep -E "^(PASS|FAIL|  FAIL)" "$dir/$op.out" || true
-    if [ "$(cat "$dir/$op.rc")" != 0 ]; then
-      echo "conformance of $op under $method failed ($dir/$op.out):" >&2
-      tail -n 20 "$dir/$op.out" >&2
-      failed=1
-    fi
-    if grep -q "Unknown work group generation method" "$dir/$op.out"; then
-      echo "PoCL does not know POCL_WORK_GROUP_METHOD=$method" >&2
-      failed=1
-    fi
-  done
-  ((failed == 0)) || exit 1
+method=workitemrepl
+echo "-- POCL_WORK_GROUP_METHOD=$method"
+dir="build/conformance-$method"
+rm -rf "$dir"
+mkdir -p "$dir"
+printf '%s\n' "${operations[@]}" |
+  POCL_WORK_GROUP_METHOD=$method POCL_FULL_REPLICATION_THRESHOLD=256 POCL_KERNEL_CACHE=0 \
+  xargs -P "$jobs" -I{} sh -c \
+    'build/bin/adhuc conformance --device opencl --operation "$1" >"$2/$1.out" 2>&1; echo $? >"$2/$1.rc"' \
+    _ {} "$dir"
+failed=0
+for op in "${operations[@]}"; do
+  if [ "$op" = "${operations[0]}" ]; then grep -E "^(reference|device|seed):" "$dir/$op.out" || true; fi
+  grep -E "^(PASS|FAIL|  FAIL)" "$dir/$op.out" || true
+  if [ "$(cat "$dir/$op.rc")" != 0 ]; then
+    echo "conformance of $op under $method failed ($dir/$op.out):" >&2
+    tail -n 20 "$dir/$op.out" >&2
+    failed=1
+  fi
+  if grep -q "Unknown work group generation method" "$dir/$op.out"; then
+    echo "PoCL does not know POCL_WORK_GROUP_METHOD=$method" >&2
+    failed=1
+  fi
 done
+((failed == 0)) || exit 1
 
 step "every OpenCL kernel under oclgrind (out-of-bounds accesses, data races, API errors)"
 tools/oclgrind.sh build

@@ -7,7 +7,6 @@
 // exercised.
 #include <cstdint>
 #include <limits>
-#include <random>
 
 #include "adhuc/kernel_abi.h"
 #include "adhuc/saliency/frame_history.hpp"

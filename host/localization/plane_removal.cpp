@@ -30,7 +30,7 @@ std::optional<Plane> fitPlane(const OrganizedCloud& cloud, const std::vector<int
   }
   using Model = pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>;
   const Model::Ptr model(new Model(pts, /*random=*/false));  // fixed seed: repeatable
-  model->setAxis(Eigen::Vector3f(0, 1, 0));                   // the camera's vertical (y is down)
+  model->setAxis(Eigen::Vector3f(0, 1, 0));                  // the camera's vertical (y is down)
   model->setEpsAngle(double(p.maxTiltDeg * float(M_PI) / 180.0f));
   pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, double(p.inlierDistanceM));
   ransac.setMaxIterations(p.iterations);
@@ -41,10 +41,9 @@ std::optional<Plane> fitPlane(const OrganizedCloud& cloud, const std::vector<int
   ransac.getModelCoefficients(coarse);
   model->optimizeModelCoefficients(inliers, coarse, c);  // least squares over the inliers
   model->selectWithinDistance(c, double(p.inlierDistanceM), inliers);
-  if (int(inliers.size()) < p.minInliers || c.size() != 4) return std::nullopt;
+  if (int(inliers.size()) < p.minInliers) return std::nullopt;
   Plane pl;
-  const float n =
-      std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+  const float n = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
   if (!(n > 0)) return std::nullopt;
   pl.normal = {c[0] / n, c[1] / n, c[2] / n};
   pl.d = c[3] / n;
