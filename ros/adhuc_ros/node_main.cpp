@@ -40,6 +40,7 @@ using sensor_msgs::ImageConstPtr;
 struct Parameters {
   std::string depthTopic, colorTopic, cameraInfoTopic;
   int queueSize = 2;
+  int subscriberQueueSize = 10;
   bool exactSync = false;
   double syncSlopS = 0.0167;
   adhuc::node::EngineConfig engine;
@@ -52,6 +53,7 @@ Parameters readParameters(ros::NodeHandle& pnh) {
   pnh.param<std::string>("color_topic", p.colorTopic, "camera/rgb/image_raw");  // none: depth only
   pnh.param<std::string>("camera_info_topic", p.cameraInfoTopic, "camera/depth/camera_info");
   pnh.param("queue_size", p.queueSize, 2);
+  pnh.param("subscriber_queue_size", p.subscriberQueueSize, 10);
   std::string sync;
   pnh.param<std::string>("sync", sync, "approximate");
   if (sync != "approximate" && sync != "exact")
@@ -74,6 +76,9 @@ Parameters readParameters(ros::NodeHandle& pnh) {
   if (p.cameraInfoTopic.empty()) throw std::runtime_error("~camera_info_topic: needs a topic name");
   if (p.queueSize < 1 || p.queueSize > 1000)
     throw std::runtime_error("~queue_size: 1 to 1000 frames, got " + std::to_string(p.queueSize));
+  if (p.subscriberQueueSize < 2 || p.subscriberQueueSize > 1000)
+    throw std::runtime_error("~subscriber_queue_size: 2 to 1000 messages, got " +
+                             std::to_string(p.subscriberQueueSize));
   if (!(slopMs > 0 && slopMs <= 1000))
     throw std::runtime_error("~sync_slop_ms: more than 0 and at most 1000, got " + std::to_string(slopMs));
   p.syncSlopS = slopMs / 1000.0;
@@ -96,9 +101,11 @@ class Node {
     markers_ = pnh.advertise<visualization_msgs::MarkerArray>("markers", 10);
     if (p.engine.annotatedImage) image_ = pnh.advertise<sensor_msgs::Image>("image", 2);
     ROS_INFO("adhuc_node: %s", engine_.describe().c_str());
-    depthSub_.subscribe(nh, p.depthTopic, 10);
-    infoSub_.subscribe(nh, p.cameraInfoTopic, 10);
-    if (!p.colorTopic.empty()) colorSub_.subscribe(nh, p.colorTopic, 10);
+    const auto q = std::uint32_t(p.subscriberQueueSize);
+    depthSub_.subscribe(nh, p.depthTopic, q);
+    infoSub_.subscribe(nh, p.cameraInfoTopic, q);
+    if (!p.colorTopic.empty()) colorSub_.subscribe(nh, p.colorTopic, q);
+    depthSub_.registerCallback(&Node::depthArrived, this);
     if (p.exactSync)
       synchronise<message_filters::sync_policies::ExactTime>(exact_);
     else
@@ -117,7 +124,10 @@ class Node {
     cv_.notify_all();
     worker_.join();
     // (stderr: rosconsole may be gone by now)
-    std::fprintf(stderr, "adhuc_node: %llu frames received, %llu dropped, %llu skipped, %llu published\n",
+    std::fprintf(stderr,
+                 "adhuc_node: %llu depth images, %llu never paired; %llu frames received, %llu dropped, %llu "
+                 "skipped, %llu published\n",
+                 (unsigned long long)depthImages_, (unsigned long long)(depthImages_ - received_),
                  (unsigned long long)received_, (unsigned long long)dropped_, (unsigned long long)skipped_,
                  (unsigned long long)published_);
   }
@@ -139,16 +149,23 @@ class Node {
     using DP = Policy<sensor_msgs::Image, sensor_msgs::CameraInfo>;
     using CP = Policy<sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::CameraInfo>;
     if (p_.colorTopic.empty()) {
-      s.depthOnly.emplace(DP(20), depthSub_, infoSub_);
+      s.depthOnly.emplace(DP(std::uint32_t(p_.subscriberQueueSize)), depthSub_, infoSub_);
       if constexpr (std::is_same_v<DP, message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::CameraInfo>>)
         s.depthOnly->setMaxIntervalDuration(ros::Duration(p_.syncSlopS));
       s.depthOnly->registerCallback(&Node::arriveDepthOnly, this);
     } else {
-      s.withColor.emplace(CP(20), depthSub_, colorSub_, infoSub_);
+      s.withColor.emplace(CP(std::uint32_t(p_.subscriberQueueSize)), depthSub_, colorSub_, infoSub_);
       if constexpr (std::is_same_v<CP, message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::CameraInfo>>)
         s.withColor->setMaxIntervalDuration(ros::Duration(p_.syncSlopS));
       s.withColor->registerCallback(&Node::arrive, this);
     }
+  }
+
+  // Every depth image that reached the node, paired or not (the difference
+  // to received_ is what the synchronizer could not pair, or still holds).
+  void depthArrived(const ImageConstPtr&) {
+    std::lock_guard<std::mutex> lock(m_);
+    ++depthImages_;
   }
 
   void arriveDepthOnly(const ImageConstPtr& d, const CameraInfoConstPtr& i) { arrive(d, nullptr, i); }
@@ -296,7 +313,7 @@ class Node {
   std::condition_variable cv_;
   std::deque<Pending> queue_;
   bool stop_ = false;
-  std::uint64_t received_ = 0, dropped_ = 0, skipped_ = 0, published_ = 0;
+  std::uint64_t depthImages_ = 0, received_ = 0, dropped_ = 0, skipped_ = 0, published_ = 0;
   std::deque<ros::WallTime> arrivals_;  // the worker's frames in the engine
   std::thread worker_;
 };

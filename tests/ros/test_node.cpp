@@ -163,12 +163,19 @@ std::vector<nlohmann::json> runLines(const fs::path& jsonLines) {
 
 // Every frame the node published equals adhuc run's line of that frame:
 // the people in view, in order, with the same ids, boxes, labels and scores.
-void expectSameAsRun(Collected& node, const std::vector<nlohmann::json>& lines, const std::string& ns) {
+// played: the stamps of the depth images the bag sent, in order; the node's
+// frame k must be the bag's frame k (a message lost on the way shifts every
+// later frame, which would show as boxes and scores one frame off).
+void expectSameAsRun(Collected& node, const std::vector<nlohmann::json>& lines, const std::vector<ros::Time>& played,
+                     const std::string& ns) {
   std::lock_guard<std::mutex> lock(node.m);
   std::size_t labelled = 0;
   for (const auto& [frame, msg] : node.frames) {
     SCOPED_TRACE(ns + " frame " + std::to_string(frame));
     ASSERT_LT(std::size_t(frame), lines.size());
+    ASSERT_LT(std::size_t(frame), played.size());
+    ASSERT_EQ(msg.header.stamp, played[std::size_t(frame)])
+        << "the node's frame is not the bag's frame of that number: a message was lost before pairing";
     const nlohmann::json& line = lines[std::size_t(frame)];
     ASSERT_EQ(line["frame"].get<std::int64_t>(), frame);
     std::vector<const adhuc_msgs::Person*> inView;
@@ -218,11 +225,25 @@ TEST_F(RosGraph, TwoNodesOnTwoNamespacesPublishWhatAdhucRunSays) {
       "/cam1/adhuc_node/markers", 10, [&](const visualization_msgs::MarkerArray::ConstPtr&) { ++markers; });
   auto si = nh.subscribe<sensor_msgs::Image>("/cam1/adhuc_node/image", 10,
                                              [&](const sensor_msgs::Image::ConstPtr&) { ++images; });
-  // Queues that hold the whole bag: nothing is dropped, so every frame can
-  // be compared; cam1 pairs by equal stamps, cam2 by the approximate policy.
-  Child node1({kNode, "__ns:=cam1", "_queue_size:=400", "_sync:=exact", "_forget_unseen:=false"},
+  std::mutex playedMutex;
+  std::vector<ros::Time> played1, played2;
+  auto stampsOf = [&](std::vector<ros::Time>& into) {
+    return [&](const sensor_msgs::Image::ConstPtr& m) {
+      std::lock_guard<std::mutex> lock(playedMutex);
+      into.push_back(m->header.stamp);
+    };
+  };
+  auto sd1 = nh.subscribe<sensor_msgs::Image>("/cam1/camera/depth/image_raw", 1000, stampsOf(played1));
+  auto sd2 = nh.subscribe<sensor_msgs::Image>("/cam2/camera/depth/image_raw", 1000, stampsOf(played2));
+  // Queues that hold the whole bag (the engine's and the subscribers'):
+  // nothing is dropped even on a loaded machine (under ASan beside other
+  // tests), so every frame can be compared; cam1 pairs by equal stamps, cam2
+  // by the approximate policy.
+  Child node1({kNode, "__ns:=cam1", "_queue_size:=400", "_subscriber_queue_size:=400", "_sync:=exact",
+               "_forget_unseen:=false"},
               dir_ / "node1.log");
-  Child node2({kNode, "__ns:=cam2", "_queue_size:=400", "_forget_unseen:=false"}, dir_ / "node2.log");
+  Child node2({kNode, "__ns:=cam2", "_queue_size:=400", "_subscriber_queue_size:=400", "_forget_unseen:=false"},
+              dir_ / "node2.log");
   Child play1(play(a, "cam1"), dir_ / "play1.log");
   Child play2(play(b, "cam2"), dir_ / "play2.log");
   EXPECT_EQ(play1.wait(std::chrono::seconds(120)), 0) << play1.output();
@@ -237,8 +258,13 @@ TEST_F(RosGraph, TwoNodesOnTwoNamespacesPublishWhatAdhucRunSays) {
   // last, which waits for a next one that never comes.
   EXPECT_EQ(cam1.size(), linesA.size()) << node1.output();
   EXPECT_GE(cam2.size() + 1, linesB.size()) << node2.output();
-  expectSameAsRun(cam1, linesA, "cam1");
-  expectSameAsRun(cam2, linesB, "cam2");
+  {
+    std::lock_guard<std::mutex> lock(playedMutex);
+    EXPECT_EQ(played1.size(), linesA.size());
+    EXPECT_EQ(played2.size(), linesB.size());
+  }
+  expectSameAsRun(cam1, linesA, played1, "cam1");
+  expectSameAsRun(cam2, linesB, played2, "cam2");
   {
     std::lock_guard<std::mutex> lock(cam1.m);
     const auto& last = cam1.frames.rbegin()->second;
@@ -249,6 +275,7 @@ TEST_F(RosGraph, TwoNodesOnTwoNamespacesPublishWhatAdhucRunSays) {
   EXPECT_GT(markers.load(), 0);
   EXPECT_GT(images.load(), 0);
   EXPECT_EQ(node1.stop(), 0);
+  EXPECT_NE(node1.output().find("depth images, 0 never paired;"), std::string::npos) << node1.output();
   EXPECT_NE(node1.output().find("0 dropped, 0 skipped"), std::string::npos) << node1.output();
 }
 
