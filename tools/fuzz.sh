@@ -12,6 +12,8 @@
 #   tools/fuzz.sh 3600            an hour per target
 #   tools/fuzz.sh 600 pcd utd_mat only those targets
 #   tools/fuzz.sh --seeds         regenerate fuzz/seeds/ with adhuc_fuzz_seeds
+#   tools/fuzz.sh --build         build the fuzz programs only (tools/test.sh,
+#                                 in the background)
 # ADHUC_FUZZ_SEED (default 1) is libFuzzer's -seed, so that CI's short run
 # mutates the same way every time; 0 draws a new one (for long runs).
 # ADHUC_FUZZ_BUILD_DIR=DIR uses the fuzz programs already built in DIR (a
@@ -37,6 +39,7 @@ if grep -q '^ADHUC_HAVE_ROS:INTERNAL=ON' "$build/CMakeCache.txt" 2>/dev/null ||
 else
   echo "fuzz: rosbag left out: $build was built without ROS"
 fi
+[ "${1:-}" = "--build" ] && exit 0
 for t in "${targets_all[@]}"; do
   [ -x "$build/bin/adhuc_fuzz_$t" ] || { echo "fuzz: $build/bin/adhuc_fuzz_$t is not built" >&2; exit 1; }
 done

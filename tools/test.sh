@@ -2,21 +2,31 @@
 # The whole test suite: set up and build, run every test (conformance under
 # each PoCL work-group method included), show the conformance verdict with the
 # device it ran on, every kernel under oclgrind, fuzz every reader (a clang
-# tree), then build again with AddressSanitizer + UBSan and run the suite
-# again there.
+# tree), then run the suite again built with AddressSanitizer + UBSan (the
+# fuzz and sanitizer trees build in the background meanwhile).
 # Tests labelled "long" run only with ADHUC_TEST_LONG=1 (in build/). Each step
 # says how long it took.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="$(nproc)"
 
-# "== NAME" per step; at the end (or on a failure) each step's time.
+# "== NAME" per step; at the end (or on a failure) each step's time and how
+# busy the machine's cores were meanwhile (from /proc/stat; the background
+# builds below count as busy).
 started=$SECONDS
 step_name=""
 step_start=$SECONDS
 times=()
+cpu_ticks() { awk '/^cpu / {print $2 + $3 + $4 + $7 + $8 + $9, $5 + $6; exit}' /proc/stat; }
+read -r busy_at idle_at < <(cpu_ticks)
 step() {
-  [ -z "$step_name" ] || times+=("$(printf '%5ds  %s' $((SECONDS - step_start)) "$step_name")")
+  local busy idle
+  read -r busy idle < <(cpu_ticks)
+  if [ -n "$step_name" ]; then
+    local d=$(((busy - busy_at) + (idle - idle_at)))
+    times+=("$(printf '%5ds %4s%%  %s' $((SECONDS - step_start)) $((d > 0 ? 100 * (busy - busy_at) / d : 0)) "$step_name")")
+  fi
+  busy_at=$busy idle_at=$idle
   step_name=$1
   step_start=$SECONDS
   [ -z "$1" ] || echo "== $1"
@@ -24,9 +34,64 @@ step() {
 summary() {
   local rc=$?
   step ""
-  echo "== time per step (s)"
+  background_stop
+  echo "== time per step (s, cores busy)"
   printf '%s\n' "${times[@]}"
-  printf '%5ds  in all%s\n' $((SECONDS - started)) "$( ((rc == 0)) || echo ", FAILED")"
+  printf '%5ds        in all%s\n' $((SECONDS - started)) "$( ((rc == 0)) || echo ", FAILED")"
+}
+
+# The fuzz and sanitizer trees build in the background, one after the other,
+# at idle priority (SCHED_IDLE: a core the foreground steps leave idle, while
+# a test waits or one long compile holds one core, is theirs; they never take
+# one from a foreground step), from the end of the Release build; the steps
+# that need them wait for them. Each build's output is in its own log, shown
+# when it fails.
+background_pid=""
+background() {
+  mkdir -p build
+  rm -f build/background-*.rc
+  set -m  # its own process group, so that background_stop ends all of it
+  (
+    for name in fuzz asan; do
+      start=$SECONDS
+      rc=0
+      case $name in
+        fuzz) chrt --idle 0 tools/fuzz.sh --build >build/background-fuzz.log 2>&1 || rc=$? ;;
+        asan) ADHUC_BUILD_DIR=build-asan chrt --idle 0 tools/setup.sh -DADHUC_SANITIZE=ON \
+                -DADHUC_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >build/background-asan.log 2>&1 || rc=$? ;;
+      esac
+      echo "$rc $((SECONDS - start)) $SECONDS" >"build/background-$name.rc"
+    done
+  ) &
+  background_pid=$!
+  set +m
+}
+# Waits for one background build; says how long it took and how long this
+# step waited for it; its log's end and a failure if it failed.
+await() {
+  local name=$1 waited=$SECONDS
+  while [ ! -f "build/background-$name.rc" ]; do
+    if ! kill -0 "$background_pid" 2>/dev/null && [ ! -f "build/background-$name.rc" ]; then
+      echo "the background builds ended before the $name build (logs: build/background-*.log)" >&2
+      exit 1
+    fi
+    sleep 2
+  done
+  local rc took
+  read -r rc took _ <"build/background-$name.rc"
+  echo "-- the $name build took ${took} s in the background; waited $((SECONDS - waited)) s for it"
+  times+=("$(printf '%5ds        the %s build, in the background (this step waited %d s for it)' \
+    "$took" "$name" $((SECONDS - waited)))")
+  if [ "$rc" != 0 ]; then
+    tail -n 60 "build/background-$name.log" >&2
+    echo "the $name build failed (exit $rc); its log: build/background-$name.log" >&2
+    exit 1
+  fi
+}
+background_stop() {
+  [ -n "$background_pid" ] || return 0
+  kill -- "-$background_pid" 2>/dev/null || true
+  background_pid=""
 }
 trap summary EXIT
 
@@ -35,6 +100,7 @@ tools/setup.sh
 # PoCL is installed by setup, so a missing OpenCL device is a failure here,
 # not a skip (ADHUC_REQUIRE_OPENCL=0 to allow it).
 export ADHUC_REQUIRE_OPENCL="${ADHUC_REQUIRE_OPENCL:-1}"
+background
 
 # Tests labelled "long" take minutes each (docs/quality.md lists them): left
 # out unless ADHUC_TEST_LONG=1, and said so.
@@ -88,13 +154,13 @@ step "every OpenCL kernel under oclgrind (out-of-bounds accesses, data races, AP
 tools/oclgrind.sh build
 
 step "every reader fuzzed for 30 s (build-fuzz/: clang, libFuzzer, ASan + UBSan; docs/reliability.md)"
-tools/fuzz.sh 30
+await fuzz
+ADHUC_FUZZ_BUILD_DIR=build-fuzz tools/fuzz.sh 30
 
 # The suite's own sanitizer tree is GCC's: clang's ASan + UBSan ran the suite
 # about twice as slowly here (docs/experiments/2026-12-20-ci-time.md).
-step "the AddressSanitizer + UBSan build (build-asan/)"
-ADHUC_BUILD_DIR=build-asan tools/setup.sh -DADHUC_SANITIZE=ON -DADHUC_BUILD_BENCH=OFF \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo
+step "the AddressSanitizer + UBSan build (build-asan/, in the background since the Release build)"
+await asan
 
 step "tests under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)"
 # LeakSanitizer is on (ASan's default here), with suppressions for leaks
