@@ -27,10 +27,19 @@ else()
 endif()
 set(ADHUC_SANITIZE_FLAGS "${adhuc_sanitize_default}" CACHE STRING
     "Optimization and debug flags of the sanitizer trees (ADHUC_SANITIZE, ADHUC_FUZZ)")
+#
+# LINKER:--as-needed: Debian's GCC links with --as-needed unless a -fsanitize
+# option is given (its specs: %{!fsanitize=*:--as-needed}), so a sanitizer
+# tree recorded every library on the link line as needed, PCL's VTK and Qt
+# included: 275 libraries loaded by the test program instead of 218, and 0.9 s
+# instead of 0.55 s to start it under ASan, for each of the suite's ~250
+# test processes (docs/experiments/2026-12-20-ci-time.md, run 7). The
+# sanitizer runtimes themselves are linked --no-as-needed by the compiler
+# whatever this says.
 if(ADHUC_SANITIZE OR ADHUC_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer ${ADHUC_SANITIZE_FLAGS})
-  add_link_options(-fsanitize=address,undefined)
+  add_link_options(-fsanitize=address,undefined LINKER:--as-needed)
 endif()
 
 # The ThreadSanitizer build (tools/tsan.sh): cannot be combined with ASan.
@@ -39,7 +48,7 @@ if(ADHUC_TSAN)
     message(FATAL_ERROR "ADHUC_TSAN and ADHUC_SANITIZE exclude each other")
   endif()
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
-  add_link_options(-fsanitize=thread)
+  add_link_options(-fsanitize=thread LINKER:--as-needed)
 endif()
 
 # The fuzz programs (fuzz/, tools/fuzz.sh; clang): libFuzzer's coverage
