@@ -33,7 +33,7 @@ set(ADHUC_SANITIZE_FLAGS "${adhuc_sanitize_default}" CACHE STRING
 # tree recorded every library on the link line as needed, PCL's VTK and Qt
 # included: 275 libraries loaded by the test program instead of 218, and 0.9 s
 # instead of 0.55 s to start it under ASan, for each of the suite's ~250
-# test processes (docs/experiments/2026-12-20-ci-time.md, run 7). The
+# test processes (docs/experiments/2026-12-20-ci-time.md, "Run 6 and after"). The
 # sanitizer runtimes themselves are linked --no-as-needed by the compiler
 # whatever this says.
 if(ADHUC_SANITIZE OR ADHUC_FUZZ)

@@ -48,23 +48,25 @@ summary() {
 # when it fails.
 background_pid=""
 background() {
-  mkdir -p build
   rm -f build/background-*.rc
   set -m  # its own process group, so that background_stop ends all of it
   (
-    for name in fuzz asan; do
-      start=$SECONDS
-      rc=0
-      case $name in
-        fuzz) chrt --idle 0 tools/fuzz.sh --build >build/background-fuzz.log 2>&1 || rc=$? ;;
-        asan) ADHUC_BUILD_DIR=build-asan chrt --idle 0 tools/setup.sh -DADHUC_SANITIZE=ON \
-                -DADHUC_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >build/background-asan.log 2>&1 || rc=$? ;;
-      esac
-      echo "$rc $((SECONDS - start)) $SECONDS" >"build/background-$name.rc"
-    done
+    build_idle fuzz tools/fuzz.sh --build
+    build_idle asan env ADHUC_BUILD_DIR=build-asan tools/setup.sh -DADHUC_SANITIZE=ON \
+      -DADHUC_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
   ) &
   background_pid=$!
   set +m
+}
+# build_idle NAME COMMAND...: COMMAND at idle priority, its output in
+# build/background-NAME.log, then "EXIT_STATUS SECONDS" in build/background-NAME.rc.
+build_idle() {
+  local name=$1 start=$SECONDS rc=0
+  shift
+  chrt --idle 0 "$@" >"build/background-$name.log" 2>&1 || rc=$?
+  # (written whole, then renamed: await never reads half a line)
+  echo "$rc $((SECONDS - start))" >"build/background-$name.rc.tmp"
+  mv "build/background-$name.rc.tmp" "build/background-$name.rc"
 }
 # Waits for one background build; says how long it took and how long this
 # step waited for it; its log's end and a failure if it failed.
@@ -78,7 +80,7 @@ await() {
     sleep 2
   done
   local rc took
-  read -r rc took _ <"build/background-$name.rc"
+  read -r rc took <"build/background-$name.rc"
   echo "-- the $name build took ${took} s in the background; waited $((SECONDS - waited)) s for it"
   times+=("$(printf '%5ds        the %s build, in the background (this step waited %d s for it)' \
     "$took" "$name" $((SECONDS - waited)))")
