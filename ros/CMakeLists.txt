@@ -75,7 +75,7 @@ if(ADHUC_BUILD_TESTS)
   add_executable(adhuc_ros_tests ${PROJECT_SOURCE_DIR}/tests/ros/test_node.cpp)
   adhuc_ros1_unit(adhuc_ros_tests)
   target_link_libraries(adhuc_ros_tests PRIVATE adhuc_msgs PkgConfig::ROSCPP GTest::gtest GTest::gtest_main
-                                                nlohmann_json::nlohmann_json)
+                                                nlohmann_json::nlohmann_json ${ADHUC_ROSBAG_LIBRARIES})
   target_compile_definitions(adhuc_ros_tests PRIVATE ADHUC_CLI_PATH="$<TARGET_FILE:adhuc_cli>"
                                                      ADHUC_NODE_PATH="$<TARGET_FILE:adhuc_node>")
   target_compile_definitions(adhuc_ros_tests PRIVATE ADHUC_ROS_PACKAGES="${ADHUC_ROS_PACKAGES}")

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <signal.h>
@@ -200,8 +202,21 @@ void expectSameAsRun(Collected& node, const std::vector<nlohmann::json>& lines, 
   EXPECT_GT(labelled, 50u) << ns << ": too few labelled people for the comparison to mean much";
 }
 
+// The stamps of a bag's depth images in recorded order: what `rosbag play`
+// sends, read from the file itself (a subscriber of the test's own could
+// miss some on a loaded machine and blame the node).
+std::vector<ros::Time> depthStamps(const fs::path& bag) {
+  rosbag::Bag file(bag.string(), rosbag::bagmode::Read);
+  std::vector<ros::Time> out;
+  for (const rosbag::MessageInstance& m : rosbag::View(file, rosbag::TopicQuery("/camera/depth/image_raw")))
+    out.push_back(m.instantiate<sensor_msgs::Image>()->header.stamp);
+  return out;
+}
+
+// --queue: the player's outgoing queue per subscriber holds the whole bag
+// (the default, 100, drops the oldest when a subscriber reads slowly).
 std::vector<std::string> play(const fs::path& bag, const std::string& ns) {
-  std::vector<std::string> argv{"rosbag", "play", "-q", "--wait-for-subscribers", bag.string()};
+  std::vector<std::string> argv{"rosbag", "play", "-q", "--queue=1000", "--wait-for-subscribers", bag.string()};
   for (const char* t : {"/camera/depth/image_raw", "/camera/rgb/image_raw", "/camera/depth/camera_info"})
     argv.push_back(std::string(t) + ":=/" + ns + t);
   return argv;
@@ -225,17 +240,11 @@ TEST_F(RosGraph, TwoNodesOnTwoNamespacesPublishWhatAdhucRunSays) {
       "/cam1/adhuc_node/markers", 10, [&](const visualization_msgs::MarkerArray::ConstPtr&) { ++markers; });
   auto si = nh.subscribe<sensor_msgs::Image>("/cam1/adhuc_node/image", 10,
                                              [&](const sensor_msgs::Image::ConstPtr&) { ++images; });
-  std::mutex playedMutex;
-  std::vector<ros::Time> played1, played2;
-  auto stampsOf = [&](std::vector<ros::Time>& into) {
-    return [&](const sensor_msgs::Image::ConstPtr& m) {
-      std::lock_guard<std::mutex> lock(playedMutex);
-      into.push_back(m->header.stamp);
-    };
-  };
-  auto sd1 = nh.subscribe<sensor_msgs::Image>("/cam1/camera/depth/image_raw", 1000, stampsOf(played1));
-  auto sd2 = nh.subscribe<sensor_msgs::Image>("/cam2/camera/depth/image_raw", 1000, stampsOf(played2));
-  // Queues that hold the whole bag (the engine's and the subscribers'):
+  const std::vector<ros::Time> played1 = depthStamps(a), played2 = depthStamps(b);
+  ASSERT_EQ(played1.size(), linesA.size());
+  ASSERT_EQ(played2.size(), linesB.size());
+  // Queues that hold the whole bag (the player's, the engine's and the
+  // subscribers'):
   // nothing is dropped even on a loaded machine (under ASan beside other
   // tests), so every frame can be compared; cam1 pairs by equal stamps, cam2
   // by the approximate policy.
@@ -258,11 +267,6 @@ TEST_F(RosGraph, TwoNodesOnTwoNamespacesPublishWhatAdhucRunSays) {
   // last, which waits for a next one that never comes.
   EXPECT_EQ(cam1.size(), linesA.size()) << node1.output();
   EXPECT_GE(cam2.size() + 1, linesB.size()) << node2.output();
-  {
-    std::lock_guard<std::mutex> lock(playedMutex);
-    EXPECT_EQ(played1.size(), linesA.size());
-    EXPECT_EQ(played2.size(), linesB.size());
-  }
   expectSameAsRun(cam1, linesA, played1, "cam1");
   expectSameAsRun(cam2, linesB, played2, "cam2");
   {
