@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <filesystem>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 
 #include "adhuc/adhuc.hpp"
@@ -189,6 +192,44 @@ TEST(BagSourceErrors, DepthOfAnotherSizeThanCameraInfoIsNamed) {
   EXPECT_NE(e.find("/cam/depth/image_raw message 1: depth is 32x24, /cam/depth/camera_info says 64x48"),
             std::string::npos)
       << e;
+}
+
+// 32FC1 depth: NaN, infinities, zero and negative values are "no reading"
+// (0); every other value, the smallest subnormal included, is kept bit for bit.
+TEST(BagSourceDepth, MetresThatAreNoReadingBecomeZeroAndTheRestIsKept) {
+  TempDir dir;
+  const fs::path file = dir.path / "metres.bag";
+  const float inf = std::numeric_limits<float>::infinity();
+  const std::vector<float> special{std::numeric_limits<float>::quiet_NaN(),
+                                   -std::numeric_limits<float>::quiet_NaN(),
+                                   inf,
+                                   -inf,
+                                   0.0f,
+                                   -0.0f,
+                                   -1.5f,
+                                   std::numeric_limits<float>::denorm_min(),
+                                   std::numeric_limits<float>::max(),
+                                   2.75f};
+  std::vector<float> depth(64 * 48);
+  for (std::size_t i = 0; i < depth.size(); ++i)
+    depth[i] = i < 100 ? special[i % special.size()] : 0.5f + 0.001f * float(i);
+  {
+    Crafted c(file);
+    c.camInfo(kStart);
+    auto m = image(64, 48, "32FC1", kStart);
+    std::memcpy(m.data.data(), depth.data(), m.data.size());
+    c.w.write("/cam/depth/image_raw", rosio::Stamp::fromNs(kStart), m);
+    c.w.close();
+  }
+  const auto frames = readAll("bag:" + file.string() + ":color=none");
+  ASSERT_EQ(frames.size(), 1u);
+  const float* got = frames[0].depthM.data();
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    const float v = depth[i];
+    const float want = std::isfinite(v) && v > 0 ? v : 0.0f;
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(got[i]), std::bit_cast<std::uint32_t>(want))
+        << "pixel " << i << ": " << v;
+  }
 }
 
 TEST(BagSourceErrors, ATruncatedBagIsNamedAndNoCameraInfoIsNamed) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <limits>
 #include <map>
 #include <optional>
 #include <opencv2/imgcodecs.hpp>
@@ -123,8 +124,12 @@ Image<float> depthFromImage(const ImageMsg& m, const std::string& where) {
       } else {
         std::memcpy(out, m.data.data() + std::size_t(y) * m.step, std::size_t(m.width) * 4);
       }
-      for (int x = 0; x < int(m.width); ++x)  // NaN, inf, <= 0: no reading
-        if (!(std::isfinite(out[x]) && out[x] > 0)) out[x] = 0.0f;
+      // NaN, inf, <= 0: no reading. (v > 0 && v < inf) is false for NaN;
+      // written as a select, without a branch, so that it vectorizes.
+      for (int x = 0; x < int(m.width); ++x) {
+        const float v = out[x];
+        out[x] = (v > 0.0f && v < std::numeric_limits<float>::infinity()) ? v : 0.0f;
+      }
     } else {  // 16UC1, mono16: millimetres
       for (int x = 0; x < int(m.width); ++x)
         out[x] = float(double(pixel<std::uint16_t>(m, x, y)) * 0.001);
