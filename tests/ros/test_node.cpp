@@ -244,10 +244,9 @@ TEST_F(RosGraph, TwoNodesOnTwoNamespacesPublishWhatAdhucRunSays) {
   ASSERT_EQ(played1.size(), linesA.size());
   ASSERT_EQ(played2.size(), linesB.size());
   // Queues that hold the whole bag (the player's, the engine's and the
-  // subscribers'):
-  // nothing is dropped even on a loaded machine (under ASan beside other
-  // tests), so every frame can be compared; cam1 pairs by equal stamps, cam2
-  // by the approximate policy.
+  // subscribers'): nothing is dropped even on a loaded machine (under ASan
+  // beside other tests), so every frame can be compared; cam1 pairs by equal
+  // stamps, cam2 by the approximate policy.
   Child node1({kNode, "__ns:=cam1", "_queue_size:=400", "_subscriber_queue_size:=400", "_sync:=exact",
                "_forget_unseen:=false"},
               dir_ / "node1.log");
