@@ -17,6 +17,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <visualization_msgs/MarkerArray.h>
+#include <xmlrpcpp/XmlRpc.h>
 
 #include <chrono>
 #include <filesystem>
@@ -62,8 +63,12 @@ class Child {
     return -1;
   }
   bool running() {
-    return pid_ > 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0;
+    if (pid_ <= 0) return false;
+    if (::waitpid(pid_, nullptr, WNOHANG) != pid_) return true;
+    pid_ = -1;  // exited and reaped: nothing left to stop
+    return false;
   }
+  pid_t pid() const { return pid_; }
   int stop() {
     if (pid_ <= 0) return -1;
     ::kill(pid_, SIGINT);
@@ -85,6 +90,20 @@ class Child {
 };
 
 int run(const std::string& command) { return std::system(command.c_str()); }
+
+// The process id of the ROS master answering on a loopback port (its
+// getPid), or -1 while none answers.
+int masterPid(int port) {
+  XmlRpc::XmlRpcClient client("127.0.0.1", port, "/");
+  XmlRpc::XmlRpcValue args, result;
+  args[0] = std::string("/adhuc_node_test");
+  const bool ok = client.execute("getPid", args, result);
+  client.close();
+  if (!ok || result.getType() != XmlRpc::XmlRpcValue::TypeArray || result.size() < 3 ||
+      result[2].getType() != XmlRpc::XmlRpcValue::TypeInt)
+    return -1;
+  return int(result[2]);
+}
 
 int freePort() {
   const int s = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -108,13 +127,33 @@ class RosGraph : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = fs::temp_directory_path() / ("adhuc_ros_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
-    const int port = freePort();
-    const std::string uri = "http://127.0.0.1:" + std::to_string(port);
-    ::setenv("ROS_MASTER_URI", uri.c_str(), 1);
     ::setenv("ROS_IP", "127.0.0.1", 1);
     ::setenv("ROS_HOME", (dir_ / "ros_home").c_str(), 1);
     ::setenv("ROS_LOG_DIR", (dir_ / "ros_log").c_str(), 1);
-    master_ = new Child({"rosmaster", "--core", "-p", std::to_string(port)}, dir_ / "master.log");
+    // Two suites started at once (ctest -j) can be handed the same free
+    // port: the second master then fails to bind while its suite talks to
+    // the first one's, and the two test nodes of one name shut each other
+    // down. So the master must answer with this suite's own child's pid; if
+    // not, another port.
+    int port = 0;
+    for (int attempt = 0; attempt < 5 && !master_; ++attempt) {
+      port = freePort();
+      auto* m = new Child({"rosmaster", "--core", "-p", std::to_string(port)}, dir_ / "master.log");
+      const pid_t own = m->pid();
+      int answered = -1;
+      for (int i = 0; i < 400 && answered < 0 && m->running(); ++i) {
+        answered = masterPid(port);
+        if (answered < 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      if (answered == own) {
+        master_ = m;
+      } else {
+        delete m;
+      }
+    }
+    ASSERT_NE(master_, nullptr) << "no rosmaster of this suite's own came up on a free port";
+    const std::string uri = "http://127.0.0.1:" + std::to_string(port);
+    ::setenv("ROS_MASTER_URI", uri.c_str(), 1);
     int argc = 1;
     char name[] = "adhuc_node_test";
     char* argv[] = {name, nullptr};
