@@ -195,6 +195,38 @@ TEST(Simulator, TheLargeBenchmarkHoldsTheBenchmarkAndEnoughTestInstances) {
   EXPECT_EQ(opened.front().name, "sim:paper:" + std::to_string(large[1]));
 }
 
+// depth-only:SPEC reads any source without its color: the same depth, truth
+// and labels, no color, and a name and identity of its own (a feature cache
+// made from the colored source is not taken for it).
+TEST(Simulator, DepthOnlySourcesDropTheColorAndNothingElse) {
+  const auto plain = openSequences("sim:paper:3");
+  const auto depth = openSequences("depth-only:sim:paper:3");
+  ASSERT_EQ(plain.size(), 1u);
+  ASSERT_EQ(depth.size(), 1u);
+  EXPECT_EQ(depth[0].name, "depth-only:sim:paper:3");
+  EXPECT_NE(depth[0].identity, plain[0].identity);
+  auto a = plain[0].open();
+  auto b = depth[0].open();
+  EXPECT_EQ(b->name(), "depth-only:" + a->name());
+  for (int n = 0; n < 3; ++n) {
+    const auto fa = a->next(), fb = b->next();
+    ASSERT_TRUE(fa && fb);
+    EXPECT_TRUE(fa->hasColor());
+    EXPECT_FALSE(fb->hasColor());
+    EXPECT_EQ(fb->index, fa->index);
+    ASSERT_EQ(fb->depthM.pixels().size(), fa->depthM.pixels().size());
+    EXPECT_EQ(std::memcmp(fb->depthM.data(), fa->depthM.data(), fa->depthM.pixels().size_bytes()),
+              0);
+    ASSERT_TRUE(fb->truth.has_value());
+    EXPECT_EQ(fb->truth->size(), fa->truth->size());
+  }
+  EXPECT_NE(b->activityLabels(), nullptr);
+  EXPECT_NE(b->pixelObjectLabels(), nullptr);
+  EXPECT_EQ(openSequences("depth-only:sim:benchmark", armi::Split::Test).size(),
+            openSequences("sim:benchmark", armi::Split::Test).size());
+  EXPECT_THROW(openSequences("depth-only:sim:nosuchpreset"), InvalidArgument);
+}
+
 TEST(Simulator, WrittenSceneIsAnArmiDataset) {
   const fs::path dir = fs::temp_directory_path() / ("adhuc_sim_" + std::to_string(::getpid()));
   fs::remove_all(dir);

@@ -107,6 +107,29 @@ std::string simIdentity(const std::string& preset, std::uint64_t seed) {
   return "simulator preset " + preset + " seed " + std::to_string(seed);
 }
 
+// Any source read without its color (depth-only:SPEC): what a depth camera
+// would give; the labels and pixel labels of the source pass through.
+class DepthOnlySource final : public FrameSource {
+ public:
+  explicit DepthOnlySource(std::unique_ptr<FrameSource> inner) : inner_(std::move(inner)) {}
+  std::string name() const override { return "depth-only:" + inner_->name(); }
+  const CameraIntrinsics& camera() const override { return inner_->camera(); }
+  const armi::SequenceLabels* activityLabels() const override { return inner_->activityLabels(); }
+  const Image<std::int8_t>* pixelObjectLabels() const override {
+    return inner_->pixelObjectLabels();
+  }
+
+ protected:
+  std::optional<RgbdFrame> read() override {
+    std::optional<RgbdFrame> f = inner_->next();
+    if (f) f->color = Image<Rgb8>();
+    return f;
+  }
+
+ private:
+  std::unique_ptr<FrameSource> inner_;
+};
+
 bool keep(std::optional<armi::Split> split, std::optional<armi::Split> only) {
   return !only || !split || *split == *only;
 }
@@ -116,6 +139,17 @@ bool keep(std::optional<armi::Split> split, std::optional<armi::Split> only) {
 std::vector<SequenceOpener> openSequences(const std::string& spec,
                                           std::optional<armi::Split> only) {
   std::vector<SequenceOpener> out;
+  if (spec.starts_with("depth-only:")) {
+    out = openSequences(spec.substr(11), only);
+    for (auto& s : out) {
+      s.name = "depth-only:" + s.name;
+      if (!s.identity.empty()) s.identity = "depth only, " + s.identity;
+      s.open = [inner = std::move(s.open)]() {
+        return std::unique_ptr<FrameSource>(new DepthOnlySource(inner()));
+      };
+    }
+    return out;
+  }
   if (spec.starts_with("sim:")) {
     const std::string rest = spec.substr(4);
     if (rest == "benchmark" || rest == "benchmark-large") {

@@ -10,6 +10,7 @@
 //   FILE.oni, or openni2[:URI] an OpenNI2 recording or device
 //   bag:FILE.bag[:depth=T][:color=T|none][:camera_info=T][:sync_ms=MS]
 //                             a ROS 1 bag (include/adhuc/sources/rosbag.hpp)
+//   depth-only:SPEC           any of these without its color
 #include <functional>
 #include <memory>
 #include <optional>
