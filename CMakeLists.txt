@@ -56,6 +56,10 @@ adhuc_embed_text(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_window_model.cpp
   INPUT ${CMAKE_CURRENT_SOURCE_DIR}/models/baseline_windows_sim.json
   FUNCTION embeddedSimWindowModel)
+adhuc_embed_text(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_depth_model.cpp
+  INPUT ${CMAKE_CURRENT_SOURCE_DIR}/models/hog_rejector_depth_sim.json
+  FUNCTION embeddedSimDepthRejectorModel)
 
 # The engine's fingerprint (recognition/feature_cache.hpp): a digest of every
 # file that decides what the library computes, remade when any of them changes.
@@ -138,6 +142,7 @@ add_library(adhuc SHARED
   host/evaluation/paired_comparison.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_window_model.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_depth_model.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint.cpp)
 add_library(adhuc::adhuc ALIAS adhuc)
 # What the fuzz programs reach (fuzz/targets.cpp): the file readers and the
@@ -158,6 +163,7 @@ adhuc_precompile(adhuc <opencv2/core.hpp>)
 set_source_files_properties(
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_models.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_window_model.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_depth_model.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint.cpp
   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

@@ -315,6 +315,20 @@ TEST(Cli, TrainRejectorWritesAModelTheLocalizerTakes) {
     EXPECT_EQ(p.status, 64) << p.output;
     EXPECT_NE(p.output.find("five_people.pcd does not"), std::string::npos) << p.output;
   }
+  // --depth: the depth-only frames' rejector, trained without color, taken
+  // by --depth-rejector; a color model is refused there by name.
+  const auto depthModel = (dir / "depth.json").string();
+  const Result d = run("train-rejector depth-only:sim:paper:5 --split all --frames 60 --every 5 "
+                       "--depth --name my-depth -o " +
+                       depthModel);
+  ASSERT_EQ(d.status, 0) << d.output;
+  EXPECT_NE(d.output.find("depth-only frames' rejector"), std::string::npos) << d.output;
+  const Result td = run("track depth-only:sim:paper:5 --frames 3 --depth-rejector " + depthModel);
+  EXPECT_EQ(td.status, 0) << td.output;
+  EXPECT_NE(td.output.find("depth-only rejector: my-depth"), std::string::npos) << td.output;
+  const Result wrong = run("track depth-only:sim:paper:5 --frames 3 --depth-rejector " + model);
+  EXPECT_EQ(wrong.status, 64) << wrong.output;
+  EXPECT_NE(wrong.output.find("reads color"), std::string::npos) << wrong.output;
   std::filesystem::remove_all(dir);
 }
 

@@ -99,6 +99,43 @@ TEST(HogModel, TheFingerprintFollowsTheWeightsNotTheName) {
   EXPECT_EQ(simWindowModel()->fingerprint(), "f9c9cce94b839aa5");
 }
 
+// The depth-only frames' model: its window shows depth and hangs from the
+// candidate's top; files keep both, the fingerprint tells it from the same
+// weights over color, and a bad value names its field.
+TEST(HogModel, TheDepthModelSaysWhatItsWindowShows) {
+  TempDir tmp;
+  const HogModel m = HogModel::fromSpec("sim-depth");
+  EXPECT_EQ(m.window.input, WindowInput::Depth);
+  EXPECT_EQ(m.window.anchor, WindowAnchor::Top);
+  EXPECT_EQ(m.weights.size(), m.featureCount());
+  EXPECT_EQ(m.fingerprint(), HogModel::simDepthDefault()->fingerprint());
+  m.save(tmp.path / "d.json");
+  const HogModel back = HogModel::load(tmp.path / "d.json");
+  EXPECT_EQ(back.window.input, WindowInput::Depth);
+  EXPECT_EQ(back.window.anchor, WindowAnchor::Top);
+  EXPECT_EQ(back.fingerprint(), m.fingerprint());
+  HogModel color = m;
+  color.window.input = WindowInput::Color;
+  EXPECT_NE(color.fingerprint(), m.fingerprint());
+  HogModel ground = m;
+  ground.window.anchor = WindowAnchor::Ground;
+  EXPECT_NE(ground.fingerprint(), m.fingerprint());
+  nlohmann::json j = nlohmann::json::parse(m.toJson());
+  j["window"]["anchor"] = "side";
+  writeFileAtomically(tmp.path / "bad.json", j.dump());
+  EXPECT_NE(errorOf([&] { HogModel::load(tmp.path / "bad.json"); }).find("window.anchor: expected"),
+            std::string::npos);
+  j = nlohmann::json::parse(m.toJson());
+  j["window"]["input"] = "infrared";
+  writeFileAtomically(tmp.path / "bad.json", j.dump());
+  EXPECT_NE(errorOf([&] { HogModel::load(tmp.path / "bad.json"); }).find("window.input: expected"),
+            std::string::npos);
+  // A color model cannot be the depth-only frames' rejector.
+  Localizer::Parameters p;
+  p.depthHog = HogModel::simDefault();
+  EXPECT_THROW(Localizer{p}, InvalidArgument);
+}
+
 TEST(HogModel, ReadsPclsTrainedSvm) {
   ADHUC_REQUIRE_SHARED_DATA("pcl/trainedLinearSVMForPeopleDetectionWithHOG.yaml");
   const HogModel m =
@@ -189,13 +226,68 @@ TEST(ProjectCandidate, PlacesTheCandidateByItsRealSize) {
   EXPECT_TRUE(projectCandidate(f, cloud, c, std::nullopt, w).empty());
 }
 
-TEST(Localizer, DepthOnlyFramesSkipTheHogStageAndSayWhy) {
+// The depth window (depthWindow(): 64x96 over 1.2 m) hangs from the
+// candidate's top, ground or not, and shows its depth as grey: a box 0.6 m
+// tall standing 3 m ahead fills rows 9.6 to 57.6 (a tenth of 1.2 m above
+// its top), 0.4 of 0.8 m across, grey 160 at the centroid's depth, black
+// around it; and needs no color.
+TEST(ProjectCandidate, TheDepthWindowHangsFromTheTopAndShowsDepth) {
+  RgbdFrame f;
+  f.depthM = Image<float>(640, 480, 0.0f);
+  const float camHeight = 1.0f, z = 3.0f, objTop = 0.6f;
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x) {
+      const double X = (x - f.camera.cx) * z / f.camera.fx, Y = (y - f.camera.cy) * z / f.camera.fy;
+      if (std::abs(X) < 0.2 && Y < camHeight && Y > camHeight - objTop) f.depthM.at(x, y) = z;
+    }
+  const OrganizedCloud cloud = OrganizedCloud::fromFrame(f, 2);
+  Candidate c;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    if (cloud.points[i][2] > 0) c.points.push_back(int(i));
+  c.centroid = {0.0f, camHeight - objTop / 2, z};
+  int u0 = 1 << 20, v0 = 1 << 20, u1 = 0, v1 = 0;
+  for (int i : c.points)
+    u0 = std::min(u0, i % cloud.width), u1 = std::max(u1, i % cloud.width),
+    v0 = std::min(v0, i / cloud.width), v1 = std::max(v1, i / cloud.width);
+  c.box = {u0 * 2, v0 * 2, (u1 - u0 + 1) * 2, (v1 - v0 + 1) * 2};
+  Plane ground;
+  ground.normal = {0, -1, 0};
+  ground.d = camHeight;
+  const PersonWindow w = depthWindow();
+  for (const std::optional<Plane>& g : {std::optional<Plane>(ground), std::optional<Plane>()}) {
+    const Image<Rgb8> win = projectCandidate(f, cloud, c, g, w);
+    ASSERT_EQ(win.width(), 64);
+    ASSERT_EQ(win.height(), 96);
+    int top = 96, bottom = -1, left = 64, right = -1;
+    for (int y = 0; y < 96; ++y)
+      for (int x = 0; x < 64; ++x) {
+        const Rgb8 p = win.at(x, y);
+        EXPECT_TRUE(p.r == p.g && p.g == p.b);  // grey
+        if (p.r > 100)
+          top = std::min(top, y), bottom = std::max(bottom, y), left = std::min(left, x),
+          right = std::max(right, x);
+      }
+    EXPECT_NEAR(top, 9.6, 1.5) << g.has_value();
+    EXPECT_NEAR(bottom + 1, 57.6, 1.5) << g.has_value();
+    EXPECT_NEAR(right - left + 1, 64 * 0.4 / 0.8, 2);
+    EXPECT_NEAR((left + right) / 2.0, 31.5, 1.5);
+    EXPECT_EQ(win.at(32, 30).r, 160);  // the centroid's depth
+    EXPECT_EQ(win.at(32, 80).r, 0);    // below the box: nothing
+  }
+}
+
+TEST(Localizer, DepthOnlyFramesRunTheDepthRejectorAndSayWhenNot) {
   RgbdFrame f;
   f.depthM = Image<float>(640, 480, 2.0f);
   Localizer loc;
-  EXPECT_EQ(loc.localize(f).hogSkipped, "depth only");
+  ASSERT_NE(loc.depthHogModel(), nullptr);
+  EXPECT_EQ(loc.localize(f).hogSkipped, "");
   Localizer::Parameters p;
+  p.useDepthHog = false;
+  EXPECT_EQ(Localizer(p).localize(f).hogSkipped, "depth only");
   p.useHog = false;
+  p.useDepthHog = true;
+  f.color = Image<Rgb8>(640, 480, Rgb8{9, 9, 9});
   EXPECT_EQ(Localizer(p).localize(f).hogSkipped, "disabled");
 }
 
@@ -218,20 +310,70 @@ TEST(LocalizerGolden, FivePeopleInPclsFivePeopleFrame) {
               r.people[i - 1].box.x + r.people[i - 1].box.width);
 }
 
-// Golden: PCL's grabber frames show a room with no people.
+// Golden: the same frame read without its color (a depth camera): the depth
+// rejector keeps the five people and refuses what the geometric stages let
+// through (a shelf edge, an object on the floor).
+TEST(LocalizerGolden, FivePeopleInPclsFivePeopleFrameWithoutItsColor) {
+  ADHUC_REQUIRE_SHARED_DATA("pcl/five_people.pcd");
+  RgbdFrame f = pcd::readOrganizedPcd(sharedData("pcl/five_people.pcd")).frame;
+  f.color = {};
+  Localizer loc;
+  const auto r = loc.localize(f);
+  EXPECT_EQ(r.hogSkipped, "");
+  ASSERT_EQ(r.people.size(), 5u);
+  for (const auto& c : r.people) EXPECT_GT(c.topHeightM, 1.5f);
+  Localizer::Parameters p;
+  p.useDepthHog = false;  // what the depth rejector is for
+  EXPECT_GT(Localizer(p).localize(f).people.size(), 5u);
+}
+
+// Golden: PCL's grabber frames show a room with no people, with or without
+// their color.
 TEST(LocalizerGolden, NobodyInPclsGrabberFrames) {
   for (const char* kind : {"tiff", "pclzf"}) {
     const std::string rel = std::string("pcl/grabber_sequences/") + kind;
     if (!std::filesystem::exists(sharedData(rel))) GTEST_SKIP() << sharedData(rel) << " is absent";
-    pcd::GrabberSequenceSource src(sharedData(rel));
-    Localizer loc;
-    int frames = 0;
-    while (auto f = src.next()) {
-      ++frames;
-      EXPECT_TRUE(loc.localize(*f).people.empty()) << kind << " frame " << f->index;
+    for (const bool withColor : {true, false}) {
+      pcd::GrabberSequenceSource src(sharedData(rel));
+      Localizer loc;
+      int frames = 0;
+      while (auto f = src.next()) {
+        ++frames;
+        if (!withColor) f->color = {};
+        EXPECT_TRUE(loc.localize(*f).people.empty())
+            << kind << " frame " << f->index << (withColor ? "" : " without color");
+      }
+      EXPECT_EQ(frames, 3);
     }
-    EXPECT_EQ(frames, 3);
   }
+}
+
+// PCL's person.pcd, depth only, no floor in view: a person's head and
+// shoulders 0.75 m away, cut by the frame's bottom edge, before a wall, a
+// door and clutter. The person is found and the clutter refused (by the
+// no-floor height rule and the depth rejector); the door, a person-sized
+// upright rectangle 2.6 m away, still passes (issue 31's target of exactly
+// one is not met: docs/localization.md).
+TEST(LocalizerGolden, ThePersonInPclsPersonFrameIsFoundAndTheClutterRefused) {
+  ADHUC_REQUIRE_SHARED_DATA("pcl/person.pcd");
+  const RgbdFrame f = pcd::readOrganizedPcd(sharedData("pcl/person.pcd")).frame;
+  ASSERT_FALSE(f.hasColor());
+  Localizer loc;
+  const auto r = loc.localize(f);
+  EXPECT_FALSE(r.ground.has_value());
+  ASSERT_LE(r.people.size(), 2u);
+  int person = 0;
+  for (const auto& c : r.people) {
+    const bool near = std::abs(c.centroid[2] - 0.75f) < 0.1f;
+    person += near;
+    if (!near) {
+      EXPECT_GT(c.topHeightM, 1.4f) << "only the door may pass beside the person";
+    }
+  }
+  EXPECT_EQ(person, 1);
+  Localizer::Parameters p;
+  p.useDepthHog = false;
+  EXPECT_GT(Localizer(p).localize(f).people.size(), r.people.size());
 }
 
 // The cascade with the shipped model on simulated clutter: over a stretch
@@ -295,6 +437,40 @@ TEST(RejectorTraining, CollectsLabelledWindowsAndTrains) {
   OneFrameSource nt(f, "no-truth");
   const std::string e = errorOf([&] { collectRejectorSamples(nt, o, samples); });
   EXPECT_NE(e.find("no-truth: frame 0: truth"), std::string::npos) << e;
+}
+
+// The depth-only frames' rejector trains from depth alone: each positive
+// gives one more positive (cut below a row) and two negatives (its filled
+// bounding rectangle, whole and cut); a recording of a room without people
+// gives negatives only and needs no ground truth.
+TEST(RejectorTraining, TrainsADepthModelWithoutColor) {
+  auto cfg = sim::SimConfig::preset("paper");
+  cfg.rounds = 1;
+  cfg.roundSeconds = 2.0;
+  sim::SceneSimulator s(cfg, 11);
+  RejectorTraining o;
+  o.every = 6;
+  o.window = depthWindow();
+  RejectorSamples samples;
+  collectRejectorSamples(s, o, samples);
+  EXPECT_GT(samples.positives, 20);
+  EXPECT_EQ(samples.positives % 2, 0);  // each with its cut copy
+  EXPECT_EQ(samples.augmented, samples.positives / 2 * 3);
+  EXPECT_GT(samples.negatives, samples.augmented / 3 * 2);
+  const TrainedRejector t = trainRejector(samples, o, "depth test");
+  EXPECT_EQ(t.model.window.input, WindowInput::Depth);
+  EXPECT_EQ(t.model.window.anchor, WindowAnchor::Top);
+  EXPECT_GE(t.trainRecall, 0.98);
+
+  RgbdFrame f = constructed::floorScene(1.2f, 10.0f, true);  // a person-sized cylinder, depth only
+  OneFrameSource room(f, "room");
+  RejectorTraining empty = o;
+  empty.nobodyInView = true;
+  RejectorSamples fromRoom;
+  collectRejectorSamples(room, empty, fromRoom);
+  EXPECT_EQ(fromRoom.positives, 0);
+  EXPECT_GT(fromRoom.negatives, 0);
+  EXPECT_EQ(fromRoom.augmented, 0);
 }
 
 // Where the source says what each pixel shows, the room and furniture beside

@@ -82,6 +82,16 @@ std::vector<const Candidate*> piecesOf(const LocalizationResult& r) {
   return out;
 }
 
+// The constructed scenes are depth only and their people are cylinders: the
+// tests of the geometric stages run without the depth rejector (an
+// appearance stage, which refuses a cylinder; judged on real frames in
+// test_hog_rejector.cpp).
+Localizer::Parameters geometric() {
+  Localizer::Parameters p;
+  p.useDepthHog = false;
+  return p;
+}
+
 // The distance of two points on a level floor (floorScene's y is vertical).
 float groundGap(const Vec3& a, const Vec3& b) { return std::hypot(a[0] - b[0], a[2] - b[2]); }
 
@@ -130,7 +140,7 @@ TEST(PlaneRemoval, FindsTheFloorUnderAPitchedCameraAndRemovesIt) {
 }
 
 TEST(Localizer, APersonSizedObjectOnTheFloorIsACandidateWithItsActualHeight) {
-  Localizer loc;
+  Localizer loc(geometric());
   const auto r = loc.localize(floorScene(1.2f, 10.0f, true));
   ASSERT_TRUE(r.ground.has_value());
   ASSERT_EQ(r.people.size(), 1u);
@@ -158,7 +168,7 @@ TEST(Localizer, AnOccluderThePersonTouchesIsCutOffAtTheBodysDepth) {
   // One depth of interest around box and person (a wide Parzen window), so
   // that only the cut can part them: at the paper's 1.0 m a box this deep
   // has its own maximum.
-  Localizer::Parameters p;
+  Localizer::Parameters p = geometric();
   p.depthOfInterest.bandwidthM = 0.5f;
   p.depthOfInterest.widthM = 2.0f;
   Localizer loc(p);
@@ -229,7 +239,7 @@ TEST(Localizer, AnOccluderJoinedInOneFrameIsCutToTheLastExtent) {
     return f;
   };
   const RgbdFrame torso = scene(false), joined = scene(true);
-  Localizer::Parameters p;
+  Localizer::Parameters p = geometric();
   p.depthOfInterest.bandwidthM = 0.5f;  // one interval around both, as above
   p.depthOfInterest.widthM = 2.0f;
   p.useHog = false;
@@ -280,7 +290,7 @@ TEST(Localizer, PartsOfABodyTheLastFrameSawWholeAreOneCandidate) {
   const RgbdFrame standing = floorScene(1.2f, 10.0f, true), bending = bendingScene();
   // Seen alone, the bent body is two pieces, torso and legs, whose centroids
   // are too far apart for the generic merge.
-  Localizer fresh;
+  Localizer fresh(geometric());
   const auto alone = fresh.localize(bending);
   const auto apart = piecesOf(alone);
   ASSERT_EQ(apart.size(), 2u);
@@ -288,7 +298,7 @@ TEST(Localizer, PartsOfABodyTheLastFrameSawWholeAreOneCandidate) {
 
   // After a frame that saw the person whole, both pieces lie within 0.3 m of
   // where the body was: one candidate, torso and legs, as tall as the torso.
-  Localizer loc;
+  Localizer loc(geometric());
   ASSERT_EQ(loc.localize(standing).people.size(), 1u);
   const auto withMemory = loc.localize(bending);
   const auto joined = piecesOf(withMemory);
@@ -302,7 +312,7 @@ TEST(Localizer, PartsOfABodyTheLastFrameSawWholeAreOneCandidate) {
   loc.reset();
   const auto forgotten = loc.localize(bending);
   EXPECT_EQ(piecesOf(forgotten).size(), 2u);
-  Localizer::Parameters off;
+  Localizer::Parameters off = geometric();
   off.lastPersonMergeM = 0;
   Localizer noMerge(off);
   noMerge.localize(standing);
@@ -322,13 +332,13 @@ TEST(Localizer, PiecesAroundALastPersonJoinOnlyAsWideAsOnePerson) {
   for (const float halfGap : {0.17f, 0.25f}) {
     SCOPED_TRACE(halfGap);
     const RgbdFrame scene = sideBySideScene(halfGap);
-    Localizer fresh;
+    Localizer fresh(geometric());
     const auto alone = fresh.localize(scene);
     const auto apart = piecesOf(alone);
     ASSERT_EQ(apart.size(), 2u);
     EXPECT_GT(groundGap(apart[0]->centroid, apart[1]->centroid), fresh.parameters().mergeDistanceM);
 
-    Localizer loc;
+    Localizer loc(geometric());
     const auto first = loc.localize(standing);
     ASSERT_EQ(first.people.size(), 1u);
     const auto& last = first.people[0].centroid;
@@ -354,9 +364,9 @@ TEST(Localizer, PiecesAroundALastPersonJoinOnlyAsWideAsOnePerson) {
 // as it is; a frame with color goes to the baseline either way.
 TEST(SelectedLocalizer, DepthOnlyFramesGoToTheEngineOnlyWhenAsked) {
   const RgbdFrame depthOnly = floorScene(1.2f, 10.0f, true);
-  SelectedLocalizer recognition(LocalizerKind::Baseline, {}, /*engineOnDepthOnly=*/true);
-  SelectedLocalizer measured(LocalizerKind::Baseline, {}, /*engineOnDepthOnly=*/false);
-  SelectedLocalizer engine(LocalizerKind::AdHuC, {}, /*engineOnDepthOnly=*/false);
+  SelectedLocalizer recognition(LocalizerKind::Baseline, geometric(), /*engineOnDepthOnly=*/true);
+  SelectedLocalizer measured(LocalizerKind::Baseline, geometric(), /*engineOnDepthOnly=*/false);
+  SelectedLocalizer engine(LocalizerKind::AdHuC, geometric(), /*engineOnDepthOnly=*/false);
   EXPECT_EQ(recognition.kind(), LocalizerKind::Baseline);
   EXPECT_EQ(engine.kind(), LocalizerKind::AdHuC);
   ASSERT_NE(measured.baseline(), nullptr);
@@ -431,6 +441,49 @@ TEST(Localizer, BadFramesGiveNoPeopleAndNoCrash) {
             0);
 
   EXPECT_THROW(OrganizedCloud::fromFrame(wall, 0), InvalidArgument);
+}
+
+// No floor in view (docs/localization.md "Frames with no floor"): a
+// candidate's own vertical extent still has to reach a person's least
+// height (0.4 m). Before a wall 4 m away, a ball 0.24 m across is refused by
+// the height stage, an upright cylinder 0.3 m wide and 0.8 m tall (a bust)
+// is kept.
+TEST(Localizer, WithNoFloorACandidateStillNeedsAPersonsLeastHeight) {
+  RgbdFrame f;
+  f.depthM = Image<float>(640, 480, 4.0f);
+  const CameraIntrinsics& k = f.camera;
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x) {
+      const float rx = float((x - k.cx) / k.fx), ry = float((y - k.cy) / k.fy);
+      // The ball: centre (-0.6, 0, 2), radius 0.12; the ray (rx, ry, 1) t.
+      const float bx = -0.6f, bz = 2.0f, r = 0.12f;
+      const float a = rx * rx + ry * ry + 1, b = -2 * (rx * bx + bz),
+                  cc = bx * bx + bz * bz - r * r;
+      const float disc = b * b - 4 * a * cc;
+      if (disc >= 0) f.depthM.at(x, y) = (-b - std::sqrt(disc)) / (2 * a);
+      // The cylinder: axis x = 0.5, z = 2.2, radius 0.15, y from -0.4 to 0.4.
+      const float cx = 0.5f, cz = 2.2f, cr = 0.15f;
+      const float a2 = rx * rx + 1, b2 = -2 * (rx * cx + cz), c2 = cx * cx + cz * cz - cr * cr;
+      const float d2 = b2 * b2 - 4 * a2 * c2;
+      if (d2 >= 0) {
+        const float t = (-b2 - std::sqrt(d2)) / (2 * a2);
+        if (std::abs(ry * t) <= 0.4f) f.depthM.at(x, y) = t;
+      }
+    }
+  Localizer::Parameters p;
+  p.useDepthHog = false;  // the geometric stages alone
+  Localizer loc(p);
+  const auto r = loc.localize(f);
+  EXPECT_FALSE(r.ground.has_value());
+  EXPECT_TRUE(r.heightSkipped);
+  ASSERT_EQ(r.people.size(), 1u);
+  EXPECT_NEAR(r.people[0].centroid[0], 0.5f, 0.1f);
+  EXPECT_NEAR(r.people[0].topHeightM, 0.8f, 0.05f);
+  bool ballRefused = false;
+  for (std::size_t i = 0; i < r.rejected.size(); ++i)
+    ballRefused = ballRefused || (r.rejectedBy[i] == Rejector::Height &&
+                                  std::abs(r.rejected[i].centroid[0] + 0.6f) < 0.1f);
+  EXPECT_TRUE(ballRefused);
 }
 
 // Someone right in front of the sensor fills the whole frame: no floor is in

@@ -7,4 +7,6 @@ namespace adhuc {
 const std::string& embeddedSimRejectorModel();
 // models/baseline_windows_sim.json: the baseline localizer's default window model.
 const std::string& embeddedSimWindowModel();
+// models/hog_rejector_depth_sim.json: the default rejector of depth-only frames.
+const std::string& embeddedSimDepthRejectorModel();
 }  // namespace adhuc

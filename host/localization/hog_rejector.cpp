@@ -35,6 +35,13 @@ const char* descriptorName(HogDescriptor d) {
 
 }  // namespace
 
+PersonWindow depthWindow() {
+  PersonWindow w;
+  w.width = 64, w.height = 96, w.metresTall = 1.2f, w.maskBackground = true;
+  w.anchor = WindowAnchor::Top, w.input = WindowInput::Depth;
+  return w;
+}
+
 std::size_t HogModel::featureCount() const {
   if (descriptor == HogDescriptor::Pcl) return 3024;  // (16-2) x (8-2) blocks x 36
   return dalalTriggs(window.width, window.height).getDescriptorSize();
@@ -57,6 +64,10 @@ std::string HogModel::fingerprint() const {
   feedFloat(window.metresTall);
   feedFloat(window.personFraction);
   f.u32(window.maskBackground ? 1u : 0u);
+  // Fed only when not the default, so that the fingerprints of models from
+  // before these fields existed (recorded by recognition models) stay.
+  if (window.anchor != WindowAnchor::Ground) f.u32(0x100u + std::uint32_t(window.anchor));
+  if (window.input != WindowInput::Color) f.u32(0x200u + std::uint32_t(window.input));
   f.u32(gammaCorrection ? 1u : 0u);
   feedFloat(bias);
   feedFloat(threshold);
@@ -77,6 +88,8 @@ std::string HogModel::toJson() const {
                  {"metres_tall", window.metresTall},
                  {"person_fraction", window.personFraction},
                  {"mask_background", window.maskBackground}};
+  if (window.anchor == WindowAnchor::Top) j["window"]["anchor"] = "top";
+  if (window.input == WindowInput::Depth) j["window"]["input"] = "depth";
   j["bias"] = bias;
   j["threshold"] = threshold;
   if (gammaCorrection) j["gamma_correction"] = true;
@@ -116,6 +129,20 @@ HogModel fromJson(const nlohmann::json& j, const std::string& file) {
   const auto& mask = require(win, "mask_background", w);
   if (!mask.is_boolean()) w.field("mask_background").fail("expected true or false");
   m.window.maskBackground = mask.get<bool>();
+  if (const auto* a = optional(win, "anchor")) {
+    if (*a == "top")
+      m.window.anchor = WindowAnchor::Top;
+    else if (*a != "ground")
+      w.field("anchor").fail("expected \"ground\" or \"top\", got " + a->dump());
+  }
+  if (const auto* in = optional(win, "input")) {
+    if (*in == "depth")
+      m.window.input = WindowInput::Depth;
+    else if (*in != "color")
+      w.field("input").fail("expected \"color\" or \"depth\", got " + in->dump());
+  }
+  if (m.window.anchor == WindowAnchor::Top && !(m.window.metresTall > 0))
+    w.field("anchor").fail("a top-anchored window needs metres_tall > 0");
   if (m.window.metresTall < 0 ||
       (m.window.metresTall == 0 && !(m.window.personFraction > 0 && m.window.personFraction <= 1)))
     w.fail("needs metres_tall > 0, or metres_tall 0 and person_fraction in (0, 1]");
@@ -153,6 +180,12 @@ HogModel HogModel::load(const std::filesystem::path& path) {
 std::shared_ptr<const HogModel> HogModel::simDefault() {
   static const std::shared_ptr<const HogModel> model = std::make_shared<const HogModel>(
       fromJsonText(embeddedSimRejectorModel(), "models/hog_rejector_sim.json"));
+  return model;
+}
+
+std::shared_ptr<const HogModel> HogModel::simDepthDefault() {
+  static const std::shared_ptr<const HogModel> model = std::make_shared<const HogModel>(
+      fromJsonText(embeddedSimDepthRejectorModel(), "models/hog_rejector_depth_sim.json"));
   return model;
 }
 
@@ -220,33 +253,60 @@ HogModel HogModel::openCvPedestrian() {
 
 HogModel HogModel::fromSpec(const std::string& spec) {
   if (spec == "sim") return *simDefault();
+  if (spec == "sim-depth") return *simDepthDefault();
   if (spec == "opencv") return openCvPedestrian();
   if (spec.starts_with("pcl:")) return pcl(spec.substr(4));
   if (spec.empty() || spec == "pcl")
-    throw InvalidArgument("HOG model: expected sim, opencv, pcl:YAML or a model file, got '" +
-                          spec + "'");
+    throw InvalidArgument(
+        "HOG model: expected sim, sim-depth, opencv, pcl:YAML or a model file, got '" + spec + "'");
   return load(spec);
 }
 
-Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud,
-                             const Candidate& c, const std::optional<Plane>& ground,
-                             const PersonWindow& w) {
-  if (!frame.hasColor() || c.points.empty()) return {};
-  const CameraIntrinsics& k = frame.camera;
-  auto row = [&](const Vec3& p) { return k.fy * p[1] / p[2] + k.cy; };
-  // The window's vertical span in pixels (top and bottom rows) and centre column.
-  double top = 0, bottom = 0;
-  const double col = k.fx * c.centroid[0] / c.centroid[2] + k.cx;
-  if (w.metresTall > 0) {
-    if (!ground) return {};
+namespace {
+
+// Where the window lies in the frame: its top and bottom rows, its left
+// column, and frame pixels per window pixel.
+struct WindowPlacement {
+  double top = 0, bottom = 0, left = 0, scale = 0;
+};
+
+Vec3 along(const Vec3& p, const Vec3& n, float t) {
+  return {p[0] + n[0] * t, p[1] + n[1] * t, p[2] + n[2] * t};
+}
+
+// The window's vertical span in pixels, from its two ends in 3D (on the
+// line through the centroid along `up`); false if either is behind the camera.
+bool spanBetween(const CameraIntrinsics& k, const Vec3& upper, const Vec3& lower,
+                 WindowPlacement& out) {
+  if (!(upper[2] > 0.1f && lower[2] > 0.1f)) return false;
+  out.top = k.fy * upper[1] / upper[2] + k.cy;
+  out.bottom = k.fy * lower[1] / lower[2] + k.cy;
+  return true;
+}
+
+std::optional<WindowPlacement> placeWindow(const CameraIntrinsics& k, const OrganizedCloud& cloud,
+                                           const Candidate& c, const std::optional<Plane>& ground,
+                                           const PersonWindow& w) {
+  WindowPlacement at;
+  if (w.metresTall > 0 && w.anchor == WindowAnchor::Ground) {
+    if (!ground) return std::nullopt;
     // The ground point below the centroid, and the point metresTall above it.
     const float h = ground->distance(c.centroid);
-    const Vec3& n = ground->normal;
-    const Vec3 foot{c.centroid[0] - n[0] * h, c.centroid[1] - n[1] * h, c.centroid[2] - n[2] * h};
-    const Vec3 head{foot[0] + n[0] * w.metresTall, foot[1] + n[1] * w.metresTall,
-                    foot[2] + n[2] * w.metresTall};
-    if (!(foot[2] > 0.1f && head[2] > 0.1f)) return {};
-    top = row(head), bottom = row(foot);
+    const Vec3 foot = along(c.centroid, ground->normal, -h);
+    if (!spanBetween(k, along(foot, ground->normal, w.metresTall), foot, at)) return std::nullopt;
+  } else if (w.metresTall > 0) {
+    // Top-anchored: a tenth of the span above the highest point along up.
+    const Vec3 up = ground ? ground->normal : Vec3{0, -1, 0};
+    float highest = -1e30f;
+    for (int i : c.points) {
+      const Vec3& q = cloud.points[std::size_t(i)];
+      highest = std::max(highest, up[0] * q[0] + up[1] * q[1] + up[2] * q[2]);
+    }
+    const float above = highest -
+                        (up[0] * c.centroid[0] + up[1] * c.centroid[1] + up[2] * c.centroid[2]) +
+                        0.1f * w.metresTall;
+    const Vec3 upper = along(c.centroid, up, above);
+    if (!spanBetween(k, upper, along(upper, up, -w.metresTall), at)) return std::nullopt;
   } else {
     // Scaled to the candidate: its actual height (top point down to the
     // ground, or its own extent without a ground) is personFraction of it.
@@ -255,11 +315,31 @@ Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud
     for (int i : c.points) headRow = std::min(headRow, double((i / cloud.width) * cloud.step));
     const double centre = headRow + personPx / 2;
     const double span = personPx / w.personFraction;
-    top = centre - span / 2, bottom = centre + span / 2;
+    at.top = centre - span / 2, at.bottom = centre + span / 2;
   }
-  const double scale = (bottom - top) / w.height;  // frame pixels per window pixel
-  if (!(scale > 1e-3) || !std::isfinite(scale)) return {};
-  const double left = col - scale * w.width / 2;
+  at.scale = (at.bottom - at.top) / w.height;
+  if (!(at.scale > 1e-3) || !std::isfinite(at.scale)) return std::nullopt;
+  const double col = k.fx * c.centroid[0] / c.centroid[2] + k.cx;
+  at.left = col - at.scale * w.width / 2;
+  return at;
+}
+
+// A depth reading as the depth window's grey (WindowInput::Depth).
+unsigned depthGrey(float z, float centreM) {
+  if (!(z > 0) || !std::isfinite(z)) return 0;
+  return unsigned(std::clamp(std::lround(160.0f + (centreM - z) * 190.0f), 64l, 255l));
+}
+
+}  // namespace
+
+Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud,
+                             const Candidate& c, const std::optional<Plane>& ground,
+                             const PersonWindow& w) {
+  const bool depth = w.input == WindowInput::Depth;
+  if ((!depth && !frame.hasColor()) || c.points.empty()) return {};
+  const std::optional<WindowPlacement> at = placeWindow(frame.camera, cloud, c, ground, w);
+  if (!at) return {};
+  const double scale = at->scale;
   // The blob's mask on the grid around its box.
   std::vector<std::uint8_t> mask;
   const int gu0 = c.box.x / cloud.step, gv0 = c.box.y / cloud.step;
@@ -276,24 +356,26 @@ Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud
   // footprint (an area filter, sampled so that its cost does not grow with
   // nearness); samples outside the frame or the blob count as black.
   const int n = std::clamp(int(std::ceil(scale / 2)), 1, 4);
-  const int fw = frame.color.width(), fh = frame.color.height();
+  const int fw = depth ? frame.depthM.width() : frame.color.width();
+  const int fh = depth ? frame.depthM.height() : frame.color.height();
   // The sample positions, once per column and per row: frame coordinate and
   // mask cell, -1 where the sample is outside the frame (or the blob's box).
   std::vector<int> xs(std::size_t(w.width * n)), us(xs.size()), ys(std::size_t(w.height * n)),
       vs(ys.size());
   for (int j = 0; j < w.width * n; ++j) {
-    const int x = int(std::floor(left + (j / n + (j % n + 0.5) / n) * scale));
+    const int x = int(std::floor(at->left + (j / n + (j % n + 0.5) / n) * scale));
     const int u = x / cloud.step - gu0;
     xs[std::size_t(j)] = x >= 0 && x < fw ? x : -1;
     us[std::size_t(j)] = !w.maskBackground ? 0 : x >= 0 && u >= 0 && u < gw ? u : -1;
   }
   for (int i = 0; i < w.height * n; ++i) {
-    const int y = int(std::floor(top + (i / n + (i % n + 0.5) / n) * scale));
+    const int y = int(std::floor(at->top + (i / n + (i % n + 0.5) / n) * scale));
     const int v = y / cloud.step - gv0;
     ys[std::size_t(i)] = y >= 0 && y < fh ? y : -1;
     vs[std::size_t(i)] = !w.maskBackground ? 0 : y >= 0 && v >= 0 && v < gh ? v : -1;
   }
   const std::uint8_t one = 1;
+  const float centreM = c.centroid[2];
   Image<Rgb8> out(w.width, w.height);
   for (int i = 0; i < w.height; ++i) {
     for (int j = 0; j < w.width; ++j) {
@@ -306,6 +388,11 @@ Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud
         for (int a = 0; a < n; ++a) {
           const int x = xs[std::size_t(j * n + a)], u = us[std::size_t(j * n + a)];
           if (x < 0 || u < 0 || !maskRow[u]) continue;
+          if (depth) {
+            const unsigned grey = depthGrey(frame.depthM.at(x, y), centreM);
+            r += grey, g += grey, bl += grey;
+            continue;
+          }
           const Rgb8& p = frame.color.at(x, y);
           r += p.r, g += p.g, bl += p.b;
         }

@@ -93,7 +93,12 @@ Localizer::Localizer(Parameters p)
     : p_(p),
       planes_(p.planes),
       doi_(p.depthOfInterest),
-      hog_(p.useHog ? (p.hog ? p.hog : HogModel::simDefault()) : nullptr) {}
+      hog_(p.useHog ? (p.hog ? p.hog : HogModel::simDefault()) : nullptr),
+      depthHog_(p.useDepthHog ? (p.depthHog ? p.depthHog : HogModel::simDepthDefault()) : nullptr) {
+  if (depthHog_ && depthHog_->window.input != WindowInput::Depth)
+    throw InvalidArgument("Localizer: the depth-only rejector " + depthHog_->name +
+                          " does not read depth (its window's input is color)");
+}
 
 namespace detail {
 
@@ -504,13 +509,20 @@ std::vector<Candidate> mergeBodyParts(std::vector<Candidate> split, float mergeD
   return merged;
 }
 
-// Why the HOG rejector does not run on this frame ("" when it runs).
-std::string hogSkipReason(const HogModel* hog, const RgbdFrame& frame,
-                          const std::optional<Plane>& ground) {
-  if (!hog) return "disabled";
-  if (!frame.hasColor()) return "depth only";
-  if (!ground && hog->window.metresTall > 0) return "no ground";
-  return "";
+// The appearance rejector for this frame: the color model, or on a frame
+// without color the depth model (null: none). `skip` says why none runs
+// ("" when one runs).
+const HogModel* appearanceModel(const HogModel* hog, const HogModel* depthHog,
+                                const RgbdFrame& frame, const std::optional<Plane>& ground,
+                                std::string& skip) {
+  const HogModel* m = frame.hasColor() ? hog : depthHog;
+  if (!m)
+    skip = !frame.hasColor() ? "depth only" : "disabled";
+  else if (!ground && m->window.metresTall > 0 && m->window.anchor == WindowAnchor::Ground)
+    skip = "no ground";
+  else
+    skip.clear();
+  return skip.empty() ? m : nullptr;
 }
 
 }  // namespace
@@ -565,27 +577,32 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   cutAtBodyDepth(p_, lastPeople_, merged, cloud, res, lateral, reject);
   cutSuddenGrowth(p_, lastPeople_, lastBodies_, merged, cloud, res, lateral, reject);
   lap(2);
-  res.hogSkipped = hogSkipReason(hog_.get(), frame, res.ground);
+  const HogModel* appearance =
+      appearanceModel(hog_.get(), depthHog_.get(), frame, res.ground, res.hogSkipped);
   // A candidate whose window cannot be formed (it projects behind the
-  // camera) is not judged by HOG.
+  // camera) is not judged by HOG. The tracker's birth margin is in the
+  // color model's units: only its margins are passed on.
   auto hogAccepts = [&](Candidate& c) {
     lap(3);
-    const Image<Rgb8> window = projectCandidate(frame, cloud, c, res.ground, hog_->window);
+    const Image<Rgb8> window = projectCandidate(frame, cloud, c, res.ground, appearance->window);
     if (!window.empty()) {
-      c.hogScore = hogScore(*hog_, window);
-      c.hogMargin = c.hogScore - hog_->threshold;
+      c.hogScore = hogScore(*appearance, window);
+      if (appearance == hog_.get()) c.hogMargin = c.hogScore - appearance->threshold;
     }
     lap(4);
-    return window.empty() || c.hogScore >= hog_->threshold;
+    return window.empty() || c.hogScore >= appearance->threshold;
   };
   for (auto& c : merged) {
-    if (res.ground && (c.topHeightM < p_.minHeightM || c.topHeightM > p_.maxHeightM)) {
+    // Without a ground, the blob's own vertical extent still has to reach a
+    // person's least height (docs/localization.md "Frames with no floor").
+    if (res.ground ? (c.topHeightM < p_.minHeightM || c.topHeightM > p_.maxHeightM)
+                   : c.topHeightM < p_.minHeightM) {
       reject(std::move(c), Rejector::Height);
     } else if (c.widthM * c.topHeightM > p_.maxSizeM2) {
       reject(std::move(c), Rejector::Size);
     } else if (c.planarity < p_.planarityRatio) {
       reject(std::move(c), Rejector::SurfaceNormal);
-    } else if (res.hogSkipped.empty() && !hogAccepts(c)) {
+    } else if (appearance && !hogAccepts(c)) {
       reject(std::move(c), Rejector::Hog);
     } else {
       res.people.push_back(std::move(c));

@@ -25,12 +25,38 @@ double personShare(const Image<std::int8_t>& labels, const OrganizedCloud& cloud
   return double(person) / double(c.points.size());
 }
 
+// The window with every row from `row` down black (cut off there).
+Image<Rgb8> cutBelow(Image<Rgb8> w, int row) {
+  for (int y = std::max(0, row); y < w.height(); ++y)
+    for (int x = 0; x < w.width(); ++x) w.at(x, y) = Rgb8{0, 0, 0};
+  return w;
+}
+
+// The silhouette's bounding rectangle filled with its mean grey: a thing of
+// the person's size and depth with none of a person's outline.
+Image<Rgb8> filledBox(const Image<Rgb8>& w) {
+  int x0 = w.width(), x1 = -1, y0 = w.height(), y1 = -1;
+  std::uint64_t sum = 0, n = 0;
+  for (int y = 0; y < w.height(); ++y)
+    for (int x = 0; x < w.width(); ++x)
+      if (const unsigned g = w.at(x, y).r; g > 0)
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y),
+        sum += g, ++n;
+  Image<Rgb8> out(w.width(), w.height(), Rgb8{0, 0, 0});
+  if (n == 0) return out;
+  const auto g = std::uint8_t((sum + n / 2) / n);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) out.at(x, y) = Rgb8{g, g, g};
+  return out;
+}
+
 }  // namespace
 
 void collectRejectorSamples(FrameSource& source, const RejectorTraining& o,
                             RejectorSamples& samples, const PixelLabels& pixelLabels) {
   Localizer::Parameters lp;
   lp.useHog = false;  // every candidate the geometric stages keep, and their rejects
+  lp.useDepthHog = false;
   Localizer localizer(lp);
   for (std::int64_t n = 0; o.maxFrames < 0 || n < o.maxFrames; ++n) {
     std::optional<RgbdFrame> f = source.next();
@@ -41,19 +67,20 @@ void collectRejectorSamples(FrameSource& source, const RejectorTraining& o,
       localizer.localize(*f);
       continue;
     }
-    if (!f->truth)
+    if (!f->truth && !o.nobodyInView)
       throw DataError(source.name() + ": frame " + std::to_string(f->index) +
                       ": truth: no ground truth persons (needed for training)");
-    if (!f->hasColor())
+    if (o.window.input == WindowInput::Color && !f->hasColor())
       throw DataError(source.name() + ": frame " + std::to_string(f->index) +
                       ": color: the HOG rejector trains on color frames");
     const LocalizationResult r = localizer.localize(*f);
+    static const std::vector<PersonTruth> nobody;
     const Image<std::int8_t>* labels = pixelLabels ? pixelLabels() : nullptr;
     ++samples.frames;
     auto add = [&](const Candidate& c) {
       float nearest = 1e9f;
       bool positive = false;
-      for (const auto& t : *f->truth) {
+      for (const auto& t : o.nobodyInView ? nobody : *f->truth) {
         const float d = distance(c.centroid, t.center);
         nearest = std::min(nearest, d);
         positive =
@@ -68,10 +95,20 @@ void collectRejectorSamples(FrameSource& source, const RejectorTraining& o,
       }
       const Image<Rgb8> w = projectCandidate(*f, r.cloud, c, r.ground, o.window);
       if (w.empty()) return;
-      samples.x.push_back(hogFeatures(w, HogDescriptor::DalalTriggs));
-      samples.y.push_back(positive ? 1 : -1);
-      ++(positive ? samples.positives : samples.negatives);
+      auto push = [&](const Image<Rgb8>& image, bool person) {
+        samples.x.push_back(hogFeatures(image, HogDescriptor::DalalTriggs));
+        samples.y.push_back(person ? 1 : -1);
+        ++(person ? samples.positives : samples.negatives);
+      };
+      push(w, positive);
       samples.negativesBesidePeople += beside;
+      if (!(positive && o.augmentDepth && o.window.input == WindowInput::Depth)) return;
+      const int row = w.height() * 3 / 8 + int(samples.augmented / 3 % (w.height() * 3 / 8));
+      const Image<Rgb8> box = filledBox(w);
+      push(cutBelow(w, row), true);
+      push(box, false);
+      push(cutBelow(box, row), false);
+      samples.augmented += 3;
     };
     for (const auto& c : r.people) add(c);
     // Rejects of the surface-normal and size stages are the clutter the

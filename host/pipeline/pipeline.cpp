@@ -398,6 +398,8 @@ std::string Pipeline::describe() const {
     const auto& p = l.engine()->parameters();
     d = std::string("AdHuC, HOG rejector: ") +
         (l.engine()->hogModel() ? l.engine()->hogModel()->name : "none") +
+        ", depth-only rejector: " +
+        (l.engine()->depthHogModel() ? l.engine()->depthHogModel()->name : "none") +
         ", body depth cut: " + orOff(p.bodyDepthM, " m") +
         ", last-person merge: " + orOff(p.lastPersonMergeM, " m") +
         ", sudden-join cut: " + orOff(p.suddenGrowthFactor, "x");

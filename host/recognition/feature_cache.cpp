@@ -55,36 +55,41 @@ std::uint64_t digest(std::string_view bytes) {
 json localizerJson(const localization::Localizer::Parameters& p) {
   const auto& pl = p.planes;
   const auto& d = p.depthOfInterest;
-  return {{"grid_step", p.gridStep},
-          {"neighbour_jump_m", p.neighbourJumpM},
-          {"min_points", p.minPoints},
-          {"min_height_m", p.minHeightM},
-          {"max_height_m", p.maxHeightM},
-          {"max_size_m2", p.maxSizeM2},
-          {"planarity_ratio", p.planarityRatio},
-          {"max_person_width_m", p.maxPersonWidthM},
-          {"head_prominence_m", p.headProminenceM},
-          {"merge_distance_m", p.mergeDistanceM},
-          {"body_depth_m", p.bodyDepthM},
-          {"body_motion_m", p.bodyMotionM},
-          {"sudden_growth_factor", p.suddenGrowthFactor},
-          {"last_person_merge_m", p.lastPersonMergeM},
-          {"hog", p.useHog ? (p.hog ? p.hog : localization::HogModel::simDefault())->fingerprint()
-                           : std::string("none")},
-          {"planes",
-           {{"inlier_distance_m", pl.inlierDistanceM},
-            {"max_tilt_deg", pl.maxTiltDeg},
-            {"track_distance_m", pl.trackDistanceM},
-            {"iterations", pl.iterations},
-            {"min_inliers", pl.minInliers},
-            {"rescan_frames", pl.rescanFrames}}},
-          {"depth_of_interest",
-           {{"width_m", d.widthM},
-            {"bandwidth_m", d.bandwidthM},
-            {"bin_m", d.binM},
-            {"min_depth_m", d.minDepthM},
-            {"max_depth_m", d.maxDepthM},
-            {"min_points", d.minPoints}}}};
+  return {
+      {"grid_step", p.gridStep},
+      {"neighbour_jump_m", p.neighbourJumpM},
+      {"min_points", p.minPoints},
+      {"min_height_m", p.minHeightM},
+      {"max_height_m", p.maxHeightM},
+      {"max_size_m2", p.maxSizeM2},
+      {"planarity_ratio", p.planarityRatio},
+      {"max_person_width_m", p.maxPersonWidthM},
+      {"head_prominence_m", p.headProminenceM},
+      {"merge_distance_m", p.mergeDistanceM},
+      {"body_depth_m", p.bodyDepthM},
+      {"body_motion_m", p.bodyMotionM},
+      {"sudden_growth_factor", p.suddenGrowthFactor},
+      {"last_person_merge_m", p.lastPersonMergeM},
+      {"hog", p.useHog ? (p.hog ? p.hog : localization::HogModel::simDefault())->fingerprint()
+                       : std::string("none")},
+      {"depth_hog",
+       p.useDepthHog
+           ? (p.depthHog ? p.depthHog : localization::HogModel::simDepthDefault())->fingerprint()
+           : std::string("none")},
+      {"planes",
+       {{"inlier_distance_m", pl.inlierDistanceM},
+        {"max_tilt_deg", pl.maxTiltDeg},
+        {"track_distance_m", pl.trackDistanceM},
+        {"iterations", pl.iterations},
+        {"min_inliers", pl.minInliers},
+        {"rescan_frames", pl.rescanFrames}}},
+      {"depth_of_interest",
+       {{"width_m", d.widthM},
+        {"bandwidth_m", d.bandwidthM},
+        {"bin_m", d.binM},
+        {"min_depth_m", d.minDepthM},
+        {"max_depth_m", d.maxDepthM},
+        {"min_points", d.minPoints}}}};
 }
 
 json baselineJson(const localization::BaselineLocalizer::Parameters& p) {

@@ -60,9 +60,12 @@ commands:
                           --births F.csv every person's first report (what it shows,
                           whether it is false, the HOG margins it was confirmed on)
   train-rejector SOURCE -o MODEL.json [--every N] [--name NAME] [--split train|test|all]
-      [--negatives-beside-people]
+      [--depth] [--nobody SOURCE]... [--negatives-beside-people]
                           train the HOG rejector's linear SVM on a labelled source's
-                          candidates (default split: train); --negatives-beside-people
+                          candidates (default split: train); --depth: the depth-only
+                          frames' rejector (HOG of the depth window, no color needed);
+                          --nobody: a recording of a room without people, every
+                          candidate in it a negative; --negatives-beside-people
                           (simulated sources; tried, not kept): the room and furniture
                           beside people are negatives too
   train-baseline SOURCE -o MODEL.json [--every N] [--name NAME] [--split train|test|all]
@@ -152,9 +155,12 @@ the mean HOG margin of its confirming frames is at least S; default 0.3 with
 the shipped rejector, off with any other unless given; 0 turns it off).
 SOURCE: sim:PRESET[:SEED[-LAST]] (easy, paper, hard), sim:benchmark, an ARMI dataset
 folder, a .pcd file, a folder of .pcd files or of PCL grabber frames, an .oni file,
-or openni2[:URI] for a live device.
+or openni2[:URI] for a live device; depth-only:SOURCE reads any of them without
+its color.
 --rejector SPEC: sim (the shipped model, default), opencv (OpenCV's pedestrian
 model), pcl:YAML (PCL's trained SVM), a model file from train-rejector, or none.
+--depth-rejector SPEC: the rejector of frames without color: sim-depth (the
+shipped model, default), a model file from train-rejector --depth, or none.
 --baseline-model SPEC: the baseline's sliding-window model: sim (the shipped
 model, trained on simulated scenes, default), opencv (OpenCV's pedestrian model,
 for real video) or a model file from train-baseline; a recognition model

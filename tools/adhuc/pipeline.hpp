@@ -22,10 +22,11 @@ using tracking::AffiliationRegion;
 using tracking::Tracker;
 
 struct PipelineOptions {
-  std::string rejector = "sim";       // HogModel::fromSpec, or "none"
-  std::string baselineModel = "sim";  // --baseline-model: localization::windowModelFromSpec
-  bool baseline = false;              // --localizer baseline: HOG sliding windows
-  bool localizerGiven = false;        // --localizer was given (eval: else the model's)
+  std::string rejector = "sim";             // HogModel::fromSpec, or "none"
+  std::string depthRejector = "sim-depth";  // --depth-rejector: the same for depth-only frames
+  std::string baselineModel = "sim";        // --baseline-model: localization::windowModelFromSpec
+  bool baseline = false;                    // --localizer baseline: HOG sliding windows
+  bool localizerGiven = false;              // --localizer was given (eval: else the model's)
   bool paperLocalizers = false;  // --localizer paper (train, eval, compare): Table I's protocol
   std::int64_t maxFrames = -1;   // per sequence
   std::size_t maxSequences = 0;  // 0: all
@@ -53,6 +54,8 @@ inline bool pipelineOption(const std::vector<std::string>& args, std::size_t& i,
   };
   if (a == "--rejector") {
     o.rejector = value();
+  } else if (a == "--depth-rejector") {
+    o.depthRejector = value();
   } else if (a == "--baseline-model") {
     o.baselineModel = value();
   } else if (a == "--localizer") {
@@ -114,6 +117,15 @@ inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
   } else {
     p.hog = std::make_shared<const localization::HogModel>(
         localization::HogModel::fromSpec(o.rejector));
+  }
+  if (o.depthRejector == "none") {
+    p.useDepthHog = false;
+  } else {
+    p.depthHog = std::make_shared<const localization::HogModel>(
+        localization::HogModel::fromSpec(o.depthRejector));
+    if (p.depthHog->window.input != localization::WindowInput::Depth)
+      usageError("--depth-rejector: " + o.depthRejector +
+                 " reads color; it needs a model trained with train-rejector --depth");
   }
   if (o.bodyDepthM) p.bodyDepthM = *o.bodyDepthM;
   if (o.lastPersonMergeM) p.lastPersonMergeM = *o.lastPersonMergeM;

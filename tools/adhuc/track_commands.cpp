@@ -342,11 +342,18 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
   localization::RejectorTraining t;
   // --negatives-beside-people: tried and not kept (docs/localization.md), so
   // only on request; the shipped model is trained without it.
-  std::vector<std::string> rest;
+  std::vector<std::string> rest, nobody;
   bool besidePeople = false;
-  for (const auto& a : args) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
     if (a == "--negatives-beside-people")
       besidePeople = true;
+    else if (a == "--depth")
+      t.window = localization::depthWindow();
+    else if (a == "--nobody" && i + 1 < args.size())
+      nobody.push_back(args[++i]);
+    else if (a == "--nobody")
+      usageError("train-rejector: --nobody needs a source");
     else
       rest.push_back(a);
   }
@@ -370,15 +377,29 @@ int cmdTrainRejector(const std::vector<std::string>& args) {
               << samples.positives << " positives, " << samples.negatives << " negatives"
               << std::flush;
   }
+  // Recordings of rooms without people: every candidate a negative.
+  localization::RejectorTraining empty = t;
+  empty.nobodyInView = true;
+  empty.every = 1;  // such recordings are short: every frame
+  for (const std::string& spec : nobody)
+    for (const auto& s : openSequences(spec)) {
+      auto src = s.open();
+      localization::collectRejectorSamples(*src, empty, samples);
+      std::cerr << "\rtrain-rejector: " << s.name << " (nobody in view), " << samples.negatives
+                << " negatives" << std::flush;
+    }
   std::cerr << "\n";
   const auto trained =
       localization::trainRejector(samples, t, r.name.empty() ? "trained on " + r.source : r.name);
   trained.model.save(r.out);
-  std::cout << r.out << ": HOG rejector, " << samples.frames << " frames, " << samples.positives
-            << " positives, " << samples.negatives << " negatives ("
-            << samples.negativesBesidePeople << " of them beside people), " << samples.ignored
-            << " left out, threshold " << trained.model.threshold << ", training precision "
-            << trained.trainPrecision << ", recall " << trained.trainRecall << "\n";
+  const bool depth = t.window.input == localization::WindowInput::Depth;
+  std::cout << r.out << (depth ? ": depth-only frames' rejector, " : ": HOG rejector, ")
+            << samples.frames << " frames, " << samples.positives << " positives, "
+            << samples.negatives << " negatives (" << samples.negativesBesidePeople
+            << " of them beside people), " << samples.augmented
+            << " of all made from positives, " << samples.ignored << " left out, threshold "
+            << trained.model.threshold << ", training precision " << trained.trainPrecision
+            << ", recall " << trained.trainRecall << "\n";
   return 0;
 }
 

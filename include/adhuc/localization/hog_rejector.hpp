@@ -18,6 +18,29 @@
 
 namespace adhuc::localization {
 
+// Where a metric window (metresTall > 0) is anchored.
+enum class WindowAnchor {
+  // Its bottom row on the ground below the candidate's centroid: needs a
+  // ground plane (the color rejector's window).
+  Ground,
+  // Its top row a tenth of metresTall above the candidate's highest point,
+  // "up" being the ground's normal or, with no ground in view, the camera's
+  // -y (the camera held upright): head and shoulders at the same rows
+  // whatever the body's height, legs hidden or no floor in view (the depth
+  // rejector's window).
+  Top,
+};
+
+// What the window image shows.
+enum class WindowInput {
+  Color,  // the candidate's color pixels
+  // Its depth as grey: 160 at the centroid's depth, 190 levels per metre
+  // nearer (brighter) or farther, clamped to 64-255; black where there is
+  // no reading or (masked) outside the blob, so the silhouette is always
+  // an edge of at least 64 levels.
+  Depth,
+};
+
 // How a candidate becomes the classifier's input image.
 struct PersonWindow {
   int width = 64, height = 96;  // the paper's 96x64, read as 96 rows by 64 columns
@@ -30,7 +53,14 @@ struct PersonWindow {
   // trained on person crops: PCL's and INRIA's 0.75).
   float personFraction = 0.75f;
   bool maskBackground = true;  // pixels not in the candidate's blob are black
+  WindowAnchor anchor = WindowAnchor::Ground;
+  WindowInput input = WindowInput::Color;
 };
+
+// The depth rejector's window (HogModel::simDepthDefault): 64x96 pixels over
+// 1.2 m from just above the candidate's top (1.25 cm a pixel), its depth
+// shown, background masked: head, shoulders and torso at fixed rows.
+PersonWindow depthWindow();
 
 enum class HogDescriptor {
   DalalTriggs,  // cv::HOGDescriptor: 8x8 cells, 16x16 blocks, stride 8, 9 bins, L2-Hys
@@ -52,6 +82,10 @@ struct HogModel {
 
   // The engine's default: trained on simulated scenes (models/README.md says how).
   static std::shared_ptr<const HogModel> simDefault();
+  // The engine's default for depth-only frames: HOG of the depth window
+  // (WindowInput::Depth, WindowAnchor::Top), trained on simulated scenes
+  // and real recordings of rooms without people (models/README.md).
+  static std::shared_ptr<const HogModel> simDepthDefault();
   // PCL's trained linear SVM (people/data/trainedLinearSVMForPeopleDetectionWithHOG.yaml).
   static HogModel pcl(const std::filesystem::path& yaml);
   // OpenCV's Dalal-Triggs pedestrian detector (cv::HOGDescriptor::getDefaultPeopleDetector).
@@ -60,7 +94,7 @@ struct HogModel {
   static HogModel load(const std::filesystem::path& json);
   // The same from a model's text; `where` names it in errors.
   static HogModel fromJsonText(const std::string& text, const std::string& where);
-  // "sim", "opencv", "pcl:YAML" or a model file's path.
+  // "sim", "sim-depth", "opencv", "pcl:YAML" or a model file's path.
   static HogModel fromSpec(const std::string& spec);
   void save(const std::filesystem::path& json) const;  // atomically
   std::string toJson() const;
@@ -73,9 +107,10 @@ struct HogModel {
   std::string fingerprint() const;
 };
 
-// The candidate's color pixels in the model's window (black outside the
-// frame and, if masked, outside the blob). Empty if the frame has no color
-// or no ground is known for a metric window.
+// The candidate in the model's window: its color pixels, or its depth as
+// grey (window.input), black outside the frame and, if masked, outside the
+// blob. Empty if the window needs color the frame lacks, or a ground for a
+// ground-anchored metric window and none is known.
 Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud,
                              const Candidate& candidate, const std::optional<Plane>& ground,
                              const PersonWindow& window);

@@ -122,7 +122,9 @@ struct LocalizationResult {
   std::vector<Candidate> rejected;               // for training negatives and pictures
   std::vector<Rejector> rejectedBy;              // parallel to `rejected`
   std::array<int, kRejectorCount> rejections{};  // per Rejector
-  bool heightSkipped = false;                    // no ground plane: the height rejector did not run
+  // No ground plane: the height rejector judged only the blob's own vertical
+  // extent against minHeightM.
+  bool heightSkipped = false;
   // The HOG rejector did not run: "depth only" (no color), "no ground" (a
   // metric window needs it) or "disabled"; empty when it ran.
   std::string hogSkipped;
@@ -178,6 +180,13 @@ class Localizer {
     // HogModel::simDefault()); useHog = false stops the cascade before it.
     bool useHog = true;
     std::shared_ptr<const HogModel> hog;
+    // The same stage on frames without color (not in the paper;
+    // docs/localization.md "Depth-only frames"): a model whose window shows
+    // depth (WindowInput::Depth), `depthHog` (null: the shipped one,
+    // HogModel::simDepthDefault()); useDepthHog = false: depth-only frames
+    // stop the cascade before it.
+    bool useDepthHog = true;
+    std::shared_ptr<const HogModel> depthHog;
     PlaneRemoval::Parameters planes;
     DepthOfInterest::Parameters depthOfInterest;
   };
@@ -185,7 +194,8 @@ class Localizer {
   explicit Localizer(Parameters p);
   LocalizationResult localize(const RgbdFrame& frame);
   const Parameters& parameters() const { return p_; }
-  const HogModel* hogModel() const { return hog_.get(); }  // null: no HOG stage
+  const HogModel* hogModel() const { return hog_.get(); }            // null: no HOG stage
+  const HogModel* depthHogModel() const { return depthHog_.get(); }  // null: none on depth only
   // Forgets the planes and the people followed from earlier frames (a new
   // sequence).
   void reset() { planes_.reset(), lastPeople_.clear(), lastBodies_.clear(); }
@@ -194,7 +204,7 @@ class Localizer {
   Parameters p_;
   PlaneRemoval planes_;
   DepthOfInterest doi_;
-  std::shared_ptr<const HogModel> hog_;
+  std::shared_ptr<const HogModel> hog_, depthHog_;
   std::vector<Vec3> lastPeople_;  // centroids of the last frame's people
   struct LastBody {
     Vec3 min{}, max{};

@@ -18,7 +18,9 @@
 namespace adhuc::localization {
 
 struct RejectorTraining {
-  PersonWindow window;             // the engine's default window
+  // The engine's default window (color); depthWindow() trains a rejector
+  // for depth-only frames, which needs no color.
+  PersonWindow window;
   int every = 10;                  // use every n-th frame
   std::int64_t maxFrames = -1;     // per sequence; -1: all
   float positiveDistanceM = 0.3f;  // candidate centroid to the person's centroid
@@ -32,6 +34,17 @@ struct RejectorTraining {
   float maxPersonShareOfNegative = 0.1f;
   LinearSvmTraining svm;
   float targetRecall = 0.99f;  // the threshold keeps this share of training positives
+  // Depth windows only (not in the paper; docs/localization.md "Depth-only
+  // frames"): each positive also gives a positive cut off below a row (a
+  // person at the frame's bottom edge or behind a desk: rows 36-71 of 96,
+  // in turn) and two negatives, its silhouette's bounding rectangle
+  // filled with its mean grey, whole and cut the same way (a door, a
+  // cabinet, a box of a person's size: what a depth silhouette must not be
+  // taken for, and what the simulator's rooms hardly have).
+  bool augmentDepth = true;
+  // The source shows nobody (a recording of an empty room): every candidate
+  // is a negative, and frames need no ground truth.
+  bool nobodyInView = false;
 };
 
 struct RejectorSamples {
@@ -39,6 +52,7 @@ struct RejectorSamples {
   std::vector<int> y;  // +1 person, -1 not
   std::int64_t frames = 0, positives = 0, negatives = 0, ignored = 0;
   std::int64_t negativesBesidePeople = 0;  // of negatives: the ones the pixels' labels gave
+  std::int64_t augmented = 0;              // of positives and negatives: made by augmentDepth
 };
 
 // What each pixel of the frame last read from the source shows: a label >= 0
