@@ -175,36 +175,53 @@ TEST(LinearSvm, SeparatesSeparableDataAndIsDeterministic) {
   EXPECT_THROW(trainLinearSvm({{1.0f}}, {1}), InvalidArgument);  // one class only
 }
 
+namespace {
+
+// A white box 0.4 m wide and 0.6 m tall standing on the floor 3 m ahead of a
+// level camera 1 m above the floor (y is down), and the box as the one
+// candidate of its frame, with the floor's plane.
+struct BoxScene {
+  static constexpr float camHeight = 1.0f, z = 3.0f, objTop = 0.6f;
+  RgbdFrame f;
+  OrganizedCloud cloud;
+  Candidate c;
+  Plane ground;
+  BoxScene() {
+    f.color = Image<Rgb8>(640, 480, Rgb8{0, 0, 0});
+    f.depthM = Image<float>(640, 480, 0.0f);
+    for (int y = 0; y < 480; ++y)
+      for (int x = 0; x < 640; ++x) {
+        const double X = (x - f.camera.cx) * z / f.camera.fx;
+        const double Y = (y - f.camera.cy) * z / f.camera.fy;
+        if (std::abs(X) < 0.2 && Y < camHeight && Y > camHeight - objTop) {
+          f.depthM.at(x, y) = z;
+          f.color.at(x, y) = Rgb8{255, 255, 255};
+        }
+      }
+    cloud = OrganizedCloud::fromFrame(f, 2);
+    for (std::size_t i = 0; i < cloud.points.size(); ++i)
+      if (cloud.points[i][2] > 0) c.points.push_back(int(i));
+    c.centroid = {0.0f, camHeight - objTop / 2, z};
+    int u0 = 1 << 20, v0 = 1 << 20, u1 = 0, v1 = 0;
+    for (int i : c.points)
+      u0 = std::min(u0, i % cloud.width), u1 = std::max(u1, i % cloud.width),
+      v0 = std::min(v0, i / cloud.width), v1 = std::max(v1, i / cloud.width);
+    c.box = {u0 * 2, v0 * 2, (u1 - u0 + 1) * 2, (v1 - v0 + 1) * 2};
+    ground.normal = {0, -1, 0};
+    ground.d = camHeight;  // n.p + d = 0 at y = camHeight
+  }
+};
+
+}  // namespace
+
 // The window is metric: its bottom row is the ground, and a 0.6 m object
 // fills only the bottom quarter of a 2.4 m window, wherever it stands.
 TEST(ProjectCandidate, PlacesTheCandidateByItsRealSize) {
-  RgbdFrame f;
-  f.color = Image<Rgb8>(640, 480, Rgb8{0, 0, 0});
-  f.depthM = Image<float>(640, 480, 0.0f);
-  const float camHeight = 1.0f, z = 3.0f, objTop = 0.6f;
-  // A white box 0.4 m wide, 0.6 m tall, standing on the floor 3 m ahead
-  // (level camera 1 m above the floor; y is down).
-  for (int y = 0; y < 480; ++y)
-    for (int x = 0; x < 640; ++x) {
-      const double X = (x - f.camera.cx) * z / f.camera.fx, Y = (y - f.camera.cy) * z / f.camera.fy;
-      if (std::abs(X) < 0.2 && Y < camHeight && Y > camHeight - objTop) {
-        f.depthM.at(x, y) = z;
-        f.color.at(x, y) = Rgb8{255, 255, 255};
-      }
-    }
-  const OrganizedCloud cloud = OrganizedCloud::fromFrame(f, 2);
-  Candidate c;
-  for (std::size_t i = 0; i < cloud.points.size(); ++i)
-    if (cloud.points[i][2] > 0) c.points.push_back(int(i));
-  c.centroid = {0.0f, camHeight - objTop / 2, z};
-  int u0 = 1 << 20, v0 = 1 << 20, u1 = 0, v1 = 0;
-  for (int i : c.points)
-    u0 = std::min(u0, i % cloud.width), u1 = std::max(u1, i % cloud.width),
-    v0 = std::min(v0, i / cloud.width), v1 = std::max(v1, i / cloud.width);
-  c.box = {u0 * 2, v0 * 2, (u1 - u0 + 1) * 2, (v1 - v0 + 1) * 2};
-  Plane ground;
-  ground.normal = {0, -1, 0};
-  ground.d = camHeight;  // n.p + d = 0 at y = camHeight
+  const BoxScene box;
+  const RgbdFrame& f = box.f;
+  const OrganizedCloud& cloud = box.cloud;
+  const Candidate& c = box.c;
+  const Plane& ground = box.ground;
   const PersonWindow w;  // 64x96, 2.4 m
   const Image<Rgb8> win = projectCandidate(f, cloud, c, ground, w);
   ASSERT_EQ(win.width(), 64);
@@ -232,27 +249,12 @@ TEST(ProjectCandidate, PlacesTheCandidateByItsRealSize) {
 // its top), 0.4 of 0.8 m across, grey 160 at the centroid's depth, black
 // around it; and needs no color.
 TEST(ProjectCandidate, TheDepthWindowHangsFromTheTopAndShowsDepth) {
-  RgbdFrame f;
-  f.depthM = Image<float>(640, 480, 0.0f);
-  const float camHeight = 1.0f, z = 3.0f, objTop = 0.6f;
-  for (int y = 0; y < 480; ++y)
-    for (int x = 0; x < 640; ++x) {
-      const double X = (x - f.camera.cx) * z / f.camera.fx, Y = (y - f.camera.cy) * z / f.camera.fy;
-      if (std::abs(X) < 0.2 && Y < camHeight && Y > camHeight - objTop) f.depthM.at(x, y) = z;
-    }
-  const OrganizedCloud cloud = OrganizedCloud::fromFrame(f, 2);
-  Candidate c;
-  for (std::size_t i = 0; i < cloud.points.size(); ++i)
-    if (cloud.points[i][2] > 0) c.points.push_back(int(i));
-  c.centroid = {0.0f, camHeight - objTop / 2, z};
-  int u0 = 1 << 20, v0 = 1 << 20, u1 = 0, v1 = 0;
-  for (int i : c.points)
-    u0 = std::min(u0, i % cloud.width), u1 = std::max(u1, i % cloud.width),
-    v0 = std::min(v0, i / cloud.width), v1 = std::max(v1, i / cloud.width);
-  c.box = {u0 * 2, v0 * 2, (u1 - u0 + 1) * 2, (v1 - v0 + 1) * 2};
-  Plane ground;
-  ground.normal = {0, -1, 0};
-  ground.d = camHeight;
+  BoxScene box;
+  box.f.color = {};  // depth only
+  const RgbdFrame& f = box.f;
+  const OrganizedCloud& cloud = box.cloud;
+  const Candidate& c = box.c;
+  const Plane& ground = box.ground;
   const PersonWindow w = depthWindow();
   for (const std::optional<Plane>& g : {std::optional<Plane>(ground), std::optional<Plane>()}) {
     const Image<Rgb8> win = projectCandidate(f, cloud, c, g, w);
