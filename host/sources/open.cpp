@@ -172,7 +172,7 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
     const auto names = sim::SimConfig::presetNames();
     if (std::find(names.begin(), names.end(), preset) == names.end())
       throw InvalidArgument("source '" + spec + "': unknown preset '" + preset +
-                            "' (easy, paper, hard, benchmark or benchmark-large)");
+                            "' (easy, paper, hard, contact, benchmark or benchmark-large)");
     std::uint64_t first = 1, last = 1;
     if (colon != std::string::npos) {
       const std::string seeds = rest.substr(colon + 1);

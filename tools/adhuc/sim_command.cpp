@@ -102,6 +102,10 @@ int cmdSim(const std::vector<std::string>& args) {
       edits.push_back([](sim::SimConfig& c) { c.sensorNoise = false; });
     else if (a == "--player-occlusion")
       edits.push_back([](sim::SimConfig& c) { c.playerOcclusion = true; });
+    else if (a == "--contact") {
+      const sim::Contact contact = sim::contactFromName(value());
+      edits.push_back([contact](sim::SimConfig& c) { c.contact = contact; });
+    }
     else
       usageError("sim: unknown option '" + a + "'");
   }

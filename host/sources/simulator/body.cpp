@@ -139,7 +139,16 @@ void poseBody(const BodyShape& sh, V3 root, float yaw, const Motion& m, std::vec
   const float H = sh.height, B = sh.build;
   Motion idle = m;
   idle.activity = Activity::Stand;
-  const Angles g = lerp(activityAngles(idle), activityAngles(m), m.envelope);
+  Angles rest = activityAngles(idle), act = activityAngles(m);
+  if (m.leanArm == 0 || m.leanArm == 1) {
+    const int k = m.leanArm;
+    for (Angles* a : {&rest, &act}) {
+      if (a == &act && m.activity != Activity::Stand && m.activity != Activity::Kick) continue;
+      a->armAbd[k] = a->foreAbd[k] = m.leanAbd;
+      a->armFlex[k] = a->foreFlex[k] = rad(5);
+    }
+  }
+  const Angles g = lerp(rest, act, m.envelope);
 
   const float hipH = 0.530f * H - 0.04f * H * std::max(0.0f, std::sin(g.torsoPitch));
   const V3 pelvis{0, hipH, 0.0f};

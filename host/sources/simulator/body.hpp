@@ -26,6 +26,11 @@ struct Motion {
   float phase = 0.0f;
   float amplitude = 1.0f;
   float envelope = 1.0f;
+  // Leaning on something beside: this arm (0 right, 1 left; -1 none) raised
+  // sideways by leanAbd radians, its hand resting on a surface, while the
+  // activity leaves that arm free (standing, kicking).
+  int leanArm = -1;
+  float leanAbd = 0.0f;
 };
 
 struct Capsule {

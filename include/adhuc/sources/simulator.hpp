@@ -18,6 +18,29 @@ namespace adhuc::sim {
 // The six activities of the paper's Simon Says games, in class order.
 const std::vector<std::string>& activities();
 
+// Staged contact (docs/simulator.md "Contact cases"): the first player placed
+// touching something on purpose, so that segmentation is tested against it.
+// The name says where the player is: "in-front-of-desk" has the desk right
+// behind the player, "behind-screen" a standing screen between the camera
+// and the player, "beside-person" a second player shoulder to shoulder.
+enum class Contact {
+  None,
+  InFrontOfDesk,
+  BehindDesk,
+  BesideDesk,
+  LeaningOnDesk,  // beside a desk, one hand resting on its top
+  InFrontOfScreen,
+  BehindScreen,
+  BesideScreen,
+  BesidePerson,
+  BehindPerson,  // a second player 0.45 m in front, offset 0.25 m sideways
+  BySeed,        // one of the above, by the scene's seed (the "contact" preset)
+};
+// The cases' names in enum order, without None and BySeed.
+const std::vector<std::string>& contactNames();
+Contact contactFromName(const std::string& name);  // InvalidArgument if unknown
+const char* contactName(Contact c);                // "none", "by-seed" or a case's name
+
 struct SimConfig {
   int players = 0;            // 2 or 3; 0: chosen by the seed (2-3)
   int rounds = 6;             // "Simon says ..." rounds per scene
@@ -37,9 +60,11 @@ struct SimConfig {
   double cameraPanDeg = 8.0;  // amplitude of the robot head's pan
   double cameraMoveM = 0.3;   // amplitude of the base's forward/backward move
   bool sensorNoise = true;    // Kinect depth noise, quantization, dropouts; color noise
+  Contact contact = Contact::None;
 
   // "easy": 2 players, static camera, no clutter; "paper": the paper's
-  // setting; "hard": 3 players, occlusion, faster motion, more camera motion.
+  // setting; "hard": 3 players, occlusion, faster motion, more camera motion;
+  // "contact": the paper's setting with a contact case chosen by the seed.
   static SimConfig preset(const std::string& name);
   static std::vector<std::string> presetNames();
 };
