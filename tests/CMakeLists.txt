@@ -23,6 +23,7 @@ add_executable(adhuc_tests
   test_openni2.cpp
   test_oni_check.cpp
   test_localization.cpp
+  test_contact.cpp
   test_tracking.cpp
   test_hog_rejector.cpp
   test_window_training.cpp

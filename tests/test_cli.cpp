@@ -266,6 +266,7 @@ TEST(Cli, EvalTrackingSaysWhichPersonAwareStepsRan) {
   Result r = run("eval-tracking sim:easy:3 --frames 2");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("body depth cut: 0.5 m, last-person merge: 0.3 m, sudden-join cut: 3x, "
+                          "contact slices: 3, fragments joined: 0.15, "
                           "hidden birth: 0.5 m, birth margin: 0.3"),
             std::string::npos)
       << r.output;
@@ -282,9 +283,11 @@ TEST(Cli, EvalTrackingSaysWhichPersonAwareStepsRan) {
   EXPECT_NE(r.output.find("birth margin: 0.25"), std::string::npos) << r.output;
   r =
       run("eval-tracking sim:easy:3 --frames 2 --rejector none --body-depth 0 "
-          "--last-person-merge 0.25 --hidden-birth 0 --sudden-growth 0 --birth-margin 0");
+          "--last-person-merge 0.25 --hidden-birth 0 --sudden-growth 0 --birth-margin 0 "
+          "--contact-slices 0 --fragment-share 0");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("body depth cut: off, last-person merge: 0.25 m, sudden-join cut: off, "
+                          "contact slices: off, fragments joined: off, "
                           "hidden birth: off, birth margin: off"),
             std::string::npos)
       << r.output;

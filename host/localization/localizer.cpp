@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 #include "adhuc/localization/hog_rejector.hpp"
@@ -509,6 +510,102 @@ std::vector<Candidate> mergeBodyParts(std::vector<Candidate> split, float mergeD
   return merged;
 }
 
+// Person-wide slices of a candidate (docs/localization.md "Contact cases"):
+// around each head of its height profile across the view (bins of 5 cm, a
+// maximum over +-0.2 m, above half the candidate's height and
+// headProminenceM above all of the profile beyond the slice), highest
+// first, at most `tries`, the points within maxPersonWidthM / 2 of it
+// across the view and within bodyDepthM of its depth; each with the rest of
+// the candidate's points. Neither is measured.
+std::vector<std::pair<Candidate, Candidate>> personSlices(const Candidate& c,
+                                                          const Localizer::Parameters& p,
+                                                          const OrganizedCloud& cloud,
+                                                          const Plane& ground, const Vec3& lateral,
+                                                          int tries) {
+  const float bin = 0.05f;
+  float lo = 1e9f;
+  for (int i : c.points) lo = std::min(lo, dot(cloud.points[std::size_t(i)], lateral));
+  const int nb = int(c.widthM / bin) + 1;
+  std::vector<float> prof(std::size_t(nb), -1e9f), depth(std::size_t(nb), 0.0f);
+  for (int i : c.points) {
+    const Vec3& q = cloud.points[std::size_t(i)];
+    const auto b = std::size_t(std::clamp(int((dot(q, lateral) - lo) / bin), 0, nb - 1));
+    if (ground.distance(q) > prof[b]) prof[b] = ground.distance(q), depth[b] = q[2];
+  }
+  std::vector<int> peaks;
+  for (int b = 0; b < nb; ++b) {
+    bool peak = prof[std::size_t(b)] > 0.5f * c.topHeightM;
+    for (int k = std::max(0, b - 4); k <= std::min(nb - 1, b + 4) && peak; ++k)
+      peak = k == b || prof[std::size_t(k)] < prof[std::size_t(b)] ||
+             (k > b && prof[std::size_t(k)] == prof[std::size_t(b)]);
+    // A head above what it touches: everywhere beyond the slice (more
+    // than maxPersonWidthM / 2 across) the candidate is lower by
+    // headProminenceM; the flat top of a desk, a screen or a wall is no
+    // head.
+    for (int k = 0; k < nb && peak; ++k)
+      peak = std::abs(float(k - b)) * bin <= p.maxPersonWidthM / 2 ||
+             prof[std::size_t(k)] <= prof[std::size_t(b)] - p.headProminenceM;
+    if (peak) peaks.push_back(b);
+  }
+  std::stable_sort(peaks.begin(), peaks.end(),
+                   [&](int a, int b) { return prof[std::size_t(a)] > prof[std::size_t(b)]; });
+  if (int(peaks.size()) > tries) peaks.resize(std::size_t(tries));
+  std::vector<std::pair<Candidate, Candidate>> out;
+  for (int b : peaks) {
+    const float centre = lo + (float(b) + 0.5f) * bin, z = depth[std::size_t(b)];
+    Candidate slice, rest;
+    for (int i : c.points) {
+      const Vec3& q = cloud.points[std::size_t(i)];
+      const bool in = std::abs(dot(q, lateral) - centre) <= p.maxPersonWidthM / 2 &&
+                      std::abs(q[2] - z) <= p.bodyDepthM;
+      (in ? slice : rest).points.push_back(i);
+    }
+    slice.interval = rest.interval = c.interval;
+    out.emplace_back(std::move(slice), std::move(rest));
+  }
+  return out;
+}
+
+// Fragments (docs/localization.md "Fragments of a person"): the appearance
+// window is metric and hangs from the ground, so a cut-off arm beside a body
+// shows that body and passes for a person. An accepted report with fewer
+// than `share` of the points of a larger accepted one, whose centroid lies
+// inside the larger's extent grown by `margin` and whose top is no higher
+// than the larger's, joins it (the nearest on the ground, largest first).
+void absorbFragments(std::vector<Candidate>& people, float share, float margin,
+                     const OrganizedCloud& cloud, const std::optional<Plane>& ground,
+                     const Vec3& lateral) {
+  if (!(share > 0) || people.size() < 2) return;
+  std::sort(people.begin(), people.end(), [](const Candidate& a, const Candidate& b) {
+    return a.points.size() > b.points.size();
+  });
+  std::vector<char> gone(people.size(), 0);
+  for (std::size_t f = people.size(); f-- > 1;) {
+    const Candidate& frag = people[f];
+    std::size_t into = f;
+    float best = 1e9f;
+    for (std::size_t b = 0; b < f; ++b) {
+      const Candidate& big = people[b];
+      if (gone[b] || double(frag.points.size()) >= share * double(big.points.size()) ||
+          frag.topHeightM > big.topHeightM || !insideGrown(frag.centroid, big.min, big.max, margin))
+        continue;
+      const float d = groundDistanceSq(frag.centroid, big.centroid, ground);
+      if (d < best) best = d, into = b;
+    }
+    if (into == f) continue;
+    people[into].points.insert(people[into].points.end(), frag.points.begin(), frag.points.end());
+    measure(people[into], cloud, ground, lateral);
+    gone[f] = 1;
+  }
+  std::size_t kept = 0;
+  for (std::size_t c = 0; c < people.size(); ++c)
+    if (!gone[c]) {
+      if (kept != c) people[kept] = std::move(people[c]);
+      ++kept;
+    }
+  people.resize(kept);
+}
+
 // The appearance rejector for this frame: the color model, or on a frame
 // without color the depth model (null: none). `skip` says why none runs
 // ("" when one runs).
@@ -524,6 +621,102 @@ const HogModel* appearanceModel(const HogModel* hog, const HogModel* depthHog,
     skip.clear();
   return skip.empty() ? m : nullptr;
 }
+
+// The rejector cascade over a frame's candidates, cheap first (METHOD.md
+// sec. 2): height, size, surface normal, appearance; then the person-wide
+// slices of refused wide candidates. `lap` times the stages (kStageNames).
+struct Cascade {
+  const Localizer::Parameters& p;
+  const RgbdFrame& frame;
+  const OrganizedCloud& cloud;
+  LocalizationResult& res;
+  const Vec3& lateral;
+  const HogModel* appearance;  // null: no appearance stage on this frame
+  const HogModel* colorModel;  // whose margins the tracker's birth rule reads
+  std::function<void(std::size_t)> lap;
+
+  void reject(Candidate&& c, Rejector r) {
+    ++res.rejections[std::size_t(r)];
+    res.rejectedBy.push_back(r);
+    res.rejected.push_back(std::move(c));
+  }
+
+  // Without a ground, the blob's own vertical extent still has to reach a
+  // person's least height (docs/localization.md "Frames with no floor").
+  bool heightOk(const Candidate& c) const {
+    return res.ground ? c.topHeightM >= p.minHeightM && c.topHeightM <= p.maxHeightM
+                      : c.topHeightM >= p.minHeightM;
+  }
+
+  // A candidate whose window cannot be formed (it projects behind the
+  // camera) is not judged by HOG. The tracker's birth margin is in the
+  // color model's units: only its margins are passed on.
+  bool hogAccepts(Candidate& c) {
+    lap(3);
+    const Image<Rgb8> window = projectCandidate(frame, cloud, c, res.ground, appearance->window);
+    if (!window.empty()) {
+      c.hogScore = hogScore(*appearance, window);
+      if (appearance == colorModel) c.hogMargin = c.hogScore - appearance->threshold;
+    }
+    lap(4);
+    return window.empty() || c.hogScore >= appearance->threshold;
+  }
+
+  std::optional<Rejector> refusal(Candidate& c) {
+    if (!heightOk(c)) return Rejector::Height;
+    if (c.widthM * c.topHeightM > p.maxSizeM2) return Rejector::Size;
+    if (c.planarity < p.planarityRatio) return Rejector::SurfaceNormal;
+    if (appearance && !hogAccepts(c)) return Rejector::Hog;
+    return std::nullopt;
+  }
+
+  // A candidate wider than a person that the size or the appearance
+  // rejector refuses may be a person joined to what they touch (a desk, a
+  // screen): the first of its person-wide slices the cascade accepts is a
+  // person; returned with the rest of the candidate.
+  std::optional<std::pair<Candidate, Candidate>> acceptSlice(const Candidate& c) {
+    if (!appearance || !res.ground || p.contactSlices < 1 || c.widthM <= p.maxPersonWidthM ||
+        c.centroid[2] > p.contactSliceMaxDepthM)
+      return std::nullopt;
+    for (auto& [slice, rest] : personSlices(c, p, cloud, *res.ground, lateral, p.contactSlices)) {
+      if (int(slice.points.size()) < p.minPoints || rest.points.empty()) continue;
+      measure(slice, cloud, res.ground, lateral);
+      if (!heightOk(slice) || slice.planarity < p.planarityRatio || !hogAccepts(slice)) continue;
+      if (int(rest.points.size()) >= p.minPoints) measure(rest, cloud, res.ground, lateral);
+      return std::pair{std::move(slice), std::move(rest)};
+    }
+    return std::nullopt;
+  }
+
+  // What is left of a sliced candidate (the desk or the screen, perhaps
+  // with a hand) is refused by what refused the whole: neither accepted
+  // alone nor sliced again (a slice around a hand above a desk would pass
+  // for a person). Then fragments join the bodies they belong to.
+  void run(std::vector<Candidate> candidates) {
+    std::vector<std::optional<Rejector>> leftOver(candidates.size());
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      Candidate c = std::move(candidates[k]);
+      const std::optional<Rejector> refused = leftOver[k] ? leftOver[k] : refusal(c);
+      if (!refused) {
+        res.people.push_back(std::move(c));
+        continue;
+      }
+      auto sliced = !leftOver[k] && (*refused == Rejector::Size || *refused == Rejector::Hog)
+                        ? acceptSlice(c)
+                        : std::nullopt;
+      if (!sliced) {
+        reject(std::move(c), *refused);
+        continue;
+      }
+      res.people.push_back(std::move(sliced->first));
+      if (int(sliced->second.points.size()) < p.minPoints)
+        reject(std::move(sliced->second), Rejector::TooFewPoints);
+      else
+        candidates.push_back(std::move(sliced->second)), leftOver.push_back(refused);
+    }
+    absorbFragments(res.people, p.fragmentShare, p.fragmentMarginM, cloud, res.ground, lateral);
+  }
+};
 
 }  // namespace
 
@@ -579,35 +772,7 @@ LocalizationResult Localizer::localize(const RgbdFrame& frame) {
   lap(2);
   const HogModel* appearance =
       appearanceModel(hog_.get(), depthHog_.get(), frame, res.ground, res.hogSkipped);
-  // A candidate whose window cannot be formed (it projects behind the
-  // camera) is not judged by HOG. The tracker's birth margin is in the
-  // color model's units: only its margins are passed on.
-  auto hogAccepts = [&](Candidate& c) {
-    lap(3);
-    const Image<Rgb8> window = projectCandidate(frame, cloud, c, res.ground, appearance->window);
-    if (!window.empty()) {
-      c.hogScore = hogScore(*appearance, window);
-      if (appearance == hog_.get()) c.hogMargin = c.hogScore - appearance->threshold;
-    }
-    lap(4);
-    return window.empty() || c.hogScore >= appearance->threshold;
-  };
-  for (auto& c : merged) {
-    // Without a ground, the blob's own vertical extent still has to reach a
-    // person's least height (docs/localization.md "Frames with no floor").
-    if (res.ground ? (c.topHeightM < p_.minHeightM || c.topHeightM > p_.maxHeightM)
-                   : c.topHeightM < p_.minHeightM) {
-      reject(std::move(c), Rejector::Height);
-    } else if (c.widthM * c.topHeightM > p_.maxSizeM2) {
-      reject(std::move(c), Rejector::Size);
-    } else if (c.planarity < p_.planarityRatio) {
-      reject(std::move(c), Rejector::SurfaceNormal);
-    } else if (appearance && !hogAccepts(c)) {
-      reject(std::move(c), Rejector::Hog);
-    } else {
-      res.people.push_back(std::move(c));
-    }
-  }
+  Cascade{p_, frame, cloud, res, lateral, appearance, hog_.get(), lap}.run(std::move(merged));
   lap(3);
   // Left to right, so that output order is stable.
   std::sort(res.people.begin(), res.people.end(),

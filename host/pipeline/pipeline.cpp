@@ -402,7 +402,9 @@ std::string Pipeline::describe() const {
         (l.engine()->depthHogModel() ? l.engine()->depthHogModel()->name : "none") +
         ", body depth cut: " + orOff(p.bodyDepthM, " m") +
         ", last-person merge: " + orOff(p.lastPersonMergeM, " m") +
-        ", sudden-join cut: " + orOff(p.suddenGrowthFactor, "x");
+        ", sudden-join cut: " + orOff(p.suddenGrowthFactor, "x") +
+        ", contact slices: " + (p.contactSlices > 0 ? std::to_string(p.contactSlices) : "off") +
+        ", fragments joined: " + orOff(p.fragmentShare, "");
   }
   const auto& t = impl_->tracker.parameters();
   return d + ", hidden birth: " + orOff(t.hiddenBirthDepthM, " m") +

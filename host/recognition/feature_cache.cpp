@@ -70,6 +70,10 @@ json localizerJson(const localization::Localizer::Parameters& p) {
       {"body_motion_m", p.bodyMotionM},
       {"sudden_growth_factor", p.suddenGrowthFactor},
       {"last_person_merge_m", p.lastPersonMergeM},
+      {"contact_slices", p.contactSlices},
+      {"contact_slice_max_depth_m", p.contactSliceMaxDepthM},
+      {"fragment_share", p.fragmentShare},
+      {"fragment_margin_m", p.fragmentMarginM},
       {"hog", p.useHog ? (p.hog ? p.hog : localization::HogModel::simDefault())->fingerprint()
                        : std::string("none")},
       {"depth_hog",

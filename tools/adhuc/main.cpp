@@ -34,9 +34,12 @@ commands:
                           turn UTD-MHAD's aA_sS_tT_depth.mat files into a depth-only
                           ARMI dataset (standard split: odd subjects train); other
                           subject lists make a validation split (docs/recognition.md)
-  sim [--preset easy|paper|hard] [--seed N] [--out DIR | --bag FILE | --preview PNG] [--benchmark]
-      [--players N] [--rounds N] [--no-screens] [--no-robot] [--no-furniture]
+  sim [--preset easy|paper|hard|contact] [--seed N] [--out DIR | --bag FILE | --preview PNG]
+      [--benchmark] [--players N] [--rounds N] [--no-screens] [--no-robot] [--no-furniture]
       [--no-illumination-change] [--static-camera] [--no-sensor-noise] [--player-occlusion]
+      [--contact CASE]    (CASE: in-front-of-desk, behind-desk, beside-desk, leaning-on-desk,
+                          in-front-of-screen, behind-screen, beside-screen, beside-person,
+                          behind-person; docs/simulator.md "Contact cases")
                           simulate a Simon Says scene: stream it and report frames/s,
                           write it as an ARMI dataset (--out) or a ROS bag (--bag, as
                           convert writes it), picture frames (--preview),
@@ -148,7 +151,12 @@ single point cloud), --body-depth M and --last-person-merge M (the engine
 localizer's person-aware cut and merge, default 0.5 and 0.3 m, 0 turns each
 off; docs/localization.md; a model does not remember them), --sudden-growth F
 (a person's candidate grown more than F times in one frame is cut to the
-person's last extent; default 3, 0 turns it off), --hidden-birth M
+person's last extent; default 3, 0 turns it off), --contact-slices N (a
+refused candidate wider than a person is tried again as person-wide slices
+around its N highest heads: someone touching a desk or a screen; default 3, 0
+turns it off), --fragment-share S (an accepted candidate with fewer than S
+of the points of a larger one it lies against joins it: an arm cut off by a
+depth jump; default 0.15, 0 turns it off), --hidden-birth M
 (no new person is born inside the box of a person at least M nearer; default
 0.5 m, 0 turns it off), --birth-margin S (a new person is reported only when
 the mean HOG margin of its confirming frames is at least S; default 0.3 with

@@ -37,6 +37,10 @@ struct PipelineOptions {
   std::optional<float> bodyDepthM, lastPersonMergeM;
   // Localizer::Parameters::suddenGrowthFactor, 0 turns it off.
   std::optional<float> suddenGrowthFactor;
+  // Localizer::Parameters::contactSlices, 0 turns it off.
+  std::optional<int> contactSlices;
+  // Localizer::Parameters::fragmentShare, 0 turns it off.
+  std::optional<float> fragmentShare;
   // Tracker::Parameters::hiddenBirthDepthM; unset: its default.
   std::optional<float> hiddenBirthDepthM;
   // Tracker::Parameters::birthHogMargin; unset: its default, 0 off.
@@ -83,6 +87,12 @@ inline bool pipelineOption(const std::vector<std::string>& args, std::size_t& i,
     if (!(f == 0 || (f >= 1 && f <= 100)))
       usageError(cmd + ": " + a + " needs a factor from 1 to 100, or 0 (off)");
     o.suddenGrowthFactor = float(f);
+  } else if (a == "--contact-slices") {
+    o.contactSlices = int(parseNumber(a, value(), 0, 10));
+  } else if (a == "--fragment-share") {
+    const double f = parseReal(cmd + ": " + a, value());
+    if (!(f >= 0 && f < 1)) usageError(cmd + ": " + a + " needs a share from 0 (off) to below 1");
+    o.fragmentShare = float(f);
   } else if (a == "--birth-margin") {
     const double m = parseReal(cmd + ": " + a, value());
     if (m < 0 || m > 10) usageError(cmd + ": " + a + " needs a HOG margin from 0 (off) to 10");
@@ -130,6 +140,8 @@ inline Localizer::Parameters localizerParameters(const PipelineOptions& o) {
   if (o.bodyDepthM) p.bodyDepthM = *o.bodyDepthM;
   if (o.lastPersonMergeM) p.lastPersonMergeM = *o.lastPersonMergeM;
   if (o.suddenGrowthFactor) p.suddenGrowthFactor = *o.suddenGrowthFactor;
+  if (o.contactSlices) p.contactSlices = *o.contactSlices;
+  if (o.fragmentShare) p.fragmentShare = *o.fragmentShare;
   return p;
 }
 

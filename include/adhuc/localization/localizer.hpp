@@ -176,6 +176,25 @@ class Localizer {
     // forward of the legs), and join, even where their centroids are farther
     // apart than mergeDistanceM. 0: off.
     float lastPersonMergeM = 0.3f;
+    // Person-wide slices (not in the paper; docs/localization.md "Contact
+    // cases"): a candidate wider than maxPersonWidthM that the size or the
+    // appearance rejector refuses is tried again as slices of one person's
+    // width around its highest points (at most this many; 0: off), and the
+    // first slice the cascade accepts is a person: someone touching a desk
+    // or a screen joins it in one blob, whose window is no person's.
+    int contactSlices = 3;
+    // ... only nearer than this: farther, the sensor's depth steps (10 cm at
+    // 6 m for a Kinect v1) leave a wall piece under a screen as rough as a
+    // body, and its slices pass for people.
+    float contactSliceMaxDepthM = 5.0f;
+    // Fragments (not in the paper; docs/localization.md "Fragments of a
+    // person"): an accepted candidate with fewer than fragmentShare of the
+    // points of a larger one, its centroid inside the larger's extent grown
+    // by fragmentMarginM and its top no higher, is part of that body (an arm
+    // cut off by a depth jump, whose metric window shows the body beside it)
+    // and joins it. 0: off.
+    float fragmentShare = 0.15f;
+    float fragmentMarginM = 0.3f;
     // The HOG rejector: on by default with `hog` (null: the shipped model,
     // HogModel::simDefault()); useHog = false stops the cascade before it.
     bool useHog = true;
