@@ -190,6 +190,17 @@ float groundDistanceSq(const Vec3& a, const Vec3& b, const std::optional<Plane>&
   return dot(d, d);
 }
 
+// Removes the candidates marked gone, keeping the others' order.
+void eraseGone(std::vector<Candidate>& candidates, const std::vector<char>& gone) {
+  std::size_t kept = 0;
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    if (!gone[c]) {
+      if (kept != c) candidates[kept] = std::move(candidates[c]);
+      ++kept;
+    }
+  candidates.resize(kept);
+}
+
 // Person-aware merge (docs/localization.md "Parts of a body the last frame
 // saw whole"). The generic merge joins pieces whose centroids nearly
 // coincide; a person bending forward puts the torso in front of the legs,
@@ -233,13 +244,7 @@ void mergeAroundLastPeople(const Localizer::Parameters& p, const std::vector<Vec
       gone[c] = 1;
     }
   }
-  std::size_t kept = 0;
-  for (std::size_t c = 0; c < candidates.size(); ++c)
-    if (!gone[c]) {
-      if (kept != c) candidates[kept] = std::move(candidates[c]);
-      ++kept;
-    }
-  candidates.resize(kept);
+  eraseGone(candidates, gone);
 }
 
 // Person-aware segmentation (docs/localization.md "Occluders a person
@@ -404,6 +409,44 @@ std::vector<Candidate> labelBlobs(const OrganizedCloud& cloud, const std::vector
   return blobs;
 }
 
+// A candidate's height profile across the view: per bin of kBin metres
+// from its least lateral coordinate `lo`, the height of its highest point
+// above the ground and that point's depth.
+struct HeightProfile {
+  static constexpr float kBin = 0.05f;
+  float lo = 1e9f;
+  std::vector<float> height, depth;
+  float centre(int b) const { return lo + (float(b) + 0.5f) * kBin; }
+};
+
+HeightProfile heightProfile(const Candidate& c, const OrganizedCloud& cloud, const Plane& ground,
+                            const Vec3& lateral) {
+  HeightProfile h;
+  for (int i : c.points) h.lo = std::min(h.lo, dot(cloud.points[std::size_t(i)], lateral));
+  const int nb = int(c.widthM / HeightProfile::kBin) + 1;
+  h.height.assign(std::size_t(nb), -1e9f);
+  h.depth.assign(std::size_t(nb), 0.0f);
+  for (int i : c.points) {
+    const Vec3& q = cloud.points[std::size_t(i)];
+    const auto b =
+        std::size_t(std::clamp(int((dot(q, lateral) - h.lo) / HeightProfile::kBin), 0, nb - 1));
+    if (ground.distance(q) > h.height[b]) h.height[b] = ground.distance(q), h.depth[b] = q[2];
+  }
+  return h;
+}
+
+// Whether bin b of a height profile is a local maximum over +-0.2 m (4
+// bins; a plateau counts at its first bin) above half the candidate's
+// height.
+bool profileMaximum(const std::vector<float>& prof, int b, float topHeightM) {
+  const int nb = int(prof.size());
+  bool peak = prof[std::size_t(b)] > 0.5f * topHeightM;
+  for (int k = std::max(0, b - 4); k <= std::min(nb - 1, b + 4) && peak; ++k)
+    peak = k == b || prof[std::size_t(k)] < prof[std::size_t(b)] ||
+           (k > b && prof[std::size_t(k)] == prof[std::size_t(b)]);
+  return peak;
+}
+
 // Head peaks of a height profile across the view (bins of `bin` metres):
 // local maxima over +-0.2 m above half the candidate's height; two
 // neighbouring peaks are two people only if the profile between them drops
@@ -413,13 +456,8 @@ std::vector<int> headPeaks(const std::vector<float>& prof, float bin, float topH
                            float headProminenceM) {
   const int nb = int(prof.size());
   std::vector<int> peaks;
-  const int w = 4;  // +-0.2 m
   for (int b = 0; b < nb; ++b) {
-    bool peak = prof[std::size_t(b)] > 0.5f * topHeightM;
-    for (int k = std::max(0, b - w); k <= std::min(nb - 1, b + w) && peak; ++k)
-      peak = k == b || prof[std::size_t(k)] < prof[std::size_t(b)] ||
-             (k > b && prof[std::size_t(k)] == prof[std::size_t(b)]);
-    if (!peak) continue;
+    if (!profileMaximum(prof, b, topHeightM)) continue;
     if (!peaks.empty()) {
       const int a = peaks.back();
       float valley = 1e9f;
@@ -449,19 +487,10 @@ void splitAtHeads(Candidate&& c, const Localizer::Parameters& p, const Organized
     out.push_back(std::move(c));
     return;
   }
-  const float bin = 0.05f;
-  float lo = 1e9f;
-  for (int i : c.points) lo = std::min(lo, dot(cloud.points[std::size_t(i)], lateral));
-  const int nb = int(c.widthM / bin) + 1;
-  std::vector<float> prof(std::size_t(nb), -1e9f);
-  for (int i : c.points) {
-    const Vec3& q = cloud.points[std::size_t(i)];
-    const int b = std::clamp(int((dot(q, lateral) - lo) / bin), 0, nb - 1);
-    prof[std::size_t(b)] = std::max(prof[std::size_t(b)], ground->distance(q));
-  }
+  const HeightProfile prof = heightProfile(c, cloud, *ground, lateral);
   std::vector<float> heads;  // lateral positions of head peaks
-  for (int b : headPeaks(prof, bin, c.topHeightM, p.headProminenceM))
-    heads.push_back(lo + (float(b) + 0.5f) * bin);
+  for (int b : headPeaks(prof.height, HeightProfile::kBin, c.topHeightM, p.headProminenceM))
+    heads.push_back(prof.centre(b));
   if (heads.size() < 2) {
     out.push_back(std::move(c));
     return;
@@ -522,22 +551,13 @@ std::vector<std::pair<Candidate, Candidate>> personSlices(const Candidate& c,
                                                           const OrganizedCloud& cloud,
                                                           const Plane& ground, const Vec3& lateral,
                                                           int tries) {
-  const float bin = 0.05f;
-  float lo = 1e9f;
-  for (int i : c.points) lo = std::min(lo, dot(cloud.points[std::size_t(i)], lateral));
-  const int nb = int(c.widthM / bin) + 1;
-  std::vector<float> prof(std::size_t(nb), -1e9f), depth(std::size_t(nb), 0.0f);
-  for (int i : c.points) {
-    const Vec3& q = cloud.points[std::size_t(i)];
-    const auto b = std::size_t(std::clamp(int((dot(q, lateral) - lo) / bin), 0, nb - 1));
-    if (ground.distance(q) > prof[b]) prof[b] = ground.distance(q), depth[b] = q[2];
-  }
+  const HeightProfile h = heightProfile(c, cloud, ground, lateral);
+  const std::vector<float>& prof = h.height;
+  const int nb = int(prof.size());
+  const float bin = HeightProfile::kBin;
   std::vector<int> peaks;
   for (int b = 0; b < nb; ++b) {
-    bool peak = prof[std::size_t(b)] > 0.5f * c.topHeightM;
-    for (int k = std::max(0, b - 4); k <= std::min(nb - 1, b + 4) && peak; ++k)
-      peak = k == b || prof[std::size_t(k)] < prof[std::size_t(b)] ||
-             (k > b && prof[std::size_t(k)] == prof[std::size_t(b)]);
+    bool peak = profileMaximum(prof, b, c.topHeightM);
     // A head above what it touches: everywhere beyond the slice (more
     // than maxPersonWidthM / 2 across) the candidate is lower by
     // headProminenceM; the flat top of a desk, a screen or a wall is no
@@ -552,7 +572,7 @@ std::vector<std::pair<Candidate, Candidate>> personSlices(const Candidate& c,
   if (int(peaks.size()) > tries) peaks.resize(std::size_t(tries));
   std::vector<std::pair<Candidate, Candidate>> out;
   for (int b : peaks) {
-    const float centre = lo + (float(b) + 0.5f) * bin, z = depth[std::size_t(b)];
+    const float centre = h.centre(b), z = h.depth[std::size_t(b)];
     Candidate slice, rest;
     for (int i : c.points) {
       const Vec3& q = cloud.points[std::size_t(i)];
@@ -597,13 +617,7 @@ void absorbFragments(std::vector<Candidate>& people, float share, float margin,
     measure(people[into], cloud, ground, lateral);
     gone[f] = 1;
   }
-  std::size_t kept = 0;
-  for (std::size_t c = 0; c < people.size(); ++c)
-    if (!gone[c]) {
-      if (kept != c) people[kept] = std::move(people[c]);
-      ++kept;
-    }
-  people.resize(kept);
+  eraseGone(people, gone);
 }
 
 // The appearance rejector for this frame: the color model, or on a frame
