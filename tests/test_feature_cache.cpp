@@ -335,6 +335,23 @@ TEST(FeatureCache, ShardedResumedExtractionTrainsTheOneProcessModelByteForByte) 
   for (std::size_t i = 0; i < e1.outcomes.size(); ++i)
     EXPECT_EQ(e1.outcomes[i].predicted, e2.outcomes[i].predicted) << e1.outcomes[i].key();
 
+  // The temporal pyramid from the same cache: two levels alone, then the
+  // choice between one and two by cross-validation (ties: one).
+  p.temporalLevels = {2};
+  const auto pyramid = recognition::train(device, train, p);
+  EXPECT_EQ(pyramid.temporalLevels, 2);
+  EXPECT_EQ(pyramid.histogramBins(), 16 * 3);
+  EXPECT_EQ(pyramid.codebook.words.values(), cached.codebook.words.values());
+  const auto e3 = recognition::evaluate(device, test, pyramid, {}, -1, 0, {}, cache);
+  EXPECT_EQ(e3.counted, e1.counted);
+  p.temporalLevels = {2, 1};
+  const auto chosen = recognition::train(device, train, p);
+  const bool pyramidBetter = pyramid.crossValidationAccuracy > cached.crossValidationAccuracy;
+  EXPECT_EQ(chosen.temporalLevels, pyramidBetter ? 2 : 1);
+  EXPECT_EQ(chosen.crossValidationAccuracy,
+            std::max(pyramid.crossValidationAccuracy, cached.crossValidationAccuracy));
+  p.temporalLevels = {1};
+
   // A model whose people the baseline found does not read AdHuC's cache.
   p.pipeline.localizer = localization::LocalizerKind::Baseline;
   const std::string refused = errorOf([&] { recognition::train(device, train, p); });

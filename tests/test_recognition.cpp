@@ -107,6 +107,48 @@ TEST(Codebook, QuantizationAndHistograms) {
   EXPECT_THROW(m.add(std::vector<float>{1, 2}), InvalidArgument);
 }
 
+// The temporal pyramid (an option; one level is the paper's bag): the same
+// words in the opposite order are one bag but two pyramids.
+TEST(Codebook, TemporalPyramidKeepsTheOrderOfMotion) {
+  EXPECT_EQ(temporalCells(1), 1);
+  EXPECT_EQ(temporalCells(3), 7);
+  EXPECT_THROW(temporalCells(0), InvalidArgument);
+  EXPECT_THROW(temporalCells(kMaxTemporalLevels + 1), InvalidArgument);
+  const std::vector<int> words{0, 0, 1, 1}, channels(4, 0);
+  const std::vector<std::int64_t> forward{10, 11, 18, 19}, backward{19, 18, 11, 10};
+  const auto one = pyramidHistogram(words, channels, forward, 2, 1, 1);
+  EXPECT_EQ(one, wordHistogram(words, 2));
+  EXPECT_EQ(pyramidHistogram(words, channels, backward, 2, 1, 1), one);
+  // Two levels: [level 0 | first half | second half], 2 words each, / (4 x 2).
+  const auto f = pyramidHistogram(words, channels, forward, 2, 1, 2);
+  const auto b = pyramidHistogram(words, channels, backward, 2, 1, 2);
+  EXPECT_EQ(f, (std::vector<float>{0.25f, 0.25f, 0.25f, 0.0f, 0.0f, 0.25f}));
+  EXPECT_EQ(b, (std::vector<float>{0.25f, 0.25f, 0.0f, 0.25f, 0.25f, 0.0f}));
+  // The cells cut the words' own span, first to last frame inclusive (10 frames
+  // here): frame 14 is in the first half, 15 in the second; three levels.
+  const std::vector<std::int64_t> edges{10, 14, 15, 19};
+  const auto e = pyramidHistogram(words, channels, edges, 2, 1, 3);
+  ASSERT_EQ(e.size(), 14u);
+  const float q = 1.0f / 12.0f;
+  EXPECT_EQ(e, (std::vector<float>{2 * q, 2 * q,                      // level 0
+                                   2 * q, 0, 0, 2 * q,                // halves
+                                   q, 0, q, 0, 0, q, 0, q}));         // quarters
+  double level2 = 0;
+  for (std::size_t i = 6; i < 14; ++i) level2 += e[i];
+  EXPECT_NEAR(level2, 1.0 / 3.0, 1e-6);
+  // Channels sit inside each cell's block; a single frame is one cell.
+  const auto c = pyramidHistogram(words, std::vector<int>{0, 1, 0, 1},
+                                  std::vector<std::int64_t>(4, 7), 2, 2, 2);
+  ASSERT_EQ(c.size(), 12u);
+  EXPECT_EQ(c[0], 0.125f);  // cell 0, channel 0, word 0
+  EXPECT_EQ(c[4], 0.125f);  // cell 1 (first half), channel 0, word 0
+  EXPECT_EQ(c[8], 0.0f);    // cell 2: nothing
+  EXPECT_EQ(pyramidHistogram({}, {}, {}, 2, 1, 2), std::vector<float>(6, 0.0f));
+  EXPECT_THROW(pyramidHistogram(words, channels, std::vector<std::int64_t>{1, 2}, 2, 1, 2),
+               InvalidArgument);
+  EXPECT_THROW(pyramidHistogram(words, channels, forward, 2, 1, 0), InvalidArgument);
+}
+
 TEST(ChiSquared, ByHandAndAsAKernel) {
   Image<float> a(3, 1), b(3, 1);
   a.at(0, 0) = 0.5f, a.at(1, 0) = 0.5f;
@@ -390,6 +432,66 @@ TEST(Representation, WholeFrameRepresentationsGetThePapersBaselineLocalizer) {
 // make scores NaN or infinite, and a NaN score the first activity's label):
 // refused at load naming the field; a model damaged in memory makes an
 // error, never a label.
+// The temporal pyramid's levels come back with the model; files from before
+// it read as the paper's one bag; a count out of range is refused by name.
+TEST(ActivityModelFile, TemporalPyramidLevelsComeBackAndAreChecked) {
+  auto backend = makeCpuReferenceBackend();
+  const ActivityModel flat = toyModel(*backend);
+  EXPECT_EQ(flat.temporalLevels, 1);
+  EXPECT_EQ(flat.histogramBins(), 12);
+  ActivityModel m = flat;
+  m.temporalLevels = 2;
+  ASSERT_EQ(m.histogramBins(), 36);
+  // Every cell's block the flat histogram: each sums to 1, as a block may.
+  const Image<float>& h = flat.trainingHistograms;
+  Image<float> wide(36, h.height());
+  std::vector<int> labels;
+  for (int i = 0; i < h.height(); ++i) {
+    for (int b = 0; b < 36; ++b) wide.at(b, i) = h.at(b % 12, i);
+    labels.push_back(i % 3);  // toyHistograms' rows: class by class in turn
+  }
+  SvmParameters sp;
+  sp.cGrid = {1.0};
+  sp.gammaScales = {1.0};
+  trainSvms(*backend, m, wide, labels, sp);
+  TempDir dir;
+  m.save(dir.path / "pyramid.json");
+  const ActivityModel back = ActivityModel::load(dir.path / "pyramid.json");
+  EXPECT_EQ(back.temporalLevels, 2);
+  EXPECT_EQ(back.predict(*backend, wide), m.predict(*backend, wide));
+  const std::vector<int> words{0, 5, 5, 11}, channels(4, 0);
+  const std::vector<std::int64_t> frames{3, 4, 40, 41};
+  EXPECT_EQ(back.histogram(words, channels, frames),
+            pyramidHistogram(words, channels, frames, 12, 1, 2));
+  nlohmann::json j;
+  std::ifstream(dir.path / "pyramid.json") >> j;
+  auto refused = [&](const nlohmann::json& value) {
+    nlohmann::json bad = j;
+    bad["histogram"]["temporal_levels"] = value;
+    std::ofstream(dir.path / "bad.json") << bad.dump();
+    try {
+      ActivityModel::load(dir.path / "bad.json");
+    } catch (const DataError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  for (const auto& v : {nlohmann::json(0), nlohmann::json(kMaxTemporalLevels + 1),
+                        nlohmann::json("2"), nlohmann::json(1.5)})
+    EXPECT_NE(refused(v).find("bad.json: histogram.temporal_levels: expected 1 to 4, got " +
+                              v.dump()),
+              std::string::npos)
+        << refused(v);
+  // One level with the histograms of two: the sizes disagree, by name.
+  EXPECT_NE(refused(1).find("svm.training_histograms_f32_zlib_base64"), std::string::npos);
+  flat.save(dir.path / "flat.json");
+  std::ifstream(dir.path / "flat.json") >> j;
+  EXPECT_EQ(j["histogram"]["temporal_levels"], 1);
+  j.erase("histogram");
+  std::ofstream(dir.path / "old.json") << j.dump();
+  EXPECT_EQ(ActivityModel::load(dir.path / "old.json").temporalLevels, 1);
+}
+
 TEST(ActivityModelFile, NumbersOutOfRangeAreRefusedAndNoNanBecomesALabel) {
   auto backend = makeCpuReferenceBackend();
   const ActivityModel m = toyModel(*backend);

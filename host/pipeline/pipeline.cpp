@@ -244,8 +244,13 @@ void Pipeline::Impl::recognize(const RgbdFrame& f, FrameResult& r) {
       w.words.pop_front();
     if (w.words.empty()) continue;
     std::vector<int> ws, cs;
-    for (const auto& x : w.words) ws.push_back(x.word), cs.push_back(x.channel);
-    histograms.push_back(model->histogram(ws, cs));
+    std::vector<std::int64_t> fs;
+    for (const auto& x : w.words) {
+      ws.push_back(x.word);
+      cs.push_back(x.channel);
+      fs.push_back(x.frame);
+    }
+    histograms.push_back(model->histogram(ws, cs, fs));
     ids.push_back(reg.id);
   }
   if (p.forgetUnseen)

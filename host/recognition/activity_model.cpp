@@ -251,8 +251,10 @@ void checkHistograms(const Image<float>& h, int channels, const std::string& whe
 }  // namespace
 
 std::vector<float> ActivityModel::histogram(std::span<const int> words,
-                                            std::span<const int> channels) const {
-  return wordHistogram(words, channels, codebook.words.rows(), histogramChannels());
+                                            std::span<const int> channels,
+                                            std::span<const std::int64_t> frames) const {
+  return pyramidHistogram(words, channels, frames, codebook.words.rows(),
+                          features::histogramChannels(representation), temporalLevels);
 }
 
 Image<double> ActivityModel::decisions(Backend& backend, const Image<float>& histograms) const {
@@ -395,6 +397,7 @@ void ActivityModel::save(const std::filesystem::path& file) const {
                    {"iterations", codebook.iterations},
                    {"values_u16_zlib_base64",
                     deflated(codebook.words.values().data(), codebook.words.values().size() * 2)}}},
+                 {"histogram", {{"temporal_levels", temporalLevels}}},
                  {"svm",
                   {{"gamma", gamma},
                    {"c", c},
@@ -559,6 +562,16 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
                   std::size_t(dims) * 2);
       m.codebook.words.addQuantized(row);
     }
+    // Absent in files written before the temporal pyramid: the paper's one bag.
+    if (doc.contains("histogram")) {
+      const json& h = field(doc, "histogram", "");
+      const json& levels = field(h, "temporal_levels", "histogram.");
+      if (!levels.is_number_integer() || levels.get<std::int64_t>() < 1 ||
+          levels.get<std::int64_t>() > kMaxTemporalLevels)
+        throw DataError(where + ": histogram.temporal_levels: expected 1 to " +
+                        std::to_string(kMaxTemporalLevels) + ", got " + levels.dump());
+      m.temporalLevels = levels.get<int>();
+    }
     const json& s = field(doc, "svm", "");
     m.gamma = inRange(field(s, "gamma", "svm.").get<double>(), 1e-12, kLargestSvmValue, where,
                       "svm.gamma");
@@ -569,7 +582,7 @@ ActivityModel ActivityModel::load(const std::filesystem::path& file) {
     if (n < 1 || n > 10'000'000)
       throw DataError(where + ": svm.training_instances " + std::to_string(n) +
                       " is not a count of instances");
-    // words x channels bins (DLMC-STIP's depth layers; one channel otherwise).
+    // words x channels bins (DLMC-STIP's depth layers in each temporal cell).
     const int bins = m.histogramBins();
     const auto hist =
         array(s, "svm.", "training_histograms_f32", std::size_t(n) * std::size_t(bins) * 4);

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -135,6 +136,7 @@ ActivityModel untrainedModel(const TrainingParameters& p) {
   model.features = features::representationParameters(p.representation, p.features);
   // The stage's own checks (a cuboid wider than HOG3D describes, ...).
   features::PersonFeatures check(model.representation, model.features);
+  for (const int l : p.temporalLevels) (void)temporalCells(l);  // 1 to kMaxTemporalLevels
   return model;
 }
 
@@ -157,8 +159,47 @@ Collection fillFeatureCache(const DeviceSelection& device,
 
 namespace {
 
+std::vector<std::int64_t> framesOf(const Instance& in) {
+  std::vector<std::int64_t> frames;
+  frames.reserve(in.places.size());
+  for (const auto& p : in.places) frames.push_back(p.frame);
+  return frames;
+}
+
+std::vector<float> histogramOf(const std::vector<int>& words, const Instance& in,
+                               const ActivityModel& model) {
+  return model.histogram(words, in.channels, framesOf(in));
+}
+
 std::vector<float> histogramOf(Backend& backend, const Instance& in, const ActivityModel& model) {
-  return model.histogram(assignWords(backend, in.descriptors, model.codebook), in.channels);
+  return histogramOf(assignWords(backend, in.descriptors, model.codebook), in, model);
+}
+
+// The SVMs trained on the histograms of each of `levels` (the temporal
+// pyramid's candidates, ascending), the most accurate in cross-validation
+// kept in `model`; the first of equals wins.
+void trainChoosingLevels(Backend& backend, ActivityModel& model, std::vector<int> levels,
+                         const std::vector<const Instance*>& used,
+                         const std::vector<std::vector<int>>& words, const std::vector<int>& labels,
+                         const SvmParameters& svm, const std::function<void(const std::string&)>& log) {
+  std::sort(levels.begin(), levels.end());
+  levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
+  if (levels.empty()) levels.push_back(1);
+  std::optional<ActivityModel> best;
+  for (const int l : levels) {
+    ActivityModel m = model;
+    m.temporalLevels = l;
+    std::vector<std::vector<float>> histograms;
+    for (std::size_t i = 0; i < used.size(); ++i)
+      histograms.push_back(histogramOf(words[i], *used[i], m));
+    if (log && levels.size() > 1) log("temporal pyramid: " + std::to_string(l) + " level(s)");
+    trainSvms(backend, m, histogramRows(histograms, m.histogramBins()), labels, svm, log);
+    if (log && levels.size() > 1)
+      log("temporal pyramid: " + std::to_string(l) + " level(s), cross-validation accuracy " +
+          std::to_string(m.crossValidationAccuracy));
+    if (!best || m.crossValidationAccuracy > best->crossValidationAccuracy) best = std::move(m);
+  }
+  model = std::move(*best);
 }
 
 // The cache `folder` names for this collection, if any.
@@ -220,16 +261,17 @@ ActivityModel train(const DeviceSelection& device, const std::vector<SequenceOpe
     progress.log("codebook: " + std::to_string(model.codebook.words.rows()) + " words after " +
                  std::to_string(model.codebook.iterations) + " iterations (" +
                  std::to_string(model.codebook.changed) + " assignments changed in the last)");
-  std::vector<std::vector<float>> histograms;
+  std::vector<const Instance*> used;
+  std::vector<std::vector<int>> words;
   std::vector<int> labels;
   for (const auto& in : c.instances) {
     if (in.track < 0 || in.descriptors.rows() == 0) continue;
-    histograms.push_back(histogramOf(*backend, in, model));
+    used.push_back(&in);
+    words.push_back(assignWords(*backend, in.descriptors, model.codebook));
     labels.push_back(int(std::find(model.activities.begin(), model.activities.end(), in.activity) -
                          model.activities.begin()));
   }
-  trainSvms(*backend, model, histogramRows(histograms, model.histogramBins()), labels, p.svm,
-            progress.log);
+  trainChoosingLevels(*backend, model, p.temporalLevels, used, words, labels, p.svm, progress.log);
   return model;
 }
 

@@ -92,6 +92,7 @@ struct TrainOptions {
   unsigned workers = 0;  // 0: one per core
   std::string name;
   std::optional<fs::path> featureCache;  // --features DIR (recognition/feature_cache.hpp)
+  std::vector<int> temporalLevels{1};    // --temporal-pyramid L[,L...]
 };
 
 // The library's progress reports as bars and lines on stderr.
@@ -131,6 +132,7 @@ recognition::TrainingParameters trainingParameters(const PipelineOptions& o, con
   p.maxFrames = o.maxFrames;
   p.workers = t.workers;
   p.featureCache = t.featureCache;
+  p.temporalLevels = t.temporalLevels;
   p.features = features::representationParameters(t.representation, p.features);
   if (t.delta) {
     if (!(*t.delta > 0.0) || *t.delta > 8.0) usageError("train: --delta must be in (0, 8] metres");
@@ -212,6 +214,13 @@ bool trainOption(const std::vector<std::string>& args, std::size_t& i, TrainOpti
     t.harrisSideSigmas = parseReal(cmd + ": " + a, value());
   else if (a == "--features")  // a feature cache folder (docs/cluster.md)
     t.featureCache = fs::path(value());
+  else if (a == "--temporal-pyramid") {  // levels to choose from by cross-validation
+    t.temporalLevels.clear();
+    std::stringstream list(value());
+    for (std::string item; std::getline(list, item, ',');)
+      t.temporalLevels.push_back(
+          int(parseNumber(a, item, 1, recognition::kMaxTemporalLevels)));
+  }
   else
     return false;
   return true;
@@ -255,7 +264,10 @@ int cmdTrain(const std::vector<std::string>& args, const DeviceSelection& device
   std::cerr << "train: wrote " << out << ": " << model.activities.size() << " activities, gamma "
             << model.gamma << ", C " << model.c << ", cross-validation accuracy "
             << model.crossValidationAccuracy << "; " << std::fixed << std::setprecision(1)
-            << minutes << " min\n";
+            << minutes << " min";
+  if (model.temporalLevels > 1 || t.temporalLevels.size() > 1)
+    std::cerr << "; temporal pyramid: " << model.temporalLevels << " level(s)";
+  std::cerr << "\n";
   return 0;
 }
 

@@ -64,12 +64,21 @@ struct ActivityModel {
   double crossValidationAccuracy = 0.0;
   std::vector<BinarySvm> svms;  // one per activity
 
-  // A histogram's channels (features::histogramChannels of the representation)
-  // and its length, words x channels.
-  int histogramChannels() const noexcept { return features::histogramChannels(representation); }
-  int histogramBins() const noexcept { return codebook.words.rows() * histogramChannels(); }
-  // A person's histogram: their features' words (and histogram channels).
-  std::vector<float> histogram(std::span<const int> words, std::span<const int> channels) const;
+  // The temporal pyramid's levels (pyramidHistogram, codebook.hpp): 1 is the
+  // paper's one bag of words (the default); more, an option chosen by
+  // cross-validation on the training split (TrainingParameters).
+  int temporalLevels = 1;
+  // A histogram's blocks of words, each summing to at most 1: the
+  // representation's channels (features::histogramChannels) in every
+  // temporal cell; and its length, words x blocks.
+  int histogramChannels() const {
+    return features::histogramChannels(representation) * temporalCells(temporalLevels);
+  }
+  int histogramBins() const { return codebook.words.rows() * histogramChannels(); }
+  // A person's histogram: their features' words, histogram channels
+  // (Feature::channel) and frames (Feature::frame; the temporal cells).
+  std::vector<float> histogram(std::span<const int> words, std::span<const int> channels,
+                               std::span<const std::int64_t> frames) const;
 
   // Decision values, one row per histogram (M x activities).
   Image<double> decisions(Backend& backend, const Image<float>& histograms) const;

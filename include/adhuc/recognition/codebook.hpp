@@ -91,4 +91,22 @@ std::vector<float> wordHistogram(std::span<const int> words, int wordCount);
 std::vector<float> wordHistogram(std::span<const int> words, std::span<const int> channels,
                                  int wordCount, int channelCount);
 
+// A temporal pyramid of bags of words (an option, not the paper's; Laptev et
+// al., CVPR 2008, bin features by time; Lazebnik et al., CVPR 2006, stack
+// such grids as a pyramid): level l in [0, levels) cuts the frames from the
+// earliest word's to the latest's into 2^l equal cells, word i falling in
+// cell floor((frames[i] - first) 2^l / (last - first + 1)); the histogram is
+// every cell's multi-channel bag, level by level and cell by cell (cell k of
+// all levels at bins [k channelCount wordCount, (k + 1) channelCount
+// wordCount), k counted over the levels in order), each count divided by
+// (words x levels), so every level sums to 1 / levels and the order of
+// motion is kept (sit-to-stand against stand-to-sit). One level is
+// wordHistogram(words, channels, ...) exactly.
+constexpr int kMaxTemporalLevels = 4;
+// Cells over all of `levels` levels: 2^levels - 1.
+int temporalCells(int levels);
+std::vector<float> pyramidHistogram(std::span<const int> words, std::span<const int> channels,
+                                    std::span<const std::int64_t> frames, int wordCount,
+                                    int channelCount, int levels);
+
 }  // namespace adhuc::recognition
