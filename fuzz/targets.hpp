@@ -38,7 +38,7 @@ inline recognition::CollectionKey featureCacheFuzzKey() {
   return {"adhuc", "{\"fuzz\": true}", -1, "0000000000000000"};
 }
 inline SequenceOpener featureCacheFuzzSequence() {
-  return {"fuzz:sequence", armi::Split::Train, std::nullopt, {}, "fuzz identity"};
+  return {"fuzz:sequence", armi::Split::Train, std::nullopt, {}, "fuzz identity", /*group=*/""};
 }
 
 }  // namespace adhuc::fuzz

@@ -53,7 +53,7 @@ void writeSample(const fs::path& root, std::uint32_t seed = 1) {
   cam.height = 30;
   cam.cx = 19.5, cam.cy = 14.5;  // a real camera's principal point: inside the image
   DatasetWriter w(root, kActivities);
-  w.beginSequence("s0001", Split::Train, cam);
+  w.beginSequence("s0001", Split::Train, cam, "subject 1");
   for (int i = 0; i < 4; ++i) w.writeFrame(makeFrame(cam, i, true, rng));
   w.endSequence(makeLabels(4));
   w.beginSequence("s0002", Split::Test, cam);
@@ -91,8 +91,8 @@ TEST(ArmiDataset, WriteThenReadIsIdentical) {
   const DatasetIndex index = readIndex(root);
   EXPECT_EQ(index.activities, kActivities);
   ASSERT_EQ(index.sequences.size(), 2u);
-  EXPECT_EQ(index.sequences[0], (SequenceEntry{"s0001", Split::Train}));
-  EXPECT_EQ(index.sequences[1], (SequenceEntry{"s0002", Split::Test}));
+  EXPECT_EQ(index.sequences[0], (SequenceEntry{"s0001", Split::Train, "subject 1"}));
+  EXPECT_EQ(index.sequences[1], (SequenceEntry{"s0002", Split::Test, ""}));
 
   std::mt19937 rng(1);  // the same stream writeSample drew from
   SequenceSource s1(root / "s0001", index.activities);
@@ -132,7 +132,7 @@ TEST(ArmiDataset, ReadThenWriteGivesTheSameFiles) {
     DatasetWriter w(tmp.path / "b", index.activities);
     for (const auto& e : index.sequences) {
       SequenceSource src(tmp.path / "a" / e.id, index.activities);
-      w.beginSequence(e.id, e.split, src.camera());
+      w.beginSequence(e.id, e.split, src.camera(), e.subject);
       while (auto f = src.next()) w.writeFrame(*f);
       w.endSequence(src.labels());
     }
@@ -242,6 +242,20 @@ TEST(ArmiDataset, DefectsAreErrorsNamingTheFileAndField) {
          writeText(r / "dataset.json", t);
        },
        "dataset.json: format: \"armi-dataset/2\" is not supported"},
+      {"empty subject",
+       [](const fs::path& r) {
+         std::string t = readAll(r / "dataset.json");
+         t.replace(t.find("\"subject 1\""), 11, "\"\"");
+         writeText(r / "dataset.json", t);
+       },
+       "dataset.json: sequences[0].subject: expected a name of 1 to 256 characters"},
+      {"subject not a string",
+       [](const fs::path& r) {
+         std::string t = readAll(r / "dataset.json");
+         t.replace(t.find("\"subject 1\""), 11, "1");
+         writeText(r / "dataset.json", t);
+       },
+       "dataset.json: sequences[0].subject"},
       {"missing sequence", [](const fs::path& r) { fs::remove_all(r / "s0002"); },
        "s0002: sequence folder missing"},
   };

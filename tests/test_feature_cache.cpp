@@ -42,7 +42,7 @@ recognition::CollectionKey adhucKey(std::int64_t maxFrames = -1) {
 
 SequenceOpener namedSequence(const std::string& name, const std::string& identity) {
   return {name, armi::Split::Train, std::nullopt, [] { return std::unique_ptr<FrameSource>(); },
-          identity};
+          identity, /*group=*/""};
 }
 
 // Two instances, one matched with three descriptors, one never matched.

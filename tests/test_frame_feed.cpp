@@ -49,7 +49,7 @@ struct CountingSource final : FrameSource {
 SequenceOpener counting(std::int64_t first, std::int64_t count, std::int64_t failAt = -1) {
   return {"counting", std::nullopt, count,
           [=] { return std::unique_ptr<FrameSource>(new CountingSource(first, count, failAt)); },
-          "counting"};
+          "counting", /*group=*/""};
 }
 
 // A source that reads frame i only once the test has allowed i + 1 frames:
@@ -91,7 +91,7 @@ struct GatedSource final : FrameSource {
 SequenceOpener gated(std::shared_ptr<Gate> gate, std::int64_t count) {
   return {"gated", std::nullopt, count,
           [=] { return std::unique_ptr<FrameSource>(new GatedSource(gate, count)); },
-          "gated"};
+          "gated", /*group=*/""};
 }
 
 // Waits until `done` holds for the feed's counts.

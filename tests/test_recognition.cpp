@@ -214,6 +214,52 @@ TEST(ActivitySvms, OneVsAllSeparatesActivitiesItWasNotTrainedOn) {
   EXPECT_GE(correct, int(labels.size()) * 9 / 10) << correct << " of " << labels.size();
 }
 
+// Cross-validation by groups: with every instance twice, instance folds put
+// each one's twin in training and score labels drawn at random near 1;
+// folds that keep the twins together (one group each) score them near
+// chance, as a new subject would see them.
+TEST(ActivitySvms, CrossValidationKeepsAGroupInOneFold) {
+  auto backend = makeCpuReferenceBackend();
+  std::mt19937_64 rng(3);
+  std::vector<std::vector<float>> rows;
+  std::vector<int> labels;
+  std::vector<std::string> groups;
+  for (int i = 0; i < 60; ++i) {
+    std::vector<int> words;
+    for (int k = 0; k < 30; ++k) words.push_back(int(rng() % 12));
+    const int label = int(rng() % 3);
+    for (int twin = 0; twin < 2; ++twin) {
+      rows.push_back(wordHistogram(words, 12));
+      labels.push_back(label);
+      groups.push_back("pair " + std::to_string(i));
+    }
+  }
+  const Image<float> h = histogramRows(rows, 12);
+  SvmParameters sp;
+  sp.cGrid = {1000.0};
+  sp.gammaScales = {4.0};
+  ActivityModel byInstance, byGroup;
+  byInstance.activities = byGroup.activities = {"a", "b", "c"};
+  trainSvms(*backend, byInstance, h, labels, sp);
+  std::vector<std::string> lines;
+  trainSvms(*backend, byGroup, h, labels, sp, [&](const std::string& l) { lines.push_back(l); },
+            groups);
+  EXPECT_GT(byInstance.crossValidationAccuracy, 0.8);
+  EXPECT_LT(byGroup.crossValidationAccuracy, 0.6);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines[0], "cross-validation: 5 folds over 60 groups (a group's instances never in two folds)");
+  // Fewer groups than folds: one fold per group.
+  std::vector<std::string> three;
+  const std::vector<std::string> names{"g0", "g1", "g2"};
+  for (std::size_t i = 0; i < groups.size(); ++i) three.push_back(names[i % 3]);
+  lines.clear();
+  trainSvms(*backend, byGroup, h, labels, sp, [&](const std::string& l) { lines.push_back(l); },
+            three);
+  EXPECT_EQ(lines[0], "cross-validation: 3 folds over 3 groups (a group's instances never in two folds)");
+  EXPECT_THROW(trainSvms(*backend, byGroup, h, labels, sp, {}, std::vector<std::string>(3, "g")),
+               InvalidArgument);
+}
+
 TEST(ActivityModelFile, RoundTripAndClearErrors) {
   auto backend = makeCpuReferenceBackend();
   const ActivityModel m = toyModel(*backend);

@@ -194,6 +194,7 @@ TEST(UtdMhadLong, ImportOfTheSharedFilesGivesTheStandardDataset) {
     const auto f = utd::parseFileName(e.id + "_depth.mat");
     ASSERT_TRUE(f.has_value()) << e.id;
     EXPECT_EQ(e.split, f->subject % 2 ? armi::Split::Train : armi::Split::Test) << e.id;
+    EXPECT_EQ(e.subject, "s" + std::to_string(f->subject)) << e.id;  // cross-validation's groups
   }
 }
 

@@ -7,9 +7,11 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "adhuc/backend.hpp"
@@ -287,9 +289,40 @@ std::vector<int> ActivityModel::predict(Backend& backend, const Image<float>& hi
   return out;
 }
 
+// Cross-validation folds: the groups (each instance its own where `groups`
+// is empty) in a seeded shuffle, the k-th of them in fold k mod folds; at
+// most as many folds as groups. Returns the instances in the shuffled
+// groups' order (each group's in index order), with `fold` set per instance.
+std::vector<int> foldsOf(int n, const std::vector<std::string>& groups, int folds,
+                         std::uint64_t seed, int& foldCount, std::vector<int>& fold) {
+  std::vector<int> group(static_cast<std::size_t>(n));
+  std::map<std::string, int> number;
+  for (int i = 0; i < n; ++i)
+    group[std::size_t(i)] =
+        groups.empty() ? i : number.emplace(groups[std::size_t(i)], int(number.size())).first->second;
+  const int count = groups.empty() ? n : int(number.size());
+  std::vector<int> order(static_cast<std::size_t>(count));
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(seed);
+  for (int i = count - 1; i > 0; --i)
+    std::swap(order[std::size_t(i)], order[rng() % std::uint64_t(i + 1)]);
+  foldCount = std::clamp(folds, 2, std::max(count, 2));
+  std::vector<std::vector<int>> members(static_cast<std::size_t>(count));
+  for (int i = 0; i < n; ++i) members[std::size_t(group[std::size_t(i)])].push_back(i);
+  fold.assign(static_cast<std::size_t>(n), 0);
+  std::vector<int> visit;
+  for (int k = 0; k < count; ++k)
+    for (const int i : members[std::size_t(order[std::size_t(k)])]) {
+      fold[std::size_t(i)] = k % foldCount;
+      visit.push_back(i);
+    }
+  return visit;
+}
+
 void trainSvms(Backend& backend, ActivityModel& model, const Image<float>& histograms,
                const std::vector<int>& labels, const SvmParameters& p,
-               const std::function<void(const std::string&)>& log) {
+               const std::function<void(const std::string&)>& log,
+               const std::vector<std::string>& groups) {
   const int n = histograms.height(), classes = int(model.activities.size());
   if (n < 2 || int(labels.size()) != n || classes < 2)
     throw InvalidArgument("SVM training: " + std::to_string(n) + " instances, " +
@@ -301,13 +334,16 @@ void trainSvms(Backend& backend, ActivityModel& model, const Image<float>& histo
   for (const float v : distances.pixels()) mean += double(v);
   mean /= double(std::max<std::size_t>(distances.pixelCount() - std::size_t(n), 1));
   if (!(mean > 0)) mean = 1.0;
-  // Folds: a seeded shuffle, position mod folds.
-  std::vector<int> order(static_cast<std::size_t>(n));
-  std::iota(order.begin(), order.end(), 0);
-  std::mt19937_64 rng(p.seed);
-  for (int i = n - 1; i > 0; --i)
-    std::swap(order[std::size_t(i)], order[rng() % std::uint64_t(i + 1)]);
-  const int folds = std::clamp(p.folds, 2, n);
+  if (!groups.empty() && int(groups.size()) != n)
+    throw InvalidArgument("SVM training: " + std::to_string(groups.size()) + " groups for " +
+                          std::to_string(n) + " instances");
+  int folds = 2;
+  std::vector<int> fold;
+  const std::vector<int> visit = foldsOf(n, groups, p.folds, p.seed, folds, fold);
+  if (log && !groups.empty())
+    log("cross-validation: " + std::to_string(folds) + " folds over " +
+        std::to_string(std::set<std::string>(groups.begin(), groups.end()).size()) +
+        " groups (a group's instances never in two folds)");
   double best = -1;
   for (const double scale : p.gammaScales) {
     const Image<float> kernel = chiSquaredKernel(distances, scale / mean);
@@ -315,8 +351,7 @@ void trainSvms(Backend& backend, ActivityModel& model, const Image<float>& histo
       double acc = 0;
       for (int f = 0; f < folds; ++f) {
         std::vector<int> train, test;
-        for (int i = 0; i < n; ++i)
-          (i % folds == f ? test : train).push_back(order[std::size_t(i)]);
+        for (const int i : visit) (fold[std::size_t(i)] == f ? test : train).push_back(i);
         acc += foldAccuracy(kernel, labels, classes, train, test, c) * double(test.size());
       }
       acc /= double(n);

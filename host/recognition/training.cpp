@@ -111,7 +111,10 @@ Collection collect(const DeviceSelection& device, const std::vector<SequenceOpen
   if (failure) std::rethrow_exception(failure);
   Collection c;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
-    for (auto& in : parts[s]) c.instances.push_back(std::move(in));
+    for (auto& in : parts[s]) {
+      in.group = sequences[s].group.empty() ? sequences[s].name : sequences[s].group;
+      c.instances.push_back(std::move(in));
+    }
     c.stats.frames += stats[s].frames;
     c.stats.pipelineMs += stats[s].pipelineMs;
     c.stats.features += stats[s].features;
@@ -182,6 +185,8 @@ void trainChoosingLevels(Backend& backend, ActivityModel& model, std::vector<int
                          const std::vector<const Instance*>& used,
                          const std::vector<std::vector<int>>& words, const std::vector<int>& labels,
                          const SvmParameters& svm, const std::function<void(const std::string&)>& log) {
+  std::vector<std::string> groups;
+  for (const Instance* in : used) groups.push_back(in->group.empty() ? in->sequence : in->group);
   std::sort(levels.begin(), levels.end());
   levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
   if (levels.empty()) levels.push_back(1);
@@ -193,7 +198,7 @@ void trainChoosingLevels(Backend& backend, ActivityModel& model, std::vector<int
     for (std::size_t i = 0; i < used.size(); ++i)
       histograms.push_back(histogramOf(words[i], *used[i], m));
     if (log && levels.size() > 1) log("temporal pyramid: " + std::to_string(l) + " level(s)");
-    trainSvms(backend, m, histogramRows(histograms, m.histogramBins()), labels, svm, log);
+    trainSvms(backend, m, histogramRows(histograms, m.histogramBins()), labels, svm, log, groups);
     if (log && levels.size() > 1)
       log("temporal pyramid: " + std::to_string(l) + " level(s), cross-validation accuracy " +
           std::to_string(m.crossValidationAccuracy));

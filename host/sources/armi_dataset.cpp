@@ -260,6 +260,11 @@ DatasetIndex readIndex(const fs::path& root) {
       else
         wi.field("split").fail("\"" + name + "\" is neither \"train\" nor \"test\"");
     }
+    if (const json* s = jsonf::optional(seqs[i], "subject")) {
+      e.subject = jsonf::string(*s, wi.field("subject"));
+      if (e.subject.empty() || e.subject.size() > 256)
+        wi.field("subject").fail("expected a name of 1 to 256 characters");
+    }
     index.sequences.push_back(e);
   }
   return index;
@@ -456,7 +461,7 @@ DatasetWriter::~DatasetWriter() {
 }
 
 void DatasetWriter::beginSequence(const std::string& id, std::optional<Split> split,
-                                  const CameraIntrinsics& camera) {
+                                  const CameraIntrinsics& camera, const std::string& subject) {
   if (open_) throw InvalidArgument("dataset writer: sequence " + *open_ + " is still open");
   if (!safeId(id)) throw InvalidArgument("dataset writer: \"" + id + "\" is not a folder name");
   for (const auto& e : index_.sequences)
@@ -469,7 +474,10 @@ void DatasetWriter::beginSequence(const std::string& id, std::optional<Split> sp
               {"fy", camera.fy},       {"cx", camera.cx},
               {"cy", camera.cy},       {"depth_scale", camera.depthScale}};
   files::writeAtomically(dir / "camera.json", cam.dump(1) + "\n");
-  index_.sequences.push_back({id, split});
+  if (subject.size() > 256)
+    throw InvalidArgument("dataset writer: sequence " + id + ": a subject of " +
+                          std::to_string(subject.size()) + " characters (at most 256)");
+  index_.sequences.push_back({id, split, subject});
   open_ = id;
   camera_ = camera;
   nextFrame_ = 0;
@@ -571,6 +579,7 @@ void DatasetWriter::commit() {
   for (const auto& e : index_.sequences) {
     json o = {{"id", e.id}};
     if (e.split) o["split"] = splitName(*e.split);
+    if (!e.subject.empty()) o["subject"] = e.subject;
     seqs.push_back(o);
   }
   files::writeAtomically(

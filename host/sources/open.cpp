@@ -163,7 +163,7 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
                        [config, seed]() {
                          return std::unique_ptr<FrameSource>(new sim::SceneSimulator(config, seed));
                        },
-                       simIdentity("paper", seed)});
+                       simIdentity("paper", seed), /*group=*/""});
       }
       return out;
     }
@@ -190,7 +190,7 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
                      [config, seed]() {
                        return std::unique_ptr<FrameSource>(new sim::SceneSimulator(config, seed));
                      },
-                     simIdentity(preset, seed)});
+                     simIdentity(preset, seed), /*group=*/""});
     return out;
   }
   if (spec.starts_with("bag:")) {
@@ -200,7 +200,8 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
                    [&] {
                      const std::string files = filesIdentity(b.file);
                      return files.empty() ? files : "bag " + spec.substr(4) + " " + files;
-                   }()});
+                   }(),
+                   /*group=*/""});
     return out;
   }
   if (spec == "openni2" || spec.starts_with("openni2:")) {
@@ -209,7 +210,7 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
                    [uri]() {
                      return std::unique_ptr<FrameSource>(new openni2::OpenNi2Source(uri));
                    },
-                   /*identity=*/""});
+                   /*identity=*/"", /*group=*/""});
     return out;
   }
   const fs::path p(spec);
@@ -224,7 +225,7 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
     if (ext == ".pcd") {
       out.push_back({spec, std::nullopt, 1,
                      [p]() { return std::unique_ptr<FrameSource>(new SingleCloudSource(p)); },
-                     filesIdentity(p)});
+                     filesIdentity(p), /*group=*/""});
     } else if (ext == ".oni") {
       // Read by the engine (checked, then decoded frame by frame), not by
       // OpenNI2's player: no real-time pacing, no seeks (docs/formats.md).
@@ -232,7 +233,7 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
                      [p]() {
                        return std::unique_ptr<FrameSource>(new openni2::OniFileSource(p));
                      },
-                     filesIdentity(p)});
+                     filesIdentity(p), /*group=*/""});
     } else {
       throw InvalidArgument("source '" + spec + "': not a .pcd or .oni file");
     }
@@ -255,7 +256,8 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
                        return files.empty() || datasetIdentity.empty()
                                   ? std::string()
                                   : "dataset.json " + datasetIdentity + ", sequence " + files;
-                     }()});
+                     }(),
+                     s.subject});
     }
     return out;
   }
@@ -272,11 +274,11 @@ std::vector<SequenceOpener> openSequences(const std::string& spec,
                    [p]() {
                      return std::unique_ptr<FrameSource>(new pcd::GrabberSequenceSource(p));
                    },
-                   filesIdentity(p)});
+                   filesIdentity(p), /*group=*/""});
   } else if (pcds) {
     out.push_back({spec, std::nullopt, std::nullopt,
                    [p]() { return std::unique_ptr<FrameSource>(new pcd::PcdSequenceSource(p)); },
-                   filesIdentity(p)});
+                   filesIdentity(p), /*group=*/""});
   } else {
     throw InvalidArgument("source '" + spec +
                           "': a folder with no dataset.json, *.pcd or frame_*_depth.* files");

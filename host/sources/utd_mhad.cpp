@@ -410,7 +410,7 @@ ImportSummary importDataset(const fs::path& folder, const fs::path& out,
     std::snprintf(id, sizeof id, "a%02d_s%d_t%d", e.name.action, e.name.subject, e.name.trial);
     const armi::Split split =
         in(subjects.train, e.name.subject) ? armi::Split::Train : armi::Split::Test;
-    writer.beginSequence(id, split, cam);
+    writer.beginSequence(id, split, cam, "s" + std::to_string(e.name.subject));
     armi::SequenceLabels labels;
     labels.people.push_back({1, {{actionName(e.name.action), 0, std::int64_t(frames.size()) - 1}}});
     for (std::size_t t = 0; t < frames.size(); ++t) {

@@ -93,10 +93,15 @@ struct ActivityModel {
 };
 
 // Trains the one-vs-all SVMs on `histograms` (N x words) with `labels`
-// (activity indices), choosing C and gamma by k-fold cross-validation
-// (instances shuffled by the seed). `log` receives progress lines.
+// (activity indices), choosing C and gamma by k-fold cross-validation.
+// `groups` (empty, or one name per histogram: Instance::group) keeps each
+// group's instances in one fold, so that the accuracy is that of groups not
+// trained on (the subjects of a cross-subject split); the groups, or the
+// instances where none are given, are shuffled by the seed, and there are at
+// most as many folds as groups. `log` receives progress lines.
 void trainSvms(Backend& backend, ActivityModel& model, const Image<float>& histograms,
                const std::vector<int>& labels, const SvmParameters& p,
-               const std::function<void(const std::string&)>& log = {});
+               const std::function<void(const std::string&)>& log = {},
+               const std::vector<std::string>& groups = {});
 
 }  // namespace adhuc::recognition

@@ -36,6 +36,9 @@ struct Instance {
     int x = 0, y = 0;        // Feature::x, y
   };
   std::vector<Place> places;  // each descriptor's frame and pixel
+  // Its cross-validation group (collect: SequenceOpener::group, else the
+  // sequence): instances of one group are never in two folds.
+  std::string group;
 };
 
 struct CollectionStats {

@@ -23,6 +23,9 @@ const char* splitName(Split s) noexcept;
 struct SequenceEntry {
   std::string id;
   std::optional<Split> split;  // absent: the evaluator splits 50/50 by instance
+  // Who performs in it (optional): training's cross-validation keeps one
+  // subject's sequences in one fold. Empty: not given.
+  std::string subject;
   bool operator==(const SequenceEntry&) const = default;
 };
 
@@ -113,7 +116,7 @@ class DatasetWriter {
 
   // Starts a sequence; frames then go in order from 0.
   void beginSequence(const std::string& id, std::optional<Split> split,
-                     const CameraIntrinsics& camera);
+                     const CameraIntrinsics& camera, const std::string& subject = {});
   // Color may be empty only if every frame of the sequence has none.
   void writeFrame(const RgbdFrame& frame);
   void endSequence(const SequenceLabels& labels);

@@ -33,6 +33,10 @@ struct SequenceOpener {
   // (relative to the input), sizes and modification times of the files.
   // Empty: no identity (a live sensor).
   std::string identity;
+  // Who or what the sequence shares with others, so that cross-validation
+  // keeps them in one fold (a dataset's `subject`, docs/formats.md); empty:
+  // the sequence stands alone.
+  std::string group;
 };
 
 // The sequences `spec` names, optionally only those of one split (inputs
