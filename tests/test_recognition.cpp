@@ -258,6 +258,13 @@ TEST(ActivitySvms, CrossValidationKeepsAGroupInOneFold) {
   EXPECT_EQ(lines[0], "cross-validation: 3 folds over 3 groups (a group's instances never in two folds)");
   EXPECT_THROW(trainSvms(*backend, byGroup, h, labels, sp, {}, std::vector<std::string>(3, "g")),
                InvalidArgument);
+  // One group: folds over its instances, as without groups, and said so.
+  lines.clear();
+  ActivityModel oneGroup = byInstance;
+  trainSvms(*backend, oneGroup, h, labels, sp, [&](const std::string& l) { lines.push_back(l); },
+            std::vector<std::string>(groups.size(), "everyone"));
+  EXPECT_EQ(lines[0], "cross-validation: one group only (one subject or sequence): 5 folds over its instances");
+  EXPECT_EQ(oneGroup.crossValidationAccuracy, byInstance.crossValidationAccuracy);
 }
 
 TEST(ActivityModelFile, RoundTripAndClearErrors) {

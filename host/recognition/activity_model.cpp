@@ -337,13 +337,19 @@ void trainSvms(Backend& backend, ActivityModel& model, const Image<float>& histo
   if (!groups.empty() && int(groups.size()) != n)
     throw InvalidArgument("SVM training: " + std::to_string(groups.size()) + " groups for " +
                           std::to_string(n) + " instances");
+  // One group cannot be split into folds: then over the instances, said so.
+  const std::size_t groupCount = std::set<std::string>(groups.begin(), groups.end()).size();
+  const bool byGroup = groupCount >= 2;
   int folds = 2;
   std::vector<int> fold;
-  const std::vector<int> visit = foldsOf(n, groups, p.folds, p.seed, folds, fold);
-  if (log && !groups.empty())
+  const std::vector<int> visit =
+      foldsOf(n, byGroup ? groups : std::vector<std::string>{}, p.folds, p.seed, folds, fold);
+  if (log && byGroup)
     log("cross-validation: " + std::to_string(folds) + " folds over " +
-        std::to_string(std::set<std::string>(groups.begin(), groups.end()).size()) +
-        " groups (a group's instances never in two folds)");
+        std::to_string(groupCount) + " groups (a group's instances never in two folds)");
+  if (log && groupCount == 1)
+    log("cross-validation: one group only (one subject or sequence): " + std::to_string(folds) +
+        " folds over its instances");
   double best = -1;
   for (const double scale : p.gammaScales) {
     const Image<float> kernel = chiSquaredKernel(distances, scale / mean);

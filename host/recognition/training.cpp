@@ -186,7 +186,8 @@ void trainChoosingLevels(Backend& backend, ActivityModel& model, std::vector<int
                          const std::vector<std::vector<int>>& words, const std::vector<int>& labels,
                          const SvmParameters& svm, const std::function<void(const std::string&)>& log) {
   std::vector<std::string> groups;
-  for (const Instance* in : used) groups.push_back(in->group.empty() ? in->sequence : in->group);
+  if (svm.foldsByGroup)
+    for (const Instance* in : used) groups.push_back(in->group.empty() ? in->sequence : in->group);
   std::sort(levels.begin(), levels.end());
   levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
   if (levels.empty()) levels.push_back(1);

@@ -89,7 +89,7 @@ commands:
   train SOURCE -o MODEL [--split train|test|all] [--words N] [--samples N]
       [--iterations N] [--seed S] [--name NAME] [--workers N]
       [--representation NAME] [--delta M] [--sigma0 S] [--cuboid-side N] [--harris-side N]
-      [--features DIR] [--temporal-pyramid L[,L...]]
+      [--features DIR] [--temporal-pyramid L[,L...]] [--folds-by group|instance]
                           learn the codebook and the one-vs-all chi-squared SVMs from
                           the instances of a labelled source (default split: train);
                           --representation: adhuc (default); the whole-frame baselines
@@ -105,7 +105,9 @@ commands:
                           sigma_l (Laptev et al.: 18; also dlmc-stip's);
                           --temporal-pyramid: histograms over 2^l time cells at each
                           of L levels (1, the paper's one bag, by default); a list
-                          is chosen from by cross-validation on the training split
+                          is chosen from by cross-validation on the training split;
+                          --folds-by: its folds keep a subject's (else a sequence's)
+                          instances together (group, default) or not (instance)
   eval SOURCE --model MODEL [--json FILE] [--confusion PNG] [--split S] [--workers N]
       [--features DIR]
                           the paper's Table I for a labelled source (default split:

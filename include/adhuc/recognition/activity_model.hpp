@@ -31,6 +31,10 @@ struct SvmParameters {
   std::vector<double> gammaScales{0.25, 0.5, 1.0, 2.0, 4.0};
   int folds = 5;
   std::uint64_t seed = 1;  // fold assignment
+  // Folds over groups (a subject's, else a sequence's instances in one fold:
+  // train passes Instance::group to trainSvms); false: over instances, as
+  // models before this choice were trained.
+  bool foldsByGroup = true;
 };
 
 // One activity against the rest: f(x) = sum_k coef_k K(x_k, x) - rho,
