@@ -6,11 +6,14 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <map>
 #include <thread>
 
 #include "adhuc/backend.hpp"
 #include "adhuc/device.hpp"
 #include "adhuc/recognition/activity_model.hpp"
+#include "adhuc/recognition/chi_squared.hpp"
+#include "adhuc/recognition/codebook.hpp"
 #include "adhuc/sources/pcd_sequence.hpp"
 #include "adhuc/sources/simulator.hpp"
 #include "error_of.hpp"
@@ -116,6 +119,43 @@ TEST(Pipeline, ReportsTentativeThenConfirmedPeopleAndTheirActivities) {
     for (const auto& f : r.features) EXPECT_EQ(f.frame, r.frame - pipe.latencyFrames());
   }
   EXPECT_TRUE(decided) << "no activity decided in 60 frames of three players";
+}
+
+// A temporal-pyramid model while streaming: each person's scores are the
+// model's decisions on the pyramid of their window's words, cells cut over
+// the window's frames (here every feature so far: 50 frames, a 90-frame window).
+TEST(Pipeline, ATemporalPyramidModelScoresEachWindowByItsCells) {
+  auto backend = makeBackend(DeviceSelection::parse("auto"));
+  recognition::ActivityModel m = shippedModel();
+  m.temporalLevels = 2;
+  const Image<float>& flat = shippedModel().trainingHistograms;
+  Image<float> wide(m.histogramBins(), flat.height());
+  for (int i = 0; i < flat.height(); ++i)
+    for (int b = 0; b < wide.width(); ++b) wide.at(b, i) = flat.at(b % flat.width(), i);
+  m.trainingHistograms = wide;  // the support vectors' histograms, in each cell
+  Pipeline pipe(m, *backend);
+  std::map<int, recognition::DescriptorMatrix> descriptors;
+  std::map<int, std::vector<std::int64_t>> frames;
+  int checked = 0;
+  for (const auto& f : simFrames(3, 40, 50)) {
+    const FrameResult r = pipe.process(f);
+    for (const auto& ft : r.features) {
+      descriptors.try_emplace(ft.person, description::kDescriptorLength).first->second.add(
+          ft.descriptor);
+      frames[ft.person].push_back(ft.frame);
+    }
+    for (const auto& p : r.people) {
+      if (p.region < 0 || !p.activity || p.activity->label.empty()) continue;
+      const auto words = recognition::assignWords(*backend, descriptors.at(p.id), m.codebook);
+      const std::vector<int> channels(words.size(), 0);
+      const auto h = m.histogram(words, channels, frames.at(p.id));
+      const auto d = m.decisions(*backend, recognition::histogramRows({h}, m.histogramBins()));
+      ASSERT_EQ(p.activity->scores.size(), std::size_t(d.width()));
+      for (int a = 0; a < d.width(); ++a) EXPECT_EQ(p.activity->scores[std::size_t(a)], d.at(a, 0));
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 10);
 }
 
 TEST(Pipeline, TwoThreadsGiveTheOneThreadResultsByteForByte) {
