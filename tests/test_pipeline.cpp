@@ -140,8 +140,8 @@ TEST(Pipeline, ATemporalPyramidModelScoresEachWindowByItsCells) {
   for (const auto& f : simFrames(3, 40, 50)) {
     const FrameResult r = pipe.process(f);
     for (const auto& ft : r.features) {
-      descriptors.try_emplace(ft.person, description::kDescriptorLength).first->second.add(
-          ft.descriptor);
+      descriptors.try_emplace(ft.person, description::kDescriptorLength)
+          .first->second.add(ft.descriptor);
       frames[ft.person].push_back(ft.frame);
     }
     for (const auto& p : r.people) {

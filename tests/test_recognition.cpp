@@ -130,9 +130,9 @@ TEST(Codebook, TemporalPyramidKeepsTheOrderOfMotion) {
   const auto e = pyramidHistogram(words, channels, edges, 2, 1, 3);
   ASSERT_EQ(e.size(), 14u);
   const float q = 1.0f / 12.0f;
-  EXPECT_EQ(e, (std::vector<float>{2 * q, 2 * q,                      // level 0
-                                   2 * q, 0, 0, 2 * q,                // halves
-                                   q, 0, q, 0, 0, q, 0, q}));         // quarters
+  EXPECT_EQ(e, (std::vector<float>{2 * q, 2 * q,               // level 0
+                                   2 * q, 0, 0, 2 * q,         // halves
+                                   q, 0, q, 0, 0, q, 0, q}));  // quarters
   double level2 = 0;
   for (std::size_t i = 6; i < 14; ++i) level2 += e[i];
   EXPECT_NEAR(level2, 1.0 / 3.0, 1e-6);
@@ -242,28 +242,33 @@ TEST(ActivitySvms, CrossValidationKeepsAGroupInOneFold) {
   byInstance.activities = byGroup.activities = {"a", "b", "c"};
   trainSvms(*backend, byInstance, h, labels, sp);
   std::vector<std::string> lines;
-  trainSvms(*backend, byGroup, h, labels, sp, [&](const std::string& l) { lines.push_back(l); },
-            groups);
+  trainSvms(
+      *backend, byGroup, h, labels, sp, [&](const std::string& l) { lines.push_back(l); }, groups);
   EXPECT_GT(byInstance.crossValidationAccuracy, 0.8);
   EXPECT_LT(byGroup.crossValidationAccuracy, 0.6);
   ASSERT_FALSE(lines.empty());
-  EXPECT_EQ(lines[0], "cross-validation: 5 folds over 60 groups (a group's instances never in two folds)");
+  EXPECT_EQ(lines[0],
+            "cross-validation: 5 folds over 60 groups (a group's instances never in two folds)");
   // Fewer groups than folds: one fold per group.
   std::vector<std::string> three;
   const std::vector<std::string> names{"g0", "g1", "g2"};
   for (std::size_t i = 0; i < groups.size(); ++i) three.push_back(names[i % 3]);
   lines.clear();
-  trainSvms(*backend, byGroup, h, labels, sp, [&](const std::string& l) { lines.push_back(l); },
-            three);
-  EXPECT_EQ(lines[0], "cross-validation: 3 folds over 3 groups (a group's instances never in two folds)");
+  trainSvms(
+      *backend, byGroup, h, labels, sp, [&](const std::string& l) { lines.push_back(l); }, three);
+  EXPECT_EQ(lines[0],
+            "cross-validation: 3 folds over 3 groups (a group's instances never in two folds)");
   EXPECT_THROW(trainSvms(*backend, byGroup, h, labels, sp, {}, std::vector<std::string>(3, "g")),
                InvalidArgument);
   // One group: folds over its instances, as without groups, and said so.
   lines.clear();
   ActivityModel oneGroup = byInstance;
-  trainSvms(*backend, oneGroup, h, labels, sp, [&](const std::string& l) { lines.push_back(l); },
-            std::vector<std::string>(groups.size(), "everyone"));
-  EXPECT_EQ(lines[0], "cross-validation: one group only (one subject or sequence): 5 folds over its instances");
+  trainSvms(
+      *backend, oneGroup, h, labels, sp, [&](const std::string& l) { lines.push_back(l); },
+      std::vector<std::string>(groups.size(), "everyone"));
+  EXPECT_EQ(
+      lines[0],
+      "cross-validation: one group only (one subject or sequence): 5 folds over its instances");
   EXPECT_EQ(oneGroup.crossValidationAccuracy, byInstance.crossValidationAccuracy);
 }
 
@@ -531,9 +536,9 @@ TEST(ActivityModelFile, TemporalPyramidLevelsComeBackAndAreChecked) {
   };
   for (const auto& v : {nlohmann::json(0), nlohmann::json(kMaxTemporalLevels + 1),
                         nlohmann::json("2"), nlohmann::json(1.5)})
-    EXPECT_NE(refused(v).find("bad.json: histogram.temporal_levels: expected 1 to 4, got " +
-                              v.dump()),
-              std::string::npos)
+    EXPECT_NE(
+        refused(v).find("bad.json: histogram.temporal_levels: expected 1 to 4, got " + v.dump()),
+        std::string::npos)
         << refused(v);
   // One level with the histograms of two: the sizes disagree, by name.
   EXPECT_NE(refused(1).find("svm.training_histograms_f32_zlib_base64"), std::string::npos);

@@ -299,7 +299,8 @@ std::vector<int> foldsOf(int n, const std::vector<std::string>& groups, int fold
   std::map<std::string, int> number;
   for (int i = 0; i < n; ++i)
     group[std::size_t(i)] =
-        groups.empty() ? i : number.emplace(groups[std::size_t(i)], int(number.size())).first->second;
+        groups.empty() ? i
+                       : number.emplace(groups[std::size_t(i)], int(number.size())).first->second;
   const int count = groups.empty() ? n : int(number.size());
   std::vector<int> order(static_cast<std::size_t>(count));
   std::iota(order.begin(), order.end(), 0);
@@ -345,8 +346,8 @@ void trainSvms(Backend& backend, ActivityModel& model, const Image<float>& histo
   const std::vector<int> visit =
       foldsOf(n, byGroup ? groups : std::vector<std::string>{}, p.folds, p.seed, folds, fold);
   if (log && byGroup)
-    log("cross-validation: " + std::to_string(folds) + " folds over " +
-        std::to_string(groupCount) + " groups (a group's instances never in two folds)");
+    log("cross-validation: " + std::to_string(folds) + " folds over " + std::to_string(groupCount) +
+        " groups (a group's instances never in two folds)");
   if (log && groupCount == 1)
     log("cross-validation: one group only (one subject or sequence): " + std::to_string(folds) +
         " folds over its instances");

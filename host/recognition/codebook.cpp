@@ -241,14 +241,16 @@ std::vector<float> pyramidHistogram(std::span<const int> words, std::span<const 
   if (frames.size() != words.size())
     throw InvalidArgument("temporal pyramid: " + std::to_string(frames.size()) + " frames for " +
                           std::to_string(words.size()) + " words");
-  const std::vector<float> flat = wordHistogram(words, channels, wordCount, channelCount);  // checks
+  const std::vector<float> flat =
+      wordHistogram(words, channels, wordCount, channelCount);  // checks
   const std::size_t block = flat.size();
   std::vector<double> counts(block * std::size_t(cells), 0.0);
   if (words.empty()) return std::vector<float>(counts.size(), 0.0f);
   const auto [lo, hi] = std::minmax_element(frames.begin(), frames.end());
   const std::int64_t first = *lo, span = *hi - *lo + 1;
   for (std::size_t i = 0; i < words.size(); ++i) {
-    const std::size_t bin = std::size_t(channels[i]) * std::size_t(wordCount) + std::size_t(words[i]);
+    const std::size_t bin =
+        std::size_t(channels[i]) * std::size_t(wordCount) + std::size_t(words[i]);
     for (int l = 0, offset = 0; l < levels; offset += 1 << l, ++l) {
       const std::int64_t cell = ((frames[i] - first) << l) / span;  // in [0, 2^l)
       counts[std::size_t(offset + cell) * block + bin] += 1.0;

@@ -184,7 +184,8 @@ std::vector<float> histogramOf(Backend& backend, const Instance& in, const Activ
 void trainChoosingLevels(Backend& backend, ActivityModel& model, std::vector<int> levels,
                          const std::vector<const Instance*>& used,
                          const std::vector<std::vector<int>>& words, const std::vector<int>& labels,
-                         const SvmParameters& svm, const std::function<void(const std::string&)>& log) {
+                         const SvmParameters& svm,
+                         const std::function<void(const std::string&)>& log) {
   std::vector<std::string> groups;
   if (svm.foldsByGroup)
     for (const Instance* in : used) groups.push_back(in->group.empty() ? in->sequence : in->group);

@@ -217,17 +217,16 @@ bool trainOption(const std::vector<std::string>& args, std::size_t& i, TrainOpti
   else if (a == "--folds-by") {  // cross-validation's folds: group (default) or instance
     const std::string& v = value();
     if (v != "group" && v != "instance")
-      usageError(cmd + ": --folds-by is group (a subject's or sequence's instances in one fold) "
-                       "or instance");
+      usageError(cmd +
+                 ": --folds-by is group (a subject's or sequence's instances in one fold) "
+                 "or instance");
     t.svm.foldsByGroup = v == "group";
   } else if (a == "--temporal-pyramid") {  // levels to choose from by cross-validation
     t.temporalLevels.clear();
     std::stringstream list(value());
     for (std::string item; std::getline(list, item, ',');)
-      t.temporalLevels.push_back(
-          int(parseNumber(a, item, 1, recognition::kMaxTemporalLevels)));
-  }
-  else
+      t.temporalLevels.push_back(int(parseNumber(a, item, 1, recognition::kMaxTemporalLevels)));
+  } else
     return false;
   return true;
 }
