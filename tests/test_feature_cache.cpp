@@ -350,6 +350,8 @@ TEST(FeatureCache, ShardedResumedExtractionTrainsTheOneProcessModelByteForByte) 
   EXPECT_EQ(chosen.temporalLevels, pyramidBetter ? 2 : 1);
   EXPECT_EQ(chosen.crossValidationAccuracy,
             std::max(pyramid.crossValidationAccuracy, cached.crossValidationAccuracy));
+  p.temporalLevels = {};  // nothing to choose from: refused before any sequence is read
+  EXPECT_THROW(recognition::untrainedModel(p), InvalidArgument);
   p.temporalLevels = {1};
 
   // A model whose people the baseline found does not read AdHuC's cache.

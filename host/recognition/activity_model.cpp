@@ -11,7 +11,6 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <random>
-#include <set>
 #include <sstream>
 
 #include "adhuc/backend.hpp"
@@ -289,35 +288,43 @@ std::vector<int> ActivityModel::predict(Backend& backend, const Image<float>& hi
   return out;
 }
 
-// Cross-validation folds: the groups (each instance its own where `groups`
-// is empty) in a seeded shuffle, the k-th of them in fold k mod folds; at
-// most as many folds as groups. Returns the instances in the shuffled
-// groups' order (each group's in index order), with `fold` set per instance.
-std::vector<int> foldsOf(int n, const std::vector<std::string>& groups, int folds,
-                         std::uint64_t seed, int& foldCount, std::vector<int>& fold) {
+// Cross-validation folds: the groups in a seeded shuffle, the k-th of them
+// in fold k mod folds, at most as many folds as groups. Each instance is its
+// own group where `groups` is empty or names only one (a group cannot be
+// split into folds). `visit`: the instances in the shuffled groups' order
+// (each group's in index order); `fold`: each instance's fold; `groups`:
+// how many `groups` named.
+struct Folds {
+  std::vector<int> visit, fold;
+  int count = 2;
+  std::size_t groups = 0;
+};
+
+Folds foldsOf(int n, const std::vector<std::string>& groups, int folds, std::uint64_t seed) {
   std::vector<int> group(static_cast<std::size_t>(n));
   std::map<std::string, int> number;
-  for (int i = 0; i < n; ++i)
-    group[std::size_t(i)] =
-        groups.empty() ? i
-                       : number.emplace(groups[std::size_t(i)], int(number.size())).first->second;
-  const int count = groups.empty() ? n : int(number.size());
+  for (std::size_t i = 0; i < groups.size(); ++i)
+    group[i] = number.emplace(groups[i], int(number.size())).first->second;
+  Folds out;
+  out.groups = number.size();
+  const bool byGroup = number.size() >= 2;
+  if (!byGroup) std::iota(group.begin(), group.end(), 0);
+  const int count = byGroup ? int(number.size()) : n;
   std::vector<int> order(static_cast<std::size_t>(count));
   std::iota(order.begin(), order.end(), 0);
   std::mt19937_64 rng(seed);
   for (int i = count - 1; i > 0; --i)
     std::swap(order[std::size_t(i)], order[rng() % std::uint64_t(i + 1)]);
-  foldCount = std::clamp(folds, 2, std::max(count, 2));
+  out.count = std::clamp(folds, 2, std::max(count, 2));
   std::vector<std::vector<int>> members(static_cast<std::size_t>(count));
   for (int i = 0; i < n; ++i) members[std::size_t(group[std::size_t(i)])].push_back(i);
-  fold.assign(static_cast<std::size_t>(n), 0);
-  std::vector<int> visit;
+  out.fold.assign(static_cast<std::size_t>(n), 0);
   for (int k = 0; k < count; ++k)
     for (const int i : members[std::size_t(order[std::size_t(k)])]) {
-      fold[std::size_t(i)] = k % foldCount;
-      visit.push_back(i);
+      out.fold[std::size_t(i)] = k % out.count;
+      out.visit.push_back(i);
     }
-  return visit;
+  return out;
 }
 
 void trainSvms(Backend& backend, ActivityModel& model, const Image<float>& histograms,
@@ -338,27 +345,22 @@ void trainSvms(Backend& backend, ActivityModel& model, const Image<float>& histo
   if (!groups.empty() && int(groups.size()) != n)
     throw InvalidArgument("SVM training: " + std::to_string(groups.size()) + " groups for " +
                           std::to_string(n) + " instances");
-  // One group cannot be split into folds: then over the instances, said so.
-  const std::size_t groupCount = std::set<std::string>(groups.begin(), groups.end()).size();
-  const bool byGroup = groupCount >= 2;
-  int folds = 2;
-  std::vector<int> fold;
-  const std::vector<int> visit =
-      foldsOf(n, byGroup ? groups : std::vector<std::string>{}, p.folds, p.seed, folds, fold);
-  if (log && byGroup)
-    log("cross-validation: " + std::to_string(folds) + " folds over " + std::to_string(groupCount) +
-        " groups (a group's instances never in two folds)");
-  if (log && groupCount == 1)
-    log("cross-validation: one group only (one subject or sequence): " + std::to_string(folds) +
-        " folds over its instances");
+  const Folds folds = foldsOf(n, groups, p.folds, p.seed);
+  if (log && folds.groups >= 2)
+    log("cross-validation: " + std::to_string(folds.count) + " folds over " +
+        std::to_string(folds.groups) + " groups (a group's instances never in two folds)");
+  if (log && folds.groups == 1)
+    log("cross-validation: one group only (one subject or sequence): " +
+        std::to_string(folds.count) + " folds over its instances");
   double best = -1;
   for (const double scale : p.gammaScales) {
     const Image<float> kernel = chiSquaredKernel(distances, scale / mean);
     for (const double c : p.cGrid) {
       double acc = 0;
-      for (int f = 0; f < folds; ++f) {
+      for (int f = 0; f < folds.count; ++f) {
         std::vector<int> train, test;
-        for (const int i : visit) (fold[std::size_t(i)] == f ? test : train).push_back(i);
+        for (const int i : folds.visit)
+          (folds.fold[std::size_t(i)] == f ? test : train).push_back(i);
         acc += foldAccuracy(kernel, labels, classes, train, test, c) * double(test.size());
       }
       acc /= double(n);

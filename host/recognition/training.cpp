@@ -139,6 +139,8 @@ ActivityModel untrainedModel(const TrainingParameters& p) {
   model.features = features::representationParameters(p.representation, p.features);
   // The stage's own checks (a cuboid wider than HOG3D describes, ...).
   features::PersonFeatures check(model.representation, model.features);
+  if (p.temporalLevels.empty())
+    throw InvalidArgument("training: no temporal pyramid levels to choose from");
   for (const int l : p.temporalLevels) (void)temporalCells(l);  // 1 to kMaxTemporalLevels
   return model;
 }
@@ -188,10 +190,9 @@ void trainChoosingLevels(Backend& backend, ActivityModel& model, std::vector<int
                          const std::function<void(const std::string&)>& log) {
   std::vector<std::string> groups;
   if (svm.foldsByGroup)
-    for (const Instance* in : used) groups.push_back(in->group.empty() ? in->sequence : in->group);
+    for (const Instance* in : used) groups.push_back(in->group);  // set by collect
   std::sort(levels.begin(), levels.end());
-  levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
-  if (levels.empty()) levels.push_back(1);
+  levels.erase(std::unique(levels.begin(), levels.end()), levels.end());  // none: untrainedModel
   std::optional<ActivityModel> best;
   for (const int l : levels) {
     ActivityModel m = model;

@@ -63,6 +63,7 @@ namespace {
 
 constexpr std::size_t kMaxJsonBytes = 256u << 20;
 constexpr std::int64_t kMaxFrames = 1000000;  // six digits
+constexpr std::size_t kMaxSubjectLength = 256;  // dataset.json sequences[].subject
 
 const char* const kSplitNames[] = {"train", "test"};
 
@@ -262,8 +263,9 @@ DatasetIndex readIndex(const fs::path& root) {
     }
     if (const json* s = jsonf::optional(seqs[i], "subject")) {
       e.subject = jsonf::string(*s, wi.field("subject"));
-      if (e.subject.empty() || e.subject.size() > 256)
-        wi.field("subject").fail("expected a name of 1 to 256 characters");
+      if (e.subject.empty() || e.subject.size() > kMaxSubjectLength)
+        wi.field("subject").fail("expected a name of 1 to " + std::to_string(kMaxSubjectLength) +
+                                 " characters");
     }
     index.sequences.push_back(e);
   }
@@ -464,6 +466,10 @@ void DatasetWriter::beginSequence(const std::string& id, std::optional<Split> sp
                                   const CameraIntrinsics& camera, const std::string& subject) {
   if (open_) throw InvalidArgument("dataset writer: sequence " + *open_ + " is still open");
   if (!safeId(id)) throw InvalidArgument("dataset writer: \"" + id + "\" is not a folder name");
+  if (subject.size() > kMaxSubjectLength)
+    throw InvalidArgument("dataset writer: sequence " + id + ": a subject of " +
+                          std::to_string(subject.size()) + " characters (at most " +
+                          std::to_string(kMaxSubjectLength) + ")");
   for (const auto& e : index_.sequences)
     if (e.id == id) throw InvalidArgument("dataset writer: sequence " + id + " written twice");
   camera.validate("dataset writer: sequence " + id + ": camera");
@@ -474,9 +480,6 @@ void DatasetWriter::beginSequence(const std::string& id, std::optional<Split> sp
               {"fy", camera.fy},       {"cx", camera.cx},
               {"cy", camera.cy},       {"depth_scale", camera.depthScale}};
   files::writeAtomically(dir / "camera.json", cam.dump(1) + "\n");
-  if (subject.size() > 256)
-    throw InvalidArgument("dataset writer: sequence " + id + ": a subject of " +
-                          std::to_string(subject.size()) + " characters (at most 256)");
   index_.sequences.push_back({id, split, subject});
   open_ = id;
   camera_ = camera;

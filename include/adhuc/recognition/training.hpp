@@ -75,7 +75,8 @@ struct TrainingParameters {
   // The temporal pyramid's levels to choose from (ActivityModel::temporalLevels):
   // each is cross-validated with the SVMs' grid on the training instances
   // (the same codebook and folds) and the most accurate kept, ties going to
-  // fewer levels. {1}: the paper's one bag of words.
+  // fewer levels. {1}: the paper's one bag of words. Empty, or a count
+  // outside 1 to kMaxTemporalLevels: InvalidArgument (untrainedModel).
   std::vector<int> temporalLevels{1};
   std::int64_t maxFrames = -1;  // per sequence
   unsigned workers = 0;         // 0: one per core
