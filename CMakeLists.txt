@@ -166,7 +166,7 @@ set_source_files_properties(
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_depth_model.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/engine_fingerprint.cpp
-  PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+  PROPERTIES SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(adhuc PRIVATE opencv_core opencv_imgcodecs opencv_imgproc opencv_objdetect nlohmann_json::nlohmann_json
                                     PkgConfig::MATIO PkgConfig::OPENNI2 ${PCL_LIBRARIES} Threads::Threads ZLIB::ZLIB
                                     ${LIBSVM_LIBRARY})

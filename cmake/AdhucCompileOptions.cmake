@@ -7,6 +7,13 @@
 # No -ffast-math, no -march=native: both change float results between machines.
 function(adhuc_project_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -ffp-contract=off)
+  # In a unity build (below) every unit is an included file, and GCC then
+  # warns about each class member whose type is in an anonymous namespace
+  # (-Wsubobject-linkage), which is the project's way of keeping a unit's
+  # helpers to itself.
+  if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-subobject-linkage)
+  endif()
   if(ADHUC_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
@@ -79,3 +86,16 @@ function(adhuc_precompile target)
     target_precompile_headers(${target} PRIVATE ${ADHUC_PCH_COMMON} ${ARGN})
   endif()
 endfunction()
+
+# Unity builds (CMake's CMAKE_UNITY_BUILD): the sanitizer tree (tools/test.sh's
+# build-asan/) and the fuzz tree (tools/fuzz.sh's build-fuzz/) compile their
+# units eight to a file, so the heavy headers and their templates (PCL, OpenCV,
+# Eigen, nlohmann/json, GoogleTest) are compiled once per eight units. Gain
+# measured here: the ASan tree in 458 s instead of 849 s (2 cores,
+# docs/experiments/2026-12-21-unity-builds.md). Cost: a change to one unit
+# recompiles its seven neighbours, and two units of one target whose
+# anonymous-namespace helpers share a name no longer compile together (the
+# error names both files: rename one). The Release tree (build/) stays one unit
+# per file, so that each unit is still checked to compile on its own. Units
+# with their own compile options (the fuzzed readers' coverage
+# instrumentation) and the generated files are never combined.

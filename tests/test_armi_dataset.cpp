@@ -7,6 +7,7 @@
 #include <random>
 
 #include "adhuc/sources/armi_dataset.hpp"
+#include "file_bytes.hpp"
 #include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -60,11 +61,6 @@ void writeSample(const fs::path& root, std::uint32_t seed = 1) {
   for (int i = 0; i < 3; ++i) w.writeFrame(makeFrame(cam, i, false, rng));
   w.endSequence(makeLabels(3));
   w.commit();
-}
-
-std::string readAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 void writeText(const fs::path& p, const std::string& text) {
@@ -143,7 +139,7 @@ TEST(ArmiDataset, ReadThenWriteGivesTheSameFiles) {
     if (!e.is_regular_file()) continue;
     const fs::path rel = fs::relative(e.path(), tmp.path / "a");
     ASSERT_TRUE(fs::exists(tmp.path / "b" / rel)) << rel;
-    EXPECT_EQ(readAll(e.path()), readAll(tmp.path / "b" / rel)) << rel;
+    EXPECT_EQ(fileBytes(e.path()), fileBytes(tmp.path / "b" / rel)) << rel;
     ++files;
   }
   EXPECT_EQ(files, 1u + 2 * 2 + 4 * 2 + 3);  // dataset.json, camera+labels x2, PNGs
@@ -173,7 +169,7 @@ TEST(ArmiDataset, DefectsAreErrorsNamingTheFileAndField) {
   const std::vector<Case> cases = {
       {"truncated PNG",
        [](const fs::path& r) {
-         const std::string png = readAll(r / "s0001/depth/000002.png");
+         const std::string png = fileBytes(r / "s0001/depth/000002.png");
          writeText(r / "s0001/depth/000002.png", png.substr(0, png.size() / 2));
        },
        "s0001/depth/000002.png: cannot be decoded as PNG"},
@@ -201,7 +197,7 @@ TEST(ArmiDataset, DefectsAreErrorsNamingTheFileAndField) {
        "s0001/labels.json: nested deeper than"},
       {"unknown activity",
        [](const fs::path& r) {
-         std::string t = readAll(r / "s0002/labels.json");
+         std::string t = fileBytes(r / "s0002/labels.json");
          t.replace(t.find("\"kick\""), 6, "\"dance\"");
          writeText(r / "s0002/labels.json", t);
        },
@@ -209,49 +205,49 @@ TEST(ArmiDataset, DefectsAreErrorsNamingTheFileAndField) {
        "activities"},
       {"segment past the end",
        [](const fs::path& r) {
-         std::string t = readAll(r / "s0002/labels.json");
+         std::string t = fileBytes(r / "s0002/labels.json");
          t.replace(t.find("\"end\":2"), 7, "\"end\":9");
          writeText(r / "s0002/labels.json", t);
        },
        "s0002/labels.json: people[0].segments[1].end: expected an integer in [0, 2], got 9"},
       {"short box",
        [](const fs::path& r) {
-         std::string t = readAll(r / "s0001/labels.json");
+         std::string t = fileBytes(r / "s0001/labels.json");
          t.replace(t.find("[3,4,20,30]"), 11, "[3,4,20]");
          writeText(r / "s0001/labels.json", t);
        },
        "s0001/labels.json: frames[0].people[0].box: expected 4 numbers"},
       {"camera field",
        [](const fs::path& r) {
-         std::string t = readAll(r / "s0001/camera.json");
+         std::string t = fileBytes(r / "s0001/camera.json");
          t.replace(t.find("\"fx\""), 4, "\"fX\"");
          writeText(r / "s0001/camera.json", t);
        },
        "s0001/camera.json: fx: missing"},
       {"image size",
        [](const fs::path& r) {
-         std::string t = readAll(r / "s0001/camera.json");
+         std::string t = fileBytes(r / "s0001/camera.json");
          t.replace(t.find("\"width\": 40"), 11, "\"width\": 41");
          writeText(r / "s0001/camera.json", t);
        },
        "s0001/depth/000000.png: is 40x30, camera.json says 41x30"},
       {"format version",
        [](const fs::path& r) {
-         std::string t = readAll(r / "dataset.json");
+         std::string t = fileBytes(r / "dataset.json");
          t.replace(t.find("armi-dataset/1"), 14, "armi-dataset/2");
          writeText(r / "dataset.json", t);
        },
        "dataset.json: format: \"armi-dataset/2\" is not supported"},
       {"empty subject",
        [](const fs::path& r) {
-         std::string t = readAll(r / "dataset.json");
+         std::string t = fileBytes(r / "dataset.json");
          t.replace(t.find("\"subject 1\""), 11, "\"\"");
          writeText(r / "dataset.json", t);
        },
        "dataset.json: sequences[0].subject: expected a name of 1 to 256 characters"},
       {"subject not a string",
        [](const fs::path& r) {
-         std::string t = readAll(r / "dataset.json");
+         std::string t = fileBytes(r / "dataset.json");
          t.replace(t.find("\"subject 1\""), 11, "1");
          writeText(r / "dataset.json", t);
        },
@@ -274,7 +270,7 @@ TEST(ArmiDataset, UnknownKeysAreIgnored) {
   TempDir tmp;
   const fs::path root = tmp.path / "ds";
   writeSample(root);
-  std::string t = readAll(root / "dataset.json");
+  std::string t = fileBytes(root / "dataset.json");
   t.insert(t.find('{') + 1, "\"comment\": {\"made by\": [1, 2]},");
   writeText(root / "dataset.json", t);
   EXPECT_NO_THROW(check(root));
@@ -284,7 +280,7 @@ TEST(ArmiDatasetWriter, AnUncommittedWriteLeavesThePreviousDatasetIntact) {
   TempDir tmp;
   const fs::path root = tmp.path / "ds";
   writeSample(root, 1);
-  const std::string before = readAll(root / "s0001/depth/000000.png");
+  const std::string before = fileBytes(root / "s0001/depth/000000.png");
   {
     DatasetWriter w(root, kActivities);
     CameraIntrinsics cam;
@@ -296,19 +292,19 @@ TEST(ArmiDatasetWriter, AnUncommittedWriteLeavesThePreviousDatasetIntact) {
     w.writeFrame(makeFrame(cam, 0, true, rng));
     // The process "dies" here: no commit.
   }
-  EXPECT_EQ(readAll(root / "s0001/depth/000000.png"), before);
+  EXPECT_EQ(fileBytes(root / "s0001/depth/000000.png"), before);
   EXPECT_NO_THROW(check(root));
   for (const auto& e : fs::directory_iterator(tmp.path))
     EXPECT_EQ(e.path().filename(), "ds") << "left behind: " << e.path();
   writeSample(root, 2);  // a committed rewrite replaces it
-  EXPECT_NE(readAll(root / "s0001/depth/000000.png"), before);
+  EXPECT_NE(fileBytes(root / "s0001/depth/000000.png"), before);
 }
 
 TEST(ArmiDatasetWriter, RefusesToReplaceAFolderThatIsNotADataset) {
   TempDir tmp;
   writeText(tmp.path / "precious.txt", "keep me");
   EXPECT_THROW(DatasetWriter(tmp.path, kActivities), Error);
-  EXPECT_EQ(readAll(tmp.path / "precious.txt"), "keep me");
+  EXPECT_EQ(fileBytes(tmp.path / "precious.txt"), "keep me");
 }
 
 TEST(ArmiDatasetWriter, RejectsMisuseNamingSequenceAndFrame) {

@@ -16,6 +16,7 @@
 #include "adhuc/evaluation/paired_comparison.hpp"
 #include "adhuc/localization/baseline_localizer.hpp"
 #include "adhuc/localization/hog_rejector.hpp"
+#include "file_bytes.hpp"
 #include "shared_data.hpp"
 
 namespace {
@@ -781,15 +782,6 @@ TEST(Cli, RunWithTwoThreadsWritesTheOneThreadLines) {
 
 // ---- the whole command line, checked before any work -----------------------------
 
-namespace {
-
-std::string bytesOf(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-}  // namespace
-
 // An output that resolves to an input (the same name, "..", a symlink, a hard
 // link), a file inside an input folder, or a folder that holds an input: a
 // usage error naming both, before anything is read or written, and the input
@@ -825,10 +817,10 @@ TEST(Cli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("refusing"), std::string::npos) << r.output;
   }
-  EXPECT_EQ(bytesOf(in), "the user's cloud");
-  EXPECT_EQ(bytesOf(model), "the user's model");
+  EXPECT_EQ(fileBytes(in), "the user's cloud");
+  EXPECT_EQ(fileBytes(model), "the user's model");
   EXPECT_TRUE(fs::is_symlink(dir / "link.pcd"));
-  EXPECT_EQ(bytesOf(folder / "frame_1.pcd"), "a frame");
+  EXPECT_EQ(fileBytes(folder / "frame_1.pcd"), "a frame");
   EXPECT_FALSE(fs::exists(folder / "sub" / "tracks.json"));
   EXPECT_FALSE(fs::exists(folder / "pictures"));
   // Beside the input is fine (the check is not a refusal of every output).

@@ -19,24 +19,25 @@
 
 #include "adhuc/error.hpp"
 #include "adhuc/files.hpp"
+#include "file_bytes.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
+struct SplitOutput {
   int status = -1;
   std::string out, err;
 };
 
 // Runs `adhuc ARGS` through bash (process substitution needs it), stdout and
 // stderr apart.
-Result runAdhuc(const std::string& args, const fs::path& dir) {
+SplitOutput runAdhuc(const std::string& args, const fs::path& dir) {
   const fs::path errFile = dir / "stderr.txt";
   std::string inner = std::string(ADHUC_CLI_PATH) + " " + args + " 2>" + errFile.string(), quoted;
   for (const char c : inner) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
   const std::string cmd = "bash -c '" + quoted + "'";
-  Result r;
+  SplitOutput r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
   char buf[4096];
@@ -56,11 +57,6 @@ fs::path scratch(const std::string& name) {
   return dir;
 }
 
-std::string bytesOf(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
 bool isTracks(const std::string& text) {
   const auto j = nlohmann::json::parse(text, nullptr, false);
   return !j.is_discarded() && j.value("format", "") == "adhuc-tracks/1";
@@ -78,13 +74,13 @@ TEST(CliOutputs, ASymlinkIsFollowedAndKept) {
   fs::create_symlink("real.json", dir / "link.json");
   fs::create_symlink("made.json", dir / "dangling.json");
   for (const char* name : {"link.json", "dangling.json"}) {
-    const Result r = runAdhuc(kTrack + " --out " + (dir / name).string(), dir);
+    const SplitOutput r = runAdhuc(kTrack + " --out " + (dir / name).string(), dir);
     ASSERT_EQ(r.status, 0) << r.err;
   }
   EXPECT_TRUE(fs::is_symlink(dir / "link.json"));
   EXPECT_TRUE(fs::is_symlink(dir / "dangling.json"));
-  EXPECT_TRUE(isTracks(bytesOf(dir / "real.json")));
-  EXPECT_TRUE(isTracks(bytesOf(dir / "made.json")));
+  EXPECT_TRUE(isTracks(fileBytes(dir / "real.json")));
+  EXPECT_TRUE(isTracks(fileBytes(dir / "made.json")));
   fs::remove_all(dir);
 }
 
@@ -92,7 +88,7 @@ TEST(CliOutputs, ASymlinkIsFollowedAndKept) {
 // written through, never replaced by a regular file.
 TEST(CliOutputs, DevicesFifosAndDescriptorsAreWrittenThrough) {
   const auto dir = scratch("through");
-  Result r = runAdhuc(kTrack + " --out /dev/null", dir);
+  SplitOutput r = runAdhuc(kTrack + " --out /dev/null", dir);
   EXPECT_EQ(r.status, 0) << r.err;
   struct stat st {};
   ASSERT_EQ(::stat("/dev/null", &st), 0);
@@ -101,7 +97,7 @@ TEST(CliOutputs, DevicesFifosAndDescriptorsAreWrittenThrough) {
   const fs::path fifo = dir / "results.fifo";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   std::string read;
-  std::thread reader([&] { read = bytesOf(fifo); });
+  std::thread reader([&] { read = fileBytes(fifo); });
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the reader opens first
   r = runAdhuc(kTrack + " --out " + fifo.string(), dir);
   reader.join();
@@ -114,9 +110,9 @@ TEST(CliOutputs, DevicesFifosAndDescriptorsAreWrittenThrough) {
   const fs::path copy = dir / "through_pipe.json";
   r = runAdhuc(kTrack + " --out >(cat > " + copy.string() + ")", dir);
   EXPECT_EQ(r.status, 0) << r.err;
-  for (int i = 0; i < 50 && !isTracks(bytesOf(copy)); ++i)
+  for (int i = 0; i < 50 && !isTracks(fileBytes(copy)); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  EXPECT_TRUE(isTracks(bytesOf(copy)));
+  EXPECT_TRUE(isTracks(fileBytes(copy)));
   fs::remove_all(dir);
 }
 
@@ -126,7 +122,7 @@ TEST(CliOutputs, AFifoWithoutReaderAndAFolderAreErrors) {
   const auto dir = scratch("noreader");
   const fs::path fifo = dir / "nobody.fifo";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  Result r = runAdhuc(kTrack + " --out " + fifo.string(), dir);
+  SplitOutput r = runAdhuc(kTrack + " --out " + fifo.string(), dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.err.find("no process is reading"), std::string::npos) << r.err;
   fs::create_directories(dir / "folder");
@@ -141,7 +137,7 @@ TEST(CliOutputs, AFifoWithoutReaderAndAFolderAreErrors) {
 // error, so that the output can be piped on.
 TEST(CliOutputs, DashIsStandardOutputAndTheReportMovesToStandardError) {
   const auto dir = scratch("dash");
-  Result r = runAdhuc(kTrack + " --out -", dir);
+  SplitOutput r = runAdhuc(kTrack + " --out -", dir);
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(isTracks(r.out)) << r.out.substr(0, 200);
   // eval prints its table on stdout; with --json - the table goes to stderr.
@@ -188,7 +184,7 @@ TEST(CliOutputs, BadValuesAndContradictionsAreRefusedUpFront) {
            {"compare sim:easy:1 --chart " + d + "/chart.svg", "cannot write a picture"},
        }) {
     SCOPED_TRACE(c.args);
-    const Result r = runAdhuc(c.args, dir);
+    const SplitOutput r = runAdhuc(c.args, dir);
     EXPECT_EQ(r.status, 64) << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
   }
@@ -203,7 +199,7 @@ TEST(CliOutputs, ASourceThatIsADeviceIsNamed) {
   const auto dir = scratch("devsource");
   fs::create_symlink("/dev/null", dir / "cloud.pcd");
   ASSERT_EQ(::mkfifo((dir / "frames.pcd").c_str(), 0600), 0);
-  Result r = runAdhuc("track " + (dir / "cloud.pcd").string(), dir);
+  SplitOutput r = runAdhuc("track " + (dir / "cloud.pcd").string(), dir);
   EXPECT_EQ(r.status, 64) << r.err;
   EXPECT_NE(r.err.find("cloud.pcd': a character device"), std::string::npos) << r.err;
   r = runAdhuc("track " + (dir / "frames.pcd").string(), dir);
@@ -249,10 +245,9 @@ TEST(CliOutputs, AFileNameThatIsNotUtf8InsideAFolderStillGivesValidJson) {
       for (int u = 0; u < 32; ++u)  // a wall 2 m away, seen by a 40-pixel focal length
         out << (u - 15.5) * 2.0 / 40.0 << " " << (v - 11.5) * 2.0 / 40.0 << " 2\n";
   }
-  const Result r = runAdhuc("track " + (dir / "clouds").string() + " --out " +
-                                (dir / "tracks.json").string(),
-                            dir);
+  const SplitOutput r = runAdhuc(
+      "track " + (dir / "clouds").string() + " --out " + (dir / "tracks.json").string(), dir);
   EXPECT_EQ(r.status, 0) << r.err;
-  EXPECT_TRUE(isTracks(bytesOf(dir / "tracks.json")));
+  EXPECT_TRUE(isTracks(fileBytes(dir / "tracks.json")));
   fs::remove_all(dir);
 }

@@ -23,17 +23,13 @@
 #include "adhuc/localization/hog_rejector.hpp"
 #include "adhuc/sources/armi_dataset.hpp"
 #include "adhuc/sources/openni2.hpp"
+#include "file_bytes.hpp"
 #include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace adhuc;
 
 namespace {
-
-std::string readAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
 
 // Runs `write` in a child process allowed to write at most `limitBytes` per
 // file. The child exits 0 when `write` threw an adhuc::Error whose message
@@ -75,12 +71,12 @@ TEST(FullDisk, ARejectorModelSaveLeavesThePreviousFile) {
   localization::HogModel old = localization::HogModel::openCvPedestrian();
   old.name = "old";
   old.save(file);
-  const std::string before = readAll(file);
+  const std::string before = fileBytes(file);
   localization::HogModel next = *localization::HogModel::simDefault();
   next.name = "next";
   ASSERT_GT(next.toJson().size(), 4096u);
   EXPECT_EQ(writeWithFullDisk(4096, file, [&] { next.save(file); }), 0);
-  EXPECT_EQ(readAll(file), before);
+  EXPECT_EQ(fileBytes(file), before);
   EXPECT_EQ(namesIn(tmp.path), std::vector<std::string>{"rejector.json"});  // no temporary left
   next.save(file);  // with room, it is replaced
   EXPECT_EQ(localization::HogModel::load(file).name, "next");
@@ -111,10 +107,10 @@ TEST(FullDisk, ADatasetWriteLeavesThePreviousDataset) {
     w.commit();
   };
   write(1.0f);
-  const std::string before = readAll(root / "s1/depth/000001.png");
+  const std::string before = fileBytes(root / "s1/depth/000001.png");
   const int code = writeWithFullDisk(4096, root, [&] { write(2.0f); });
   EXPECT_EQ(code, 0) << "0: an Error naming the dataset; 1: no error; 2: unnamed; 3: other";
-  EXPECT_TRUE(readAll(root / "s1/depth/000001.png") == before);
+  EXPECT_TRUE(fileBytes(root / "s1/depth/000001.png") == before);
   EXPECT_NO_THROW(armi::check(root));
   EXPECT_EQ(namesIn(tmp.path), std::vector<std::string>{"ds"});  // the staging folder is gone
 }
@@ -135,9 +131,9 @@ TEST(FullDisk, AnOniRecordingLeavesThePreviousFile) {
     w.close();
   };
   record(1.0f, 2);
-  const std::string before = readAll(file);
+  const std::string before = fileBytes(file);
   EXPECT_EQ(writeWithFullDisk(1u << 20, file, [&] { record(2.0f, 4); }), 0);  // 600 KB a frame
-  EXPECT_TRUE(readAll(file) == before);
+  EXPECT_TRUE(fileBytes(file) == before);
   EXPECT_EQ(namesIn(tmp.path), std::vector<std::string>{"rec.oni"});
 }
 
@@ -160,7 +156,7 @@ TEST(KilledWriter, TheFileIsTheOldOrTheNewNeverHalf) {
     ::kill(pid, SIGKILL);
     int status = 0;
     ::waitpid(pid, &status, 0);
-    const std::string now = readAll(file);
+    const std::string now = fileBytes(file);
     ASSERT_TRUE(now == oldBytes || now == newBytes)
         << "killed after " << delayMs << " ms: " << now.size() << " bytes, neither old nor new";
     (now == oldBytes ? sawOld : sawNew) += 1;
@@ -248,7 +244,7 @@ TEST(ConcurrentWriters, TwoWritersOfOneFileAtOnceLeaveOneWholeFile) {
   t1.join();
   t2.join();
   EXPECT_EQ(failures.load(), 0);
-  const std::string now = readAll(file);
+  const std::string now = fileBytes(file);
   EXPECT_TRUE(now == a || now == b) << now.size() << " bytes, neither writer's whole file";
   EXPECT_EQ(namesIn(tmp.path), std::vector<std::string>{"shared.bin"});
 }

@@ -7,12 +7,13 @@
 
 #include <cstring>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <iterator>
+#include <nlohmann/json.hpp>
 
 #include "adhuc/adhuc.hpp"
 #include "adhuc/kernel_abi.h"
 #include "error_of.hpp"
+#include "file_bytes.hpp"
 #include "localization/fnv1a.hpp"
 #include "shared_data.hpp"
 #include "temp_dir.hpp"
@@ -22,11 +23,6 @@ using recognition::CachedSequence;
 using recognition::FeatureCache;
 
 namespace {
-
-std::string readFile(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 void writeFile(const std::filesystem::path& p, const std::string& bytes) {
   std::ofstream(p, std::ios::binary | std::ios::trunc) << bytes;
@@ -155,7 +151,7 @@ TEST(FeatureCache, DamagedForeignOrStaleFilesAreRefusedByName) {
   const auto seq = namedSequence("a", "files 1 00000000000000aa");
   cache.store(seq, someCollection("a"));
   const auto file = cache.fileFor(seq);
-  const std::string good = readFile(file);
+  const std::string good = fileBytes(file);
 
   auto refusal = [&] { return errorOf([&] { cache.load(seq); }); };
   std::string bad = good;
@@ -204,7 +200,7 @@ TEST(FeatureCache, HostileNumbersAndTypesAreDataErrorsNamingTheField) {
   const FeatureCache cache(tmp.path / "cache", adhucKey());
   const auto seq = namedSequence("a", "files 1 00000000000000aa");
   cache.store(seq, someCollection("a"));
-  const std::string good = readFile(cache.fileFor(seq));
+  const std::string good = fileBytes(cache.fileFor(seq));
   std::uint32_t n;
   std::memcpy(&n, good.data() + 8, 4);
   auto header = nlohmann::json::parse(good.substr(12, n));
@@ -226,7 +222,7 @@ TEST(FeatureCache, HostileNumbersAndTypesAreDataErrorsNamingTheField) {
   writeFile(cache.fileFor(seq), handMadeFile("[1, 2"));
   EXPECT_NE(errorOf([&] { cache.load(seq); }).find("not valid JSON"), std::string::npos);
   // A cache.json with fields of the wrong type is refused, not thrown through.
-  auto manifest = nlohmann::json::parse(readFile(tmp.path / "cache" / "cache.json"));
+  auto manifest = nlohmann::json::parse(fileBytes(tmp.path / "cache" / "cache.json"));
   manifest["representation"] = 1;
   writeFile(tmp.path / "cache" / "cache.json", manifest.dump());
   EXPECT_NE(errorOf([&] { FeatureCache(tmp.path / "cache", adhucKey()); })
@@ -324,7 +320,7 @@ TEST(FeatureCache, ShardedResumedExtractionTrainsTheOneProcessModelByteForByte) 
   EXPECT_GT(summary.descriptors, 0);
   EXPECT_EQ(summary.fromCache, 6u);  // every training sequence read, none run
   EXPECT_EQ(summary.extracted, 0u);
-  EXPECT_EQ(readFile(tmp.path / "direct.json"), readFile(tmp.path / "cached.json"));
+  EXPECT_EQ(fileBytes(tmp.path / "direct.json"), fileBytes(tmp.path / "cached.json"));
 
   const auto test = openSequences(source, armi::Split::Test);
   const auto e1 = recognition::evaluate(device, test, direct, {}, -1, 0);

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "../fuzz/targets.hpp"
+#include "file_bytes.hpp"
 
 namespace fs = std::filesystem;
 
@@ -24,13 +25,8 @@ std::vector<fs::path> filesIn(const fs::path& dir) {
   return out;
 }
 
-std::string bytesOf(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
 bool runOn(const adhuc::fuzz::Target& t, const fs::path& file) {
-  const std::string b = bytesOf(file);
+  const std::string b = fileBytes(file);
   return t.run(reinterpret_cast<const std::uint8_t*>(b.data()), b.size());
 }
 
@@ -51,7 +47,7 @@ TEST(FuzzSeeds, TruncatedSeedsAreRefusedNotCrashed) {
   for (const auto& t : adhuc::fuzz::targets()) {
     SCOPED_TRACE(t.name);
     for (const auto& s : filesIn(fs::path(ADHUC_FUZZ_DIR) / "seeds" / t.name)) {
-      const std::string b = bytesOf(s);
+      const std::string b = fileBytes(s);
       EXPECT_FALSE(t.run(reinterpret_cast<const std::uint8_t*>(b.data()), b.size() / 2)) << s;
     }
   }

@@ -12,6 +12,7 @@
 #include <random>
 
 #include "adhuc/sources/pcd_sequence.hpp"
+#include "file_bytes.hpp"
 #include "shared_data.hpp"
 #include "temp_dir.hpp"
 
@@ -19,11 +20,6 @@ namespace fs = std::filesystem;
 using namespace adhuc;
 
 namespace {
-std::string readAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
 bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 // Every value our reader gives equals PCL's reading of the same file, bit for
@@ -227,7 +223,7 @@ TEST(GrabberSource, TiffAndPclzfRecordingsGiveTheSameFrames) {
 TEST(PcdSource, MalformedCloudsAreErrorsNamingTheFile) {
   ADHUC_REQUIRE_SHARED_DATA("pcl/person.pcd");
   TempDir tmp;
-  const std::string good = readAll(sharedData("pcl/person.pcd"));
+  const std::string good = fileBytes(sharedData("pcl/person.pcd"));
   auto variant = [&](const char* name, std::string text) {
     const fs::path p = tmp.path / name;
     std::ofstream(p, std::ios::binary) << text;

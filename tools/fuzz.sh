@@ -30,7 +30,7 @@ else
   build=build-fuzz
   ADHUC_BUILD_DIR=$build CC=clang CXX=clang++ tools/setup.sh -DADHUC_FUZZ=ON \
     -DADHUC_BUILD_TESTS=OFF -DADHUC_BUILD_BENCH=OFF -DADHUC_BUILD_TOOLS=OFF \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=ON
 fi
 # The bag reader's target exists in a build with ROS (cmake/AdhucRos.cmake).
 if grep -q '^ADHUC_HAVE_ROS:INTERNAL=ON' "$build/CMakeCache.txt" 2>/dev/null ||

@@ -53,7 +53,7 @@ background() {
   (
     build_idle fuzz tools/fuzz.sh --build
     build_idle asan env ADHUC_BUILD_DIR=build-asan tools/setup.sh -DADHUC_SANITIZE=ON \
-      -DADHUC_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+      -DADHUC_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=ON
   ) &
   background_pid=$!
   set +m

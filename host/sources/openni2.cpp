@@ -28,7 +28,7 @@ constexpr int kNodeTypeDepth = 2, kNodeTypeImage = 3;
 constexpr std::uint64_t kOniPixelDepth1mm = 100, kOniPixelRgb888 = 200;
 
 // Little-endian, packed byte buffer.
-struct Bytes {
+struct PackedBytes {
   std::string b;
   template <class T>
   void put(T v) {
@@ -116,40 +116,41 @@ struct OniWriter::Impl {
   std::uint64_t pos = 0;
   bool closed = false;
 
-  void emit(const Bytes& x) {
+  void emit(const PackedBytes& x) {
     out.write(x.b.data(), std::streamsize(x.b.size()));
     if (!out) throw Error(path.string() + ": write failed (disk full?); no file was replaced");
     pos += x.b.size();
   }
   // A record header: fieldsSize counts the 28 header bytes and the fields.
-  static Bytes header(std::uint32_t type, std::uint32_t node, std::uint32_t fields,
-                      std::uint32_t payload, std::uint64_t undo) {
-    Bytes h;
+  static PackedBytes header(std::uint32_t type, std::uint32_t node, std::uint32_t fields,
+                            std::uint32_t payload, std::uint64_t undo) {
+    PackedBytes h;
     h.put(kRecordMagic), h.put(type), h.put(node), h.put(std::uint32_t(28 + fields)),
         h.put(payload), h.put(undo);
     return h;
   }
-  Bytes nodeAdded(const Stream& s) const {
-    Bytes f;
+  PackedBytes nodeAdded(const Stream& s) const {
+    PackedBytes f;
     f.str(s.name);
     f.put(std::int32_t(s.type)), f.put(s.codec), f.put(s.frames);
     f.put(std::uint64_t(0)), f.put(s.lastTimestamp),
         f.put(std::uint64_t(0));  // seek table patched below
-    Bytes r = header(kNodeAdded, s.node, std::uint32_t(f.b.size()), 0, 0);
+    PackedBytes r = header(kNodeAdded, s.node, std::uint32_t(f.b.size()), 0, 0);
     r.b += f.b;
     return r;
   }
-  void property(const Stream& s, std::uint32_t type, const std::string& name, const Bytes& data) {
-    Bytes f;
+  void property(const Stream& s, std::uint32_t type, const std::string& name,
+                const PackedBytes& data) {
+    PackedBytes f;
     f.str(name);
     f.put(std::uint32_t(data.b.size()));
     f.b += data.b;
-    Bytes r = header(type, s.node, std::uint32_t(f.b.size()), 0, 0);
+    PackedBytes r = header(type, s.node, std::uint32_t(f.b.size()), 0, 0);
     r.b += f.b;
     emit(r);
   }
   void intProperty(const Stream& s, const std::string& name, std::uint64_t v) {
-    Bytes d;
+    PackedBytes d;
     d.put(v);  // int properties are 8 bytes (the player reads a uint64)
     property(s, kIntProperty, name, d);
   }
@@ -160,7 +161,7 @@ struct OniWriter::Impl {
     tmp = path.string() + ".tmp-" + std::to_string(::getpid());
     out.open(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(tmp.string() + ": cannot create");
-    Bytes h;  // the file header: "NI10", version 1.0.1.0, max timestamp, max node id
+    PackedBytes h;  // the file header: "NI10", version 1.0.1.0, max timestamp, max node id
     h.b = "NI10";
     h.put(std::uint8_t(1)), h.put(std::uint8_t(0)), h.put(std::uint16_t(1)),
         h.put(std::uint32_t(0));
@@ -185,14 +186,14 @@ struct OniWriter::Impl {
       s.addedAt = pos;
       emit(nodeAdded(s));
       s.frames = 0, s.lastTimestamp = 0;
-      Bytes dev;
+      PackedBytes dev;
       char name[256] = "adhuc";
       dev.b.append(name, sizeof name);
       property(s, kGeneralProperty, "oniOriginalDevice", dev);
       intProperty(s, "oniRequiredFrameSize", s.frameBytes);
       intProperty(s, "xnIsGenerating", 1);
       if (s.type == kNodeTypeDepth) intProperty(s, "xnDeviceMaxDepth", 10000);
-      Bytes mode;  // exactly 12 bytes: width, height, fps
+      PackedBytes mode;  // exactly 12 bytes: width, height, fps
       mode.put(std::uint32_t(cam.width)), mode.put(std::uint32_t(cam.height)),
           mode.put(std::uint32_t(std::lround(cam.fps)));
       intProperty(s, "xnSupportedMapOutputModesCount", 1);
@@ -201,13 +202,13 @@ struct OniWriter::Impl {
       intProperty(s, "xnPixelFormat", s.type == kNodeTypeDepth ? 4 : 1);  // after the mode
       intProperty(s, "oniPixelFormat",
                   s.type == kNodeTypeDepth ? kOniPixelDepth1mm : kOniPixelRgb888);
-      Bytes fov;
+      PackedBytes fov;
       fov.put(hfov), fov.put(vfov);
       property(s, kGeneralProperty, "xnFOV", fov);
       // Cropping (off): older players (Debian's 2.2.0.33) drop every frame
       // of a stream that has no cropping property.
       intProperty(s, "Cropping", 1);
-      Bytes crop;  // exactly 12 bytes: int32 enabled, u16 x, y, width, height
+      PackedBytes crop;  // exactly 12 bytes: int32 enabled, u16 x, y, width, height
       crop.put(std::int32_t(0)), crop.put(std::uint16_t(0)), crop.put(std::uint16_t(0)),
           crop.put(std::uint16_t(0)), crop.put(std::uint16_t(0));
       property(s, kGeneralProperty, "xnCropping", crop);
@@ -216,7 +217,7 @@ struct OniWriter::Impl {
     }
     for (auto& s : streams) {
       emit(header(kNodeStateReady, s.node, 0, 0, 0));
-      Bytes db = header(kNodeDataBegin, s.node, 12, 0, 0);
+      PackedBytes db = header(kNodeDataBegin, s.node, 12, 0, 0);
       db.put(~0u), db.put(~0ull);
       emit(db);
     }
@@ -224,11 +225,11 @@ struct OniWriter::Impl {
 
   void frame(Stream& s, std::uint64_t timestampUs, const std::string& payload) {
     Stream::Entry e{timestampUs, pos};
-    Bytes r = header(kNewData, s.node, 12, std::uint32_t(payload.size()), s.lastDataAt);
+    PackedBytes r = header(kNewData, s.node, 12, std::uint32_t(payload.size()), s.lastDataAt);
     r.put(timestampUs), r.put(std::uint32_t(s.frames + 1));  // frame ids count from 1
     s.lastDataAt = pos;
     emit(r);
-    Bytes p;
+    PackedBytes p;
     p.b = payload;
     emit(p);
     ++s.frames;
@@ -241,7 +242,7 @@ struct OniWriter::Impl {
     for (auto& s : streams) {
       emit(header(kNodeRemoved, s.node, 0, 0, s.addedAt));
       seekAt.push_back(pos);
-      Bytes t = header(kSeekTable, s.node, 0, std::uint32_t((s.frames + 1) * 20), 0);
+      PackedBytes t = header(kSeekTable, s.node, 0, std::uint32_t((s.frames + 1) * 20), 0);
       t.put(std::uint64_t(0)), t.put(std::uint32_t(0)), t.put(std::uint64_t(0));  // entry 0: unused
       for (const auto& e : s.index) t.put(e.timestamp), t.put(std::uint32_t(0)), t.put(e.pos);
       emit(t);
@@ -249,7 +250,7 @@ struct OniWriter::Impl {
     emit(header(kEnd, 0, 0, 0, 0));
     // Patch each NODE_ADDED with its frame count, last timestamp and seek table.
     for (std::size_t i = 0; i < streams.size(); ++i) {
-      Bytes r = nodeAdded(streams[i]);
+      PackedBytes r = nodeAdded(streams[i]);
       std::memcpy(r.b.data() + r.b.size() - 8, &seekAt[i], 8);
       out.seekp(std::streamoff(streams[i].addedAt));
       out.write(r.b.data(), std::streamsize(r.b.size()));

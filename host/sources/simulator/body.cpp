@@ -9,7 +9,6 @@ namespace adhuc::sim {
 
 namespace {
 
-constexpr float kPi = 3.14159265f;
 float rad(float deg) { return deg * kPi / 180.0f; }
 
 // A limb direction in the body frame (x: the person's right, y: up, z: the

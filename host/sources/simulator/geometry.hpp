@@ -7,6 +7,8 @@
 
 namespace adhuc::sim {
 
+inline constexpr float kPi = 3.14159265f;
+
 struct V3 {
   float x = 0, y = 0, z = 0;
   V3 operator+(V3 o) const { return {x + o.x, y + o.y, z + o.z}; }

@@ -11,7 +11,6 @@ namespace adhuc::sim {
 
 namespace {
 
-constexpr float kPi = 3.14159265f;
 constexpr Activity kActivities[] = {Activity::Bend, Activity::Clap, Activity::Flap,
                                     Activity::Kick, Activity::Walk, Activity::Wave};
 // Cycles per second of each activity at speed 1 (one bend in 2 s, ...).
