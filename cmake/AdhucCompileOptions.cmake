@@ -91,7 +91,8 @@ endfunction()
 # build-asan/) and the fuzz tree (tools/fuzz.sh's build-fuzz/) compile their
 # units eight to a file, so the heavy headers and their templates (PCL, OpenCV,
 # Eigen, nlohmann/json, GoogleTest) are compiled once per eight units. Gain
-# measured here: the ASan tree in 458 s instead of 849 s (2 cores,
+# measured in CI on 2 cores: small (CI waited 396 s for the ASan tree instead
+# of 443 s; the fuzz tree, whose readers are compiled alone, no faster;
 # docs/experiments/2026-12-21-unity-builds.md). Cost: a change to one unit
 # recompiles its seven neighbours, and two units of one target whose
 # anonymous-namespace helpers share a name no longer compile together (the

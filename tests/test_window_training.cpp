@@ -19,7 +19,7 @@ using namespace adhuc::localization;
 
 namespace {
 
-sim::SceneSimulator shortScene(std::uint64_t seed) {
+sim::SceneSimulator seededShortScene(std::uint64_t seed) {
   auto cfg = sim::SimConfig::preset("paper");
   cfg.rounds = 1;
   cfg.roundSeconds = 2.0;
@@ -55,7 +55,7 @@ TEST(WindowTraining, CollectsMirroredPeopleAndNegativesOffThemDeterministically)
   WindowTraining o;
   o.every = 10;
   WindowSamples a, b;
-  auto s1 = shortScene(21), s2 = shortScene(21);
+  auto s1 = seededShortScene(21), s2 = seededShortScene(21);
   collectWindowSamples(s1, o, a);
   collectWindowSamples(s2, o, b);
   EXPECT_GT(a.frames, 5);
