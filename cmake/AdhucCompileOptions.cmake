@@ -19,16 +19,20 @@ function(adhuc_project_options target)
   endif()
 endfunction()
 
-# AddressSanitizer + UBSan (tools/test.sh's build-asan/, GCC); the fuzz
-# programs (build-fuzz/, clang) need them too, so ADHUC_FUZZ implies them.
-# ADHUC_SANITIZE_FLAGS come after the build type's flags and so win over them:
-# by default -O1 with line tables only (OSS-Fuzz's flags for its ASan builds:
-# GCC's -g1, clang's -gline-tables-only), enough for a report's file:line
-# stack. Cost measured here against RelWithDebInfo's -O2 -g: a unit compiles
-# 2.2 to 2.5 times faster (test_cli.cpp 86.7 s against 40.0 s); the suite's run
-# time in docs/experiments/2026-12-20-ci-time.md.
+# AddressSanitizer + UBSan (tools/test.sh's build-asan/, clang, which builds
+# the fuzz programs beside the tests; tools/fuzz.sh's build-fuzz/); the fuzz
+# programs need them, so ADHUC_FUZZ implies them.
+# ADHUC_SANITIZE_FLAGS come after the build type's flags and so win over them.
+# GCC: -O1 -g1 (OSS-Fuzz's level for its ASan builds). Cost measured against
+# RelWithDebInfo's -O2 -g: a unit compiles 2.2 to 2.5 times faster
+# (test_cli.cpp 86.7 s against 40.0 s), the suite runs as fast
+# (docs/experiments/2026-12-20-ci-time.md). Clang: -O2 with line tables only
+# (enough for a report's file:line stack): its whole tree with tests and fuzz
+# programs built in 326 s here against 260 s at -O1, but the suite's tests
+# took 1187 s in all against 1485 s, as little as GCC's -O1 tree
+# (docs/experiments/2026-12-21-one-sanitizer-tree.md).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  set(adhuc_sanitize_default "-O1;-gline-tables-only")
+  set(adhuc_sanitize_default "-O2;-gline-tables-only")
 else()
   set(adhuc_sanitize_default "-O1;-g1")
 endif()

@@ -1,15 +1,19 @@
 // OpenNI2: .oni files written in OpenNI2's format and played back through
 // OpenNI2's own player come back pixel for pixel.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <string>
+#include <thread>
 
 #include "adhuc/sources/open.hpp"
 #include "adhuc/sources/openni2.hpp"
@@ -57,12 +61,54 @@ void writeOni(const fs::path& p, const std::vector<RgbdFrame>& frames, bool colo
 // without closing the player: the player crashes now and then in its own
 // thread when it is closed under load (docs/formats.md), which is OpenNI2's
 // shutdown and not what is compared here. A crash or an error while it reads
-// still fails the test.
+// still fails the test. A player that has not finished within
+// kPlayerLimit (6 frames take it 0.2 s at its real-time pace; under ASan on
+// a loaded machine, seconds) is stopped and reported as hung: once in a clang
+// ASan tree it never returned, alone on an idle machine
+// (docs/experiments/2026-12-21-one-sanitizer-tree.md).
+constexpr auto kPlayerLimit = std::chrono::seconds(60);
+
 struct PlayerRun {
   CameraIntrinsics camera;
   std::int64_t frameCount = 0;
   std::vector<RgbdFrame> frames;
+  bool hung = false;
 };
+
+// Each thread of process `pid`: its name, state and the kernel function it
+// waits in (for the report of a hung player).
+std::string threadsOf(pid_t pid) {
+  std::string out;
+  std::error_code ec;
+  for (const auto& t : fs::directory_iterator("/proc/" + std::to_string(pid) + "/task", ec)) {
+    std::ifstream stat(t.path() / "stat"), wchan(t.path() / "wchan");
+    std::string s, w;
+    std::getline(stat, s);
+    std::getline(wchan, w);
+    const auto close = s.rfind(')');
+    out += "\n  thread " + t.path().filename().string() + " " + s.substr(0, close + 1) + " " +
+           (close + 2 < s.size() ? s.substr(close + 2, 1) : "?") + " in " + (w.empty() ? "-" : w);
+  }
+  return out;
+}
+
+// Waits for the child `pid` at most kPlayerLimit. Hung: the child is
+// killed and its threads are printed.
+enum class PlayerEnd { ended, hung, lost };
+PlayerEnd waitForPlayer(pid_t pid, int& status) {
+  const auto deadline = std::chrono::steady_clock::now() + kPlayerLimit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const pid_t got = ::waitpid(pid, &status, WNOHANG);
+    if (got == pid) return PlayerEnd::ended;
+    if (got < 0) return PlayerEnd::lost;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::fprintf(stderr, "OpenNI2's player (process %d) did not finish within %lld s:%s\n", int(pid),
+               static_cast<long long>(kPlayerLimit.count()), threadsOf(pid).c_str());
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return PlayerEnd::hung;
+}
 
 template <class T>
 void put(std::ostream& o, const T& v) {
@@ -105,8 +151,13 @@ PlayerRun playInChildProcess(const fs::path& p, const fs::path& dump) {
   }
   PlayerRun run;
   int status = 0;
-  if (pid < 0 || ::waitpid(pid, &status, 0) != pid) {
+  const PlayerEnd end = pid < 0 ? PlayerEnd::lost : waitForPlayer(pid, status);
+  if (end == PlayerEnd::lost) {
     ADD_FAILURE() << "could not run the player in a child process";
+    return run;
+  }
+  if (end == PlayerEnd::hung) {
+    run.hung = true;
     return run;
   }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
@@ -146,7 +197,11 @@ PlayerRun playInChildProcess(const fs::path& p, const fs::path& dump) {
 // OpenNI2's player on the same file: the same camera, frames, timestamps,
 // depth and color, to the bit.
 void expectOurReaderIsThePlayer(const fs::path& p) {
-  const PlayerRun player = playInChildProcess(p, p.string() + ".player");
+  PlayerRun player = playInChildProcess(p, p.string() + ".player");
+  // A hung player is OpenNI2's thread, not this reader: it plays once more,
+  // and a second hang fails the test.
+  if (player.hung) player = playInChildProcess(p, p.string() + ".player");
+  ASSERT_FALSE(player.hung) << "OpenNI2's player hung twice on " << p;
   openni2::OniFileSource ours(p);
   EXPECT_EQ(ours.frameCount(), player.frameCount);
   const CameraIntrinsics a = ours.camera(), b = player.camera;

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite: set up and build, run every test (conformance under
 # each PoCL work-group method included), show the conformance verdict with the
-# device it ran on, every kernel under oclgrind, fuzz every reader (a clang
-# tree), then run the suite again built with AddressSanitizer + UBSan (the
-# fuzz and sanitizer trees build in the background meanwhile).
+# device it ran on, every kernel under oclgrind, then, from one clang tree
+# built with AddressSanitizer + UBSan in the background meanwhile, fuzz every
+# reader and run the suite again.
 # Tests labelled "long" run only with ADHUC_TEST_LONG=1 (in build/). Each step
 # says how long it took.
 set -euo pipefail
@@ -40,20 +40,32 @@ summary() {
   printf '%5ds        in all%s\n' $((SECONDS - started)) "$( ((rc == 0)) || echo ", FAILED")"
 }
 
-# The fuzz and sanitizer trees build in the background, one after the other,
-# at idle priority (SCHED_IDLE: a core the foreground steps leave idle, while
-# a test waits or one long compile holds one core, is theirs; they never take
-# one from a foreground step), from the end of the Release build; the steps
-# that need them wait for them. Each build's output is in its own log, shown
-# when it fails.
+# The sanitizer tree (clang, ASan + UBSan, the test suite and the fuzz
+# programs in one tree) builds in the background at idle priority
+# (SCHED_IDLE: a core the foreground steps leave idle, while a test waits or
+# one long compile holds one core, is its; it never takes one from a
+# foreground step), from the end of the Release build; the steps that need it
+# wait for it. Its output is in its own log, shown when it fails.
+# One clang tree instead of a GCC tree for the suite and a clang tree for the
+# fuzz programs: the library is compiled once, and clang compiles it faster
+# (docs/experiments/2026-12-21-one-sanitizer-tree.md); at clang's -O2
+# (ADHUC_SANITIZE_FLAGS' default there) the suite runs as fast as in GCC's
+# -O1 tree.
 background_pid=""
 background() {
   rm -f build/background-*.rc
+  # A build-asan/ of GCC (this script's tree before 2026-12-21) cannot become
+  # clang's: CMake keeps a tree's compiler.
+  if [ -f build-asan/CMakeCache.txt ] &&
+     ! grep -q '^CMAKE_CXX_COMPILER:[A-Z]*=.*clang++$' build-asan/CMakeCache.txt; then
+    echo "-- build-asan/ was configured with another compiler than clang: removed, to be built anew"
+    rm -rf build-asan
+  fi
   set -m  # its own process group, so that background_stop ends all of it
   (
-    build_idle fuzz tools/fuzz.sh --build
-    build_idle asan env ADHUC_BUILD_DIR=build-asan tools/setup.sh -DADHUC_SANITIZE=ON \
-      -DADHUC_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=ON
+    build_idle asan env ADHUC_BUILD_DIR=build-asan CC=clang CXX=clang++ tools/setup.sh \
+      -DADHUC_SANITIZE=ON -DADHUC_FUZZ=ON -DADHUC_BUILD_BENCH=OFF \
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=ON
   ) &
   background_pid=$!
   set +m
@@ -155,14 +167,11 @@ done
 step "every OpenCL kernel under oclgrind (out-of-bounds accesses, data races, API errors)"
 tools/oclgrind.sh build
 
-step "every reader fuzzed for 30 s (build-fuzz/: clang, libFuzzer, ASan + UBSan; docs/reliability.md)"
-await fuzz
-ADHUC_FUZZ_BUILD_DIR=build-fuzz tools/fuzz.sh 30
-
-# The suite's own sanitizer tree is GCC's: clang's ASan + UBSan ran the suite
-# about twice as slowly here (docs/experiments/2026-12-20-ci-time.md).
-step "the AddressSanitizer + UBSan build (build-asan/, in the background since the Release build)"
+step "the AddressSanitizer + UBSan tree with the fuzz programs (build-asan/: clang, in the background since the Release build)"
 await asan
+
+step "every reader fuzzed for 30 s (build-asan/'s libFuzzer programs, ASan + UBSan; docs/reliability.md)"
+ADHUC_FUZZ_BUILD_DIR=build-asan tools/fuzz.sh 30
 
 step "tests under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)"
 # LeakSanitizer is on (ASan's default here), with suppressions for leaks
