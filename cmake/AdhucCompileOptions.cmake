@@ -29,7 +29,7 @@ endfunction()
 # (docs/experiments/2026-12-20-ci-time.md). Clang: -O2 with line tables only
 # (enough for a report's file:line stack): its whole tree with tests and fuzz
 # programs built in 326 s here against 260 s at -O1, but the suite's tests
-# took 1187 s in all against 1485 s, as little as GCC's -O1 tree
+# took 1187 s in all against 1479 s (the same 274 tests), GCC's -O1 tree 1211 s
 # (docs/experiments/2026-12-21-one-sanitizer-tree.md).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   set(adhuc_sanitize_default "-O2;-gline-tables-only")

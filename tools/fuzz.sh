@@ -12,8 +12,7 @@
 #   tools/fuzz.sh 3600            an hour per target
 #   tools/fuzz.sh 600 pcd utd_mat only those targets
 #   tools/fuzz.sh --seeds         regenerate fuzz/seeds/ with adhuc_fuzz_seeds
-#   tools/fuzz.sh --build         build the fuzz programs only (tools/test.sh,
-#                                 in the background)
+#   tools/fuzz.sh --build         build the fuzz programs only
 # ADHUC_FUZZ_SEED (default 1) is libFuzzer's -seed, so that CI's short run
 # mutates the same way every time; 0 draws a new one (for long runs).
 # ADHUC_FUZZ_BUILD_DIR=DIR uses the fuzz programs already built in DIR (a

@@ -46,11 +46,9 @@ summary() {
 # one long compile holds one core, is its; it never takes one from a
 # foreground step), from the end of the Release build; the steps that need it
 # wait for it. Its output is in its own log, shown when it fails.
-# One clang tree instead of a GCC tree for the suite and a clang tree for the
-# fuzz programs: the library is compiled once, and clang compiles it faster
-# (docs/experiments/2026-12-21-one-sanitizer-tree.md); at clang's -O2
+# One tree for both, so the library is compiled once; at clang's -O2
 # (ADHUC_SANITIZE_FLAGS' default there) the suite runs as fast as in GCC's
-# -O1 tree.
+# -O1 tree (docs/experiments/2026-12-21-one-sanitizer-tree.md).
 background_pid=""
 background() {
   rm -f build/background-*.rc
