@@ -192,6 +192,16 @@ void BM_WholePipeline_OpenCl(benchmark::State& state) {
   // Then the timed pass from a fresh start, as `adhuc run` begins a stream.
   Pipeline pipe(*model, *backend, p);
   std::vector<double> perFrame;
+  StageTimes stages;  // summed over the results, each stage's own clock
+  int results = 0;
+  auto add = [&](const std::optional<FrameResult>& r) {
+    if (!r) return;
+    stages.localizeMs += r->ms.localizeMs;
+    stages.trackMs += r->ms.trackMs;
+    stages.featuresMs += r->ms.featuresMs;
+    stages.recognizeMs += r->ms.recognizeMs;
+    ++results;
+  };
   std::size_t i = 0;
   for (auto _ : state) {
     if (i == rec.frames.size()) {  // only if the fixed count were overridden
@@ -200,13 +210,21 @@ void BM_WholePipeline_OpenCl(benchmark::State& state) {
     }
     RgbdFrame frame = rec.frames[i++];  // the copy untimed: `adhuc run` moves its frames in
     const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(pipe.push(std::move(frame)));
-    if (i == rec.frames.size()) benchmark::DoNotOptimize(pipe.flush());
+    auto r = pipe.push(std::move(frame));
+    auto last = i == rec.frames.size() ? pipe.flush() : std::nullopt;
     perFrame.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    add(r);
+    add(last);
   }
   std::nth_element(perFrame.begin(), perFrame.begin() + long(perFrame.size() / 2), perFrame.end());
   if (!perFrame.empty()) state.counters["median_ms_per_frame"] = perFrame[perFrame.size() / 2];
+  if (results > 0) {  // where a frame's time goes (with threads = 2 the halves overlap)
+    state.counters["localize_ms"] = stages.localizeMs / results;
+    state.counters["track_ms"] = stages.trackMs / results;
+    state.counters["features_ms"] = stages.featuresMs / results;
+    state.counters["recognize_ms"] = stages.recognizeMs / results;
+  }
   state.counters["threads"] = double(p.threads);
   state.SetItemsProcessed(state.iterations());
 }

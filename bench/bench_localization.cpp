@@ -11,6 +11,9 @@
 // Run: build/bin/adhuc_bench_localization --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
+#include <array>
+#include <chrono>
+#include <string>
 #include <vector>
 
 #include "adhuc/localization/baseline_localizer.hpp"
@@ -50,6 +53,8 @@ void run(benchmark::State& state, Make make, bool track,
   auto loc = make();
   adhuc::tracking::Tracker tracker(tp);
   std::size_t i = 0, people = 0, reported = 0;
+  std::array<double, adhuc::localization::kStageNames.size()> stageMs{};
+  double trackMs = 0;
   for (auto _ : state) {
     if (i == fs.size()) {  // only if the fixed count were overridden
       state.SkipWithError("more iterations than the stretch's frames");
@@ -58,8 +63,12 @@ void run(benchmark::State& state, Make make, bool track,
     const auto& f = fs[i++];
     const auto r = loc.localize(f);
     people += r.people.size();
+    for (std::size_t k = 0; k < stageMs.size(); ++k) stageMs[k] += r.stageMs[k];
     if (track) {
+      const auto t0 = std::chrono::steady_clock::now();
       const auto regions = tracker.update(f, r);
+      trackMs +=
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       reported += regions.size();
       benchmark::DoNotOptimize(regions.data());
     }
@@ -68,6 +77,12 @@ void run(benchmark::State& state, Make make, bool track,
   state.SetItemsProcessed(state.iterations());  // items = frames
   state.counters["candidates_per_frame"] = double(people) / double(state.iterations());
   if (track) state.counters["reported_per_frame"] = double(reported) / double(state.iterations());
+  // Where a frame's time goes: each localizer stage's own clock
+  // (LocalizationResult::stageMs) and the tracker's, milliseconds a frame.
+  const double n = double(state.iterations());
+  for (std::size_t k = 0; k < stageMs.size(); ++k)
+    state.counters[std::string(adhuc::localization::kStageNames[k]) + "_ms"] = stageMs[k] / n;
+  if (track) state.counters["track_ms"] = trackMs / n;
 }
 
 using adhuc::localization::Localizer;

@@ -45,7 +45,7 @@ target_include_directories(adhuc_tests PRIVATE ${PROJECT_SOURCE_DIR}/host)
 # pcl_ml, whose own LIBSVM copy then stands in for the engine's (see
 # requireTheLibsvmWeWereBuiltWith in host/recognition/activity_model.cpp).
 target_include_directories(adhuc_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_link_libraries(adhuc_tests PRIVATE pcl_io pcl_common)
+target_link_libraries(adhuc_tests PRIVATE pcl_io pcl_common pcl_sample_consensus)
 target_compile_definitions(adhuc_tests PRIVATE ${PCL_DEFINITIONS})
 # OpenCV's JPEG encoder makes the JPEG frames the .oni check walks (test_oni_check.cpp);
 # matio writes the MAT variants the UTD-MHAD reader must refuse (test_utd_mhad.cpp).

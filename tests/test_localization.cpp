@@ -11,6 +11,7 @@
 #include "adhuc/sources/simulator.hpp"
 #include "adhuc/tracking/tracker.hpp"
 #include "constructed_scene.hpp"
+#include "localization/plane_model.hpp"
 #include "near_person.hpp"
 
 using namespace adhuc;
@@ -109,6 +110,64 @@ TEST(DepthOfInterest, EachDensityMaximumIsAMetreWideInterval) {
   EXPECT_FLOAT_EQ(found[0].farM - found[0].nearM, 1.0f);
   EXPECT_TRUE(DepthOfInterest().find({}).empty());
   EXPECT_TRUE(DepthOfInterest().find({3.0f, 3.1f, 5.0f}).empty());  // too few points for a maximum
+}
+
+// The localizer's plane model (host/localization/plane_model.hpp) counts
+// and selects exactly the inliers PCL's own perpendicular-plane model does,
+// for planes of every tilt (those past the angle count none in both) and
+// points whose distances straddle the threshold by an ulp or two, where a
+// sum taken in another order would differ.
+TEST(PlaneModel, CountsAndSelectsThePointsPclDoes) {
+  using Pcl = pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>;
+  std::mt19937 rng(20261221);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  const double threshold = double(0.05f);
+  std::size_t compared = 0, counted = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    // A plane, then points on it, beside it and at about the threshold from it.
+    Eigen::Vector3f n(0.3f * unit(rng), 1.0f, 0.3f * unit(rng));
+    if (trial % 4 == 3) n = Eigen::Vector3f(unit(rng), unit(rng), unit(rng));  // any tilt
+    n.normalize();
+    const float d = 2.0f * unit(rng);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    for (int i = 0; i < 3001; ++i) {  // not a multiple of a vector's width
+      Eigen::Vector3f p(3 * unit(rng), 3 * unit(rng), 1.5f + 3 * std::abs(unit(rng)));
+      p -= (n.dot(p) + d) * n;  // onto the plane, about
+      const int kind = i % 3;
+      const float off = kind == 0   ? 0.5f * unit(rng)
+                        : kind == 1 ? float(threshold) * (1 + 1e-6f * unit(rng))
+                                    : -float(threshold) * (1 + 1e-6f * unit(rng));
+      p += off * n;
+      cloud->push_back({p.x(), p.y(), p.z()});
+    }
+    Pcl pclModel(cloud, false);
+    detail::PlaneModel ours(cloud);
+    for (auto* m : {static_cast<Pcl*>(&pclModel), static_cast<Pcl*>(&ours)}) {
+      m->setAxis(Eigen::Vector3f(0, 1, 0));
+      m->setEpsAngle(20.0 * M_PI / 180.0);
+    }
+    for (int k = 0; k < 25; ++k) {
+      Eigen::VectorXf c(4);
+      if (k == 0) {
+        c << n.x(), n.y(), n.z(), d;
+      } else {
+        Eigen::Vector3f m = n + 0.02f * Eigen::Vector3f(unit(rng), unit(rng), unit(rng));
+        m.normalize();
+        c << m.x(), m.y(), m.z(), d + 0.01f * unit(rng);
+      }
+      SCOPED_TRACE(::testing::Message() << "trial " << trial << " model " << k);
+      const std::size_t want = pclModel.countWithinDistance(c, threshold);
+      ASSERT_EQ(ours.countWithinDistance(c, threshold), want);
+      pcl::Indices wantInliers, gotInliers{7};  // selecting replaces what was there
+      pclModel.selectWithinDistance(c, threshold, wantInliers);
+      ours.selectWithinDistance(c, threshold, gotInliers);
+      ASSERT_EQ(gotInliers, wantInliers);
+      ++compared;
+      counted += want;
+    }
+  }
+  EXPECT_EQ(compared, 1000u);
+  EXPECT_GT(counted, 100000u);  // the planes within the angle had inliers
 }
 
 TEST(PlaneRemoval, FindsTheFloorUnderAPitchedCameraAndRemovesIt) {

@@ -13,6 +13,7 @@
 #include <opencv2/objdetect.hpp>
 #include <sstream>
 
+#include "localization/candidate_geometry.hpp"
 #include "localization/embedded_models.hpp"
 #include "localization/fnv1a.hpp"
 #include "sources/files.hpp"
@@ -346,8 +347,10 @@ Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud
   const int gw = c.box.width / cloud.step + 1, gh = c.box.height / cloud.step + 1;
   if (w.maskBackground) {
     mask.assign(std::size_t(gw) * std::size_t(gh), 0);
+    const detail::GridRow rowOf(cloud);
     for (int i : c.points) {
-      const int u = i % cloud.width - gu0, v = i / cloud.width - gv0;
+      const int row = rowOf(i);
+      const int u = i - row * cloud.width - gu0, v = row - gv0;
       if (u >= 0 && v >= 0 && u < gw && v < gh)
         mask[std::size_t(v) * std::size_t(gw) + std::size_t(u)] = 1;
     }

@@ -125,6 +125,7 @@ void measure(Candidate& c, const OrganizedCloud& cloud, const std::optional<Plan
   // Second moments about the first point (no cancellation for far blobs).
   const Vec3 o = c.points.empty() ? Vec3{0, 0, 0} : cloud.points[std::size_t(c.points[0])];
   int u0 = 1 << 30, v0 = 1 << 30, u1 = -1, v1 = -1;
+  const GridRow rowOf(cloud);
   for (int i : c.points) {
     const Vec3& q = cloud.points[std::size_t(i)];
     for (int a = 0; a < 3; ++a)
@@ -138,7 +139,7 @@ void measure(Candidate& c, const OrganizedCloud& cloud, const std::optional<Plan
     lo = std::min(lo, l), hi = std::max(hi, l);
     const float h = ground ? ground->distance(q) : -q[1];
     top = std::max(top, h), lowest = std::min(lowest, h);
-    const int u = i % cloud.width, v = i / cloud.width;
+    const int v = rowOf(i), u = i - v * cloud.width;
     u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
   }
   const double n = double(c.points.size());
@@ -342,70 +343,94 @@ std::vector<int> assignToIntervals(const OrganizedCloud& cloud,
                                    const std::vector<DepthInterval>& intervals, float widthM) {
   std::vector<float> centres;
   for (const auto& d : intervals) centres.push_back(d.centreM);
+  const int count = int(centres.size());
+  const float* const c = centres.data();
   const std::size_t n = cloud.points.size();
   std::vector<int> doiOf(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
     const float z = cloud.points[i][2];
     if (!(z > 0) || removed[i]) continue;
     // Intervals come in increasing depth: the nearest centre is one of the
-    // two around z (the lower on a tie).
-    const auto it = std::lower_bound(centres.begin(), centres.end(), z);
-    int k = int(it - centres.begin());
-    if (k == int(centres.size()) || (k > 0 && std::abs(z - centres[std::size_t(k - 1)]) <=
-                                                  std::abs(z - centres[std::size_t(k)])))
-      --k;
-    if (k >= 0 && std::abs(z - centres[std::size_t(k)]) <= widthM / 2) doiOf[i] = k;
+    // two around z (the lower on a tie). A frame has a few: a linear search
+    // for the first centre >= z (std::lower_bound's answer).
+    int k = 0;
+    while (k < count && c[k] < z) ++k;
+    if (k == count || (k > 0 && std::abs(z - c[k - 1]) <= std::abs(z - c[k]))) --k;
+    if (k >= 0 && std::abs(z - c[k]) <= widthM / 2) doiOf[i] = k;
   }
   return doiOf;
 }
 
 // Blob labelling: 8-connected blobs of grid points in one depth of interest
-// whose neighbours' depths differ by less than neighbourJumpM (+2% of z).
-// Two passes with union-find over the four neighbours already seen (left,
-// and the three above), then blobs numbered in scan order (points only).
+// whose neighbours' depths differ by less than neighbourJumpM (+2% of z,
+// the later point's z in scan order). One pass of union-find over the four
+// neighbours already seen (left, and the three above), each set's root its
+// least index; then blobs numbered in scan order, their points in scan
+// order. The blobs depend only on which points are joined, not on the order
+// of the unions: the left neighbour's root is the one just found, and since
+// parent[i] <= i, one forward pass replaces every parent by its root.
 std::vector<Candidate> labelBlobs(const OrganizedCloud& cloud, const std::vector<int>& doiOf,
                                   float neighbourJumpM) {
   const std::size_t n = cloud.points.size();
   std::vector<int> parent(n, -1);
-  auto find = [&](int i) {
-    while (parent[std::size_t(i)] != i) {
-      parent[std::size_t(i)] = parent[std::size_t(parent[std::size_t(i)])];  // path halving
-      i = parent[std::size_t(i)];
+  int* const P = parent.data();
+  const int* const D = doiOf.data();
+  const Vec3* const Q = cloud.points.data();
+  auto find = [P](int i) {
+    while (P[i] != i) {
+      P[i] = P[P[i]];  // path halving
+      i = P[i];
     }
     return i;
   };
   const int W = cloud.width, H = cloud.height;
-  for (int v = 0; v < H; ++v)
+  for (int v = 0; v < H; ++v) {
+    int leftRoot = -1;  // the root of point (u - 1, v) when it is a point, else -1
     for (int u = 0; u < W; ++u) {
       const int i = v * W + u;
-      const int k = doiOf[std::size_t(i)];
-      if (k < 0) continue;
-      parent[std::size_t(i)] = i;
-      const float z = cloud.points[std::size_t(i)][2];
-      const float jump = neighbourJumpM + 0.02f * z;
-      const int nb[4][2] = {{-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
-      for (const auto& d : nb) {
-        const int uu = u + d[0], vv = v + d[1];
-        if (uu < 0 || vv < 0 || uu >= W) continue;
-        const int j = vv * W + uu;
-        if (doiOf[std::size_t(j)] != k || std::abs(cloud.points[std::size_t(j)][2] - z) > jump)
-          continue;
-        const int a = find(i), b = find(j);
-        if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+      const int k = D[i];
+      if (k < 0) {
+        leftRoot = -1;
+        continue;
       }
+      const float z = Q[i][2];
+      const float jump = neighbourJumpM + 0.02f * z;
+      int root = i;
+      P[i] = i;
+      auto join = [&](int b) {  // b: the root of a joined neighbour
+        if (b < root)
+          P[root] = b, root = b;
+        else if (b > root)
+          P[b] = root;
+      };
+      auto joins = [&](int j) { return D[j] == k && !(std::abs(Q[j][2] - z) > jump); };
+      if (leftRoot >= 0 && joins(i - 1)) join(leftRoot);
+      if (v > 0) {
+        const int up = i - W;
+        if (u > 0 && joins(up - 1)) join(find(up - 1));
+        if (joins(up)) join(find(up));
+        if (u + 1 < W && joins(up + 1)) join(find(up + 1));
+      }
+      leftRoot = root;
     }
+  }
   std::vector<int> blobOf(n, -1);
   std::vector<Candidate> blobs;
+  std::vector<int> sizes;
   for (std::size_t i = 0; i < n; ++i) {
-    if (parent[i] < 0) continue;
-    const int r = find(int(i));
-    if (blobOf[std::size_t(r)] < 0) {
-      blobOf[std::size_t(r)] = int(blobs.size());
+    if (P[i] < 0) continue;
+    P[i] = P[P[i]];  // parent[i] <= i: its parent already holds its root
+    if (std::size_t(P[i]) == i) {
+      blobOf[i] = int(blobs.size());
       blobs.emplace_back();
-      blobs.back().interval = doiOf[i];
+      blobs.back().interval = D[i];
+      sizes.push_back(0);
     }
-    blobs[std::size_t(blobOf[std::size_t(r)])].points.push_back(int(i));
+    ++sizes[std::size_t(blobOf[std::size_t(P[i])])];
   }
+  for (std::size_t b = 0; b < blobs.size(); ++b) blobs[b].points.reserve(std::size_t(sizes[b]));
+  for (std::size_t i = 0; i < n; ++i)
+    if (P[i] >= 0) blobs[std::size_t(blobOf[std::size_t(P[i])])].points.push_back(int(i));
   return blobs;
 }
 

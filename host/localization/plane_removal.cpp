@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "adhuc/localization/localizer.hpp"
+#include "localization/plane_model.hpp"
 
 namespace adhuc::localization {
 
@@ -28,8 +29,8 @@ std::optional<Plane> fitPlane(const OrganizedCloud& cloud, const std::vector<int
     const Vec3& q = cloud.points[std::size_t(i)];
     pts->push_back({q[0], q[1], q[2]});
   }
-  using Model = pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>;
-  const Model::Ptr model(new Model(pts, /*random=*/false));  // fixed seed: repeatable
+  const std::shared_ptr<detail::PlaneModel> model(
+      new detail::PlaneModel(pts));                          // fixed seed: repeatable
   model->setAxis(Eigen::Vector3f(0, 1, 0));                  // the camera's vertical (y is down)
   model->setEpsAngle(double(p.maxTiltDeg * float(M_PI) / 180.0f));
   pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, double(p.inlierDistanceM));
@@ -91,12 +92,21 @@ PlaneRemoval::Result PlaneRemoval::apply(const OrganizedCloud& cloud) {
   r.ground = search(lastGround_, true);
   r.ceiling = search(lastCeiling_, false);
   ++calls_;
-  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    const Vec3& q = cloud.points[i];
-    if (q[2] <= 0) continue;
-    const bool onGround = r.ground && r.ground->distance(q) < p_.inlierDistanceM;  // and below it
-    const bool onCeiling = r.ceiling && r.ceiling->distance(q) > -p_.inlierDistanceM;
-    r.removed[i] = onGround || onCeiling;
+  // On a plane or beyond it (below the ground, above the ceiling); one pass
+  // per plane, branch-free.
+  const std::size_t n = cloud.points.size();
+  const Vec3* const q = cloud.points.data();
+  std::uint8_t* const removed = r.removed.data();
+  const float t = p_.inlierDistanceM;
+  if (r.ground) {
+    const Plane g = *r.ground;
+    for (std::size_t i = 0; i < n; ++i)
+      removed[i] = std::uint8_t(q[i][2] > 0 && g.distance(q[i]) < t);
+  }
+  if (r.ceiling) {
+    const Plane c = *r.ceiling;
+    for (std::size_t i = 0; i < n; ++i)
+      removed[i] = std::uint8_t(removed[i] | (q[i][2] > 0 && c.distance(q[i]) > -t));
   }
   return r;
 }
