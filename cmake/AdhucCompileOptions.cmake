@@ -5,8 +5,15 @@
 #   so the host must not fuse either or float results drift apart
 #   (docs/bit-exact.md). Costs: none in accuracy, a few % in float-heavy loops.
 # No -ffast-math, no -march=native: both change float results between machines.
+# -fno-semantic-interposition: without it every call from the shared library
+#   to one of its own exported functions goes through the PLT and is never
+#   inlined, in case another library replaces it at load time (the engine
+#   does not support that). The localizer's per-point dot product was such a
+#   call: BM_LocalizeAndTrack's candidates stage ... (docs/benchmarks.md).
+#   Results are unchanged: inlining moves no float operation.
 function(adhuc_project_options target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -ffp-contract=off)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -ffp-contract=off
+                                           -fno-semantic-interposition)
   # In a unity build (below) every unit is an included file, and GCC then
   # warns about each class member whose type is in an anonymous namespace
   # (-Wsubobject-linkage), which is the project's way of keeping a unit's

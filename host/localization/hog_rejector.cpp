@@ -331,6 +331,51 @@ unsigned depthGrey(float z, float centreM) {
   return unsigned(std::clamp(std::lround(160.0f + (centreM - z) * 190.0f), 64l, 255l));
 }
 
+// What projectCandidate samples: the frame, the blob's mask on its grid
+// box, and per sample column and row its frame coordinate and mask cell
+// (-1 outside the frame or the box).
+struct WindowSamples {
+  const RgbdFrame& frame;
+  bool depth;
+  float centreM;
+  bool maskBackground;
+  const std::vector<std::uint8_t>& mask;
+  int gw;
+  const std::vector<int>&xs, &us, &ys, &vs;
+};
+
+// Each window pixel the mean of its N x N samples, those outside the frame
+// or the blob black (integer sums: any order gives the same pixel).
+template <int N>
+void sampleWindow(const WindowSamples& s, Image<Rgb8>& out) {
+  const std::uint8_t one = 1;
+  constexpr unsigned d = unsigned(N * N);
+  for (int i = 0; i < out.height(); ++i) {
+    for (int j = 0; j < out.width(); ++j) {
+      unsigned r = 0, g = 0, bl = 0;
+      for (int b = 0; b < N; ++b) {
+        const int y = s.ys[std::size_t(i * N + b)], v = s.vs[std::size_t(i * N + b)];
+        if (y < 0 || v < 0) continue;
+        const std::uint8_t* maskRow =
+            s.maskBackground ? &s.mask[std::size_t(v) * std::size_t(s.gw)] : &one;
+        for (int a = 0; a < N; ++a) {
+          const int x = s.xs[std::size_t(j * N + a)], u = s.us[std::size_t(j * N + a)];
+          if (x < 0 || u < 0 || !maskRow[u]) continue;
+          if (s.depth) {
+            const unsigned grey = depthGrey(s.frame.depthM.at(x, y), s.centreM);
+            r += grey, g += grey, bl += grey;
+            continue;
+          }
+          const Rgb8& p = s.frame.color.at(x, y);
+          r += p.r, g += p.g, bl += p.b;
+        }
+      }
+      out.at(j, i) = Rgb8{std::uint8_t((r + d / 2) / d), std::uint8_t((g + d / 2) / d),
+                          std::uint8_t((bl + d / 2) / d)};
+    }
+  }
+}
+
 }  // namespace
 
 Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud,
@@ -377,33 +422,13 @@ Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud
     ys[std::size_t(i)] = y >= 0 && y < fh ? y : -1;
     vs[std::size_t(i)] = !w.maskBackground ? 0 : y >= 0 && v >= 0 && v < gh ? v : -1;
   }
-  const std::uint8_t one = 1;
-  const float centreM = c.centroid[2];
   Image<Rgb8> out(w.width, w.height);
-  for (int i = 0; i < w.height; ++i) {
-    for (int j = 0; j < w.width; ++j) {
-      unsigned r = 0, g = 0, bl = 0;
-      for (int b = 0; b < n; ++b) {
-        const int y = ys[std::size_t(i * n + b)], v = vs[std::size_t(i * n + b)];
-        if (y < 0 || v < 0) continue;
-        const std::uint8_t* maskRow =
-            w.maskBackground ? &mask[std::size_t(v) * std::size_t(gw)] : &one;
-        for (int a = 0; a < n; ++a) {
-          const int x = xs[std::size_t(j * n + a)], u = us[std::size_t(j * n + a)];
-          if (x < 0 || u < 0 || !maskRow[u]) continue;
-          if (depth) {
-            const unsigned grey = depthGrey(frame.depthM.at(x, y), centreM);
-            r += grey, g += grey, bl += grey;
-            continue;
-          }
-          const Rgb8& p = frame.color.at(x, y);
-          r += p.r, g += p.g, bl += p.b;
-        }
-      }
-      const unsigned d = unsigned(n * n);
-      out.at(j, i) = Rgb8{std::uint8_t((r + d / 2) / d), std::uint8_t((g + d / 2) / d),
-                          std::uint8_t((bl + d / 2) / d)};
-    }
+  const WindowSamples samples{frame, depth, c.centroid[2], w.maskBackground, mask, gw, xs, us, ys, vs};
+  switch (n) {  // the samples per side as a constant: the mean's division a multiply
+    case 1: sampleWindow<1>(samples, out); break;
+    case 2: sampleWindow<2>(samples, out); break;
+    case 3: sampleWindow<3>(samples, out); break;
+    default: sampleWindow<4>(samples, out); break;
   }
   return out;
 }

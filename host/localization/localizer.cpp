@@ -367,8 +367,7 @@ std::vector<int> assignToIntervals(const OrganizedCloud& cloud,
 // neighbours already seen (left, and the three above), each set's root its
 // least index; then blobs numbered in scan order, their points in scan
 // order. The blobs depend only on which points are joined, not on the order
-// of the unions: the left neighbour's root is the one just found, and since
-// parent[i] <= i, one forward pass replaces every parent by its root.
+// of the unions: the left neighbour's root is the one just found.
 std::vector<Candidate> labelBlobs(const OrganizedCloud& cloud, const std::vector<int>& doiOf,
                                   float neighbourJumpM) {
   const std::size_t n = cloud.points.size();
@@ -414,23 +413,47 @@ std::vector<Candidate> labelBlobs(const OrganizedCloud& cloud, const std::vector
       leftRoot = root;
     }
   }
-  std::vector<int> blobOf(n, -1);
+  // Each point's parent becomes its blob's code, -2 - blob: a root is met
+  // before the rest of its set (the least index), and a parent before its
+  // children (parent[i] <= i), so one forward pass codes every point.
   std::vector<Candidate> blobs;
-  std::vector<int> sizes;
+  std::vector<std::size_t> sizes;
+  int last = -1;  // the blob of the run of points just counted
+  std::size_t run = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (P[i] < 0) continue;
-    P[i] = P[P[i]];  // parent[i] <= i: its parent already holds its root
+    if (P[i] == -1) continue;
     if (std::size_t(P[i]) == i) {
-      blobOf[i] = int(blobs.size());
+      P[i] = -2 - int(blobs.size());
       blobs.emplace_back();
       blobs.back().interval = D[i];
       sizes.push_back(0);
+    } else {
+      P[i] = P[P[i]];
     }
-    ++sizes[std::size_t(blobOf[std::size_t(P[i])])];
+    const int b = -2 - P[i];
+    if (b != last) {
+      if (last >= 0) sizes[std::size_t(last)] += run;
+      last = b, run = 0;
+    }
+    ++run;
   }
-  for (std::size_t b = 0; b < blobs.size(); ++b) blobs[b].points.reserve(std::size_t(sizes[b]));
-  for (std::size_t i = 0; i < n; ++i)
-    if (P[i] >= 0) blobs[std::size_t(blobOf[std::size_t(P[i])])].points.push_back(int(i));
+  if (last >= 0) sizes[std::size_t(last)] += run;
+  std::vector<int*> next(blobs.size());
+  for (std::size_t b = 0; b < blobs.size(); ++b) {
+    blobs[b].points.resize(sizes[b]);
+    next[b] = blobs[b].points.data();
+  }
+  last = -1;
+  int* at = nullptr;  // where blob `last`'s next point goes
+  for (std::size_t i = 0; i < n; ++i) {
+    if (P[i] == -1) continue;
+    const int b = -2 - P[i];
+    if (b != last) {
+      if (last >= 0) next[std::size_t(last)] = at;
+      last = b, at = next[std::size_t(b)];
+    }
+    *at++ = int(i);
+  }
   return blobs;
 }
 
