@@ -4,7 +4,9 @@
 // support sizes).
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <deque>
 #include <iostream>
 #include <limits>
@@ -18,6 +20,7 @@
 #include "adhuc/features/representation.hpp"
 #include "adhuc/kernel_abi.h"
 #include "adhuc/localization/localizer.hpp"
+#include "adhuc/saliency/frame_history.hpp"
 #include "adhuc/sources/simulator.hpp"
 #include "adhuc/tracking/tracker.hpp"
 
@@ -50,6 +53,40 @@ FrameHistory syntheticHistory(int w, int h, int n, F f, bool color = true) {
 std::unique_ptr<Backend> fastestBackend() { return makeBackend(DeviceSelection::parse("auto")); }
 
 }  // namespace
+
+// The depth channel in centimetres: lround(z * 100) in double, capped at
+// ADHUC_MAX_SAMPLE, 0 without a (finite, positive) reading; for the floats
+// of 0 to 10.5 m in steps of 257 ulps (400,000), the floats either side of
+// each half centimetre, and past the cap (libm's lround overflowed past
+// 9.2e16 m, where the channel once read 0).
+TEST(ChannelFrame, DepthInCentimetresRoundsAsLroundAndCaps) {
+  std::vector<float> zs;
+  for (float z = 1e-6f; z < 10.5f;) {
+    zs.push_back(z);
+    z = std::bit_cast<float>(std::bit_cast<std::uint32_t>(z) + 257u);  // positive: 257 ulps up
+  }
+  for (int cm = 0; cm <= 1100; ++cm)
+    for (float z = float((cm + 0.5) / 100.0), k = 0; k < 4; ++k, z = std::nextafter(z, 0.0f))
+      zs.push_back(z), zs.push_back(std::nextafter(z, 11.0f));
+  const std::size_t checked = zs.size();
+  for (float z : {20.0f, 1e17f, 3e38f, std::numeric_limits<float>::infinity(),
+                  -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN(),
+                  0.0f, -1.0f})
+    zs.push_back(z);
+  RgbdFrame f;
+  f.depthM = Image<float>(int(zs.size()), 1);
+  for (std::size_t i = 0; i < zs.size(); ++i) f.depthM.data()[i] = zs[i];
+  const auto c = saliency::makeChannelFrame(f);
+  for (std::size_t i = 0; i < checked; ++i) {
+    const long want = std::min<long>(ADHUC_MAX_SAMPLE, std::lround(double(zs[i]) * 100.0));
+    ASSERT_EQ(long(c.depthCm.data()[i]), want) << "z " << zs[i];
+  }
+  for (std::size_t i = checked; i < checked + 3; ++i)  // far: the cap
+    EXPECT_EQ(c.depthCm.data()[i], ADHUC_MAX_SAMPLE) << "z " << zs[i];
+  for (std::size_t i = checked + 3; i < zs.size(); ++i)  // no reading
+    EXPECT_EQ(c.depthCm.data()[i], 0) << "z " << zs[i];
+  EXPECT_GT(checked, 400000u);
+}
 
 TEST(GaborTaps, QuadraturePairOfEquationFive) {
   const GaborTaps g = GaborTaps::make(3.0);

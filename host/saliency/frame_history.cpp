@@ -14,6 +14,15 @@ std::uint64_t nextGeneration() {
   static std::atomic<std::uint64_t> counter{1};
   return counter.fetch_add(1);
 }
+
+// min(ADHUC_MAX_SAMPLE, lround(x)) for x > 0, without libm's call per pixel
+// (a frame has 307,200): below the cap, x - trunc(x) is exact in double,
+// and lround rounds halves away from zero, i.e. up.
+std::uint16_t centimetresOf(double x) {
+  if (!(x < double(ADHUC_MAX_SAMPLE))) return ADHUC_MAX_SAMPLE;
+  const long t = long(x);
+  return std::uint16_t(t + (x - double(t) >= 0.5));
+}
 }  // namespace
 
 ChannelFrame makeChannelFrame(const RgbdFrame& frame) {
@@ -29,9 +38,7 @@ ChannelFrame makeChannelFrame(const RgbdFrame& frame) {
   c.depthCm = Image<std::uint16_t>(w, h);
   for (std::size_t i = 0; i < c.depthM.pixelCount(); ++i) {
     const float z = c.depthM.data()[i];
-    if (std::isfinite(z) && z > 0.0f)
-      c.depthCm.data()[i] =
-          std::uint16_t(std::min<long>(ADHUC_MAX_SAMPLE, std::lround(double(z) * 100.0)));
+    if (std::isfinite(z) && z > 0.0f) c.depthCm.data()[i] = centimetresOf(double(z) * 100.0);
   }
   if (frame.hasColor()) {
     c.intensity = Image<std::uint16_t>(w, h);
