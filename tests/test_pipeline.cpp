@@ -168,6 +168,34 @@ TEST(Pipeline, TwoThreadsGiveTheOneThreadResultsByteForByte) {
   for (std::size_t i = 0; i < one.size(); ++i) EXPECT_EQ(one[i], two[i]) << "frame " << i;
 }
 
+// warmUp runs a simulated scene on a Pipeline of its own until it has
+// decided activities (so every kernel has run once on the Backend), and the
+// stream's own results do not move, even when it is called mid-stream.
+TEST(Pipeline, WarmingUpLeavesTheStreamsResultsAsTheyWere) {
+  const auto frames = simFrames(5, 30, 40);
+  auto reference = makeBackend(DeviceSelection::parse("auto"));
+  const auto want = runAll(*reference, frames, 2);
+  auto backend = makeBackend(DeviceSelection::parse("auto"));
+  PipelineParameters p;
+  p.threads = 2;
+  Pipeline pipe(shippedModel(), *backend, p);
+  const int ran = pipe.warmUp();
+  EXPECT_GT(ran, pipe.latencyFrames());  // features, then a decision
+  EXPECT_LT(ran, 150);                   // reached one before its limit
+  std::vector<std::string> got;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (auto r = pipe.push(frames[i])) got.push_back(fingerprint(*r));
+    if (i == 20) {
+      EXPECT_GT(pipe.warmUp(40), 0);  // a frame in flight meanwhile
+    }
+  }
+  if (auto r = pipe.flush()) got.push_back(fingerprint(*r));
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], want[i]) << "frame " << i;
+  Pipeline noModel(*backend);
+  EXPECT_EQ(noModel.warmUp(), 0);  // no activities to decide: nothing to warm
+}
+
 // One pipeline per camera, four at once in one process, each with its own
 // Backend on the same device (a Backend serves one thread): each stream's
 // results are those it gives alone. tools/tsan.sh runs this under

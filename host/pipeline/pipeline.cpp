@@ -19,6 +19,7 @@
 #include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/recognition/chi_squared.hpp"
 #include "adhuc/recognition/codebook.hpp"
+#include "adhuc/sources/simulator.hpp"
 
 namespace adhuc {
 
@@ -370,6 +371,33 @@ void Pipeline::reset() {
   m.size.reset();
   m.lastIndex.reset();
   m.broken = false;
+}
+
+int Pipeline::warmUp(int maxFrames) {
+  const Impl& m = *impl_;
+  if (!m.model || !m.extractor) return 0;
+  auto scene = sim::SimConfig::preset("paper");
+  scene.players = 3;
+  scene.rounds = 1;
+  sim::SceneSimulator source(scene, 1);
+  PipelineParameters p = m.p;
+  p.sourceFrames.reset();
+  Pipeline warm(*m.model, m.backend, p);
+  int frames = 0, after = -1;  // after: frames run since the first decided activity
+  auto look = [&](const std::optional<FrameResult>& r) {
+    if (!r || after >= 0) return;
+    for (const auto& person : r->people)
+      if (person.activity && !person.activity->label.empty()) after = 0;
+  };
+  while (frames < maxFrames && after < 3) {
+    auto f = source.next();
+    if (!f) break;
+    look(warm.push(std::move(*f)));
+    ++frames;
+    if (after >= 0) ++after;
+  }
+  look(warm.flush());
+  return frames;
 }
 
 int Pipeline::latencyFrames() const noexcept {

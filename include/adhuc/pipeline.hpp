@@ -160,6 +160,17 @@ class Pipeline {
   // Forgets tracks, planes, feature history and windows (a new sequence).
   void reset();
 
+  // Builds every kernel the stream will launch before its first frame: a
+  // Pipeline of its own, on the same Backend with the same model and
+  // parameters, runs the built-in simulated scene (three players, 640x480)
+  // until a frame's people have features and activities, and a few frames
+  // more (at most maxFrames). A device builds a kernel at its first launch
+  // (PoCL: about 200 ms in all, six frames of a 30 Hz camera, all on one
+  // frame), so a live stream would otherwise drop frames at its start
+  // (docs/ros.md). This pipeline's own state is untouched. Returns the
+  // frames it ran. Without a model or features, nothing runs (returns 0).
+  int warmUp(int maxFrames = 150);
+
   // Features of frame t come out with frame t + latencyFrames().
   int latencyFrames() const noexcept;
   const PipelineParameters& parameters() const noexcept;

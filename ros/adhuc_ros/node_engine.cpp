@@ -25,6 +25,8 @@ struct Engine::Impl {
     std::chrono::steady_clock::time_point started;
   };
   std::deque<InFlight> inFlight;
+  int warmUpFrames = 0;
+  double warmUpMs = 0;
 
   explicit Impl(const EngineConfig& c) : config(c), model(loadModel(c.modelPath)) {
     if (c.threads != 1 && c.threads != 2)
@@ -44,6 +46,12 @@ struct Engine::Impl {
     parameters.threads = c.threads;
     parameters.forgetUnseen = c.forgetUnseen;
     pipeline.emplace(model, *backend, parameters);
+    if (c.warmUp) {
+      const auto t0 = std::chrono::steady_clock::now();
+      warmUpFrames = pipeline->warmUp();
+      warmUpMs =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    }
   }
 
   static recognition::ActivityModel loadModel(const std::string& path) {
@@ -165,6 +173,8 @@ std::optional<FrameOut> Engine::push(std::int64_t index, const rosio::ImageMsg& 
 }
 
 std::size_t Engine::framesInFlight() const { return impl_->inFlight.size(); }
+int Engine::warmUpFrames() const { return impl_->warmUpFrames; }
+double Engine::warmUpMs() const { return impl_->warmUpMs; }
 
 std::optional<FrameOut> Engine::flush() {
   auto r = impl_->pipeline->flush();

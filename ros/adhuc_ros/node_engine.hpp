@@ -21,6 +21,7 @@ struct EngineConfig {
   int windowFrames = 90;        // PipelineParameters::windowFrames
   bool forgetUnseen = true;     // PipelineParameters::forgetUnseen (a live stream)
   bool annotatedImage = true;   // draw FrameOut::annotated
+  bool warmUp = true;           // Pipeline::warmUp at start: no first-frame stall
 };
 
 struct PersonOut {
@@ -67,6 +68,9 @@ class Engine {
   // Frames pushed whose result has not come out yet (0 or 1; 0 after a
   // frame the pipeline refused, which starts it again).
   std::size_t framesInFlight() const;
+  // What the start's Pipeline::warmUp took (0 frames without it).
+  int warmUpFrames() const;
+  double warmUpMs() const;
 
  private:
   struct Impl;

@@ -71,6 +71,7 @@ Parameters readParameters(ros::NodeHandle& pnh) {
   pnh.param("window_frames", p.engine.windowFrames, 90);
   pnh.param("forget_unseen", p.engine.forgetUnseen, true);
   pnh.param("publish_image", p.engine.annotatedImage, true);
+  pnh.param("warm_up", p.engine.warmUp, true);
   if (p.colorTopic == "none") p.colorTopic.clear();  // depth only
   if (p.depthTopic.empty()) throw std::runtime_error("~depth_topic: needs a topic name");
   if (p.cameraInfoTopic.empty()) throw std::runtime_error("~camera_info_topic: needs a topic name");
@@ -101,6 +102,9 @@ class Node {
     markers_ = pnh.advertise<visualization_msgs::MarkerArray>("markers", 10);
     if (p.engine.annotatedImage) image_ = pnh.advertise<sensor_msgs::Image>("image", 2);
     ROS_INFO("adhuc_node: %s", engine_.describe().c_str());
+    if (engine_.warmUpFrames() > 0)
+      ROS_INFO("adhuc_node: kernels built on %d simulated frames in %.0f ms, before subscribing",
+               engine_.warmUpFrames(), engine_.warmUpMs());
     const auto q = std::uint32_t(p.subscriberQueueSize);
     depthSub_.subscribe(nh, p.depthTopic, q);
     infoSub_.subscribe(nh, p.cameraInfoTopic, q);

@@ -366,6 +366,16 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
               << (o.paceHz > 0 ? " played at " + std::to_string(o.paceHz) + " frames/s" : "")
               << ": when the engine falls behind, the queued frames (at most " << o.queue
               << ") are dropped and counted\n";
+  if (live) {  // every kernel built before the first frame, not on it
+    const auto t0 = std::chrono::steady_clock::now();
+    const int n = Pipeline(model, *backend, pp).warmUp();
+    std::cerr
+        << "run: kernels built on " << n << " simulated frames in " << std::fixed
+        << std::setprecision(0)
+        << std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()
+        << " ms\n"
+        << std::defaultfloat;
+  }
   RunWriter writer(o);
   StatsLog stats(o.stats, o.statsEveryS);
   std::int64_t frames = 0;
