@@ -355,6 +355,19 @@ void BM_NearestWord_OpenCl(benchmark::State& s) {
   runOp<recognition::NearestWordOp>(s, "opencl", wordProblem(int(s.range(0))));
 }
 
+// A frame's decisions: three people's histograms against the shipped
+// model's 268 training histograms of 1000 bins.
+const recognition::ChiSquaredOp::Problem& chiProblem() {
+  static const auto p = recognition::ChiSquaredOp::makeProblem(3, 268, 1000, 46);
+  return p;
+}
+void BM_ChiSquared_OpenCl(benchmark::State& s) {
+  runOp<recognition::ChiSquaredOp>(s, "opencl", chiProblem());
+}
+void BM_ChiSquared_CpuReference(benchmark::State& s) {
+  runOp<recognition::ChiSquaredOp>(s, "cpu", chiProblem());
+}
+
 // The physical limit of a kernel that moves `bytes`: a memcpy of half of
 // them (read half, write half).
 void memcpyOf(benchmark::State& state, double bytesMoved) {
@@ -404,4 +417,6 @@ BENCHMARK(BM_MemoryCopy_Hog3dTraffic)->Unit(benchmark::kMicrosecond)->UseRealTim
 BENCHMARK(BM_Hog3d_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Hog3d_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NearestWord_OpenCl)->Arg(1)->Arg(64)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ChiSquared_OpenCl)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_ChiSquared_CpuReference)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK_MAIN();

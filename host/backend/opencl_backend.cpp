@@ -462,7 +462,10 @@ Image<float> OpenClBackend::chiSquaredDistances(const recognition::ChiSquaredInp
   const cl_int ar = in.a.height(), br = in.b.height(), bins = in.a.width();
   cl_kernel k = ctx_.kernel("chi_squared", "chi_squared");
   setArgs(k, a, ar, b, br, bins, result);
-  enqueue2d(ctx_, k, std::size_t(br), std::size_t(ar));
+  // A work-item per row of a and 8 rows of b (chi_squared.cl's
+  // ADHUC_CHI_ROWS); work-groups of 8 such items: a frame's 3 x 268 pairs
+  // make 15 groups, about 8 for each core of a 2-core CPU.
+  enqueue3d(ctx_, k, (std::size_t(br) + 7) / 8, std::size_t(ar), 1, {8, 1, 1});
   check(clEnqueueReadBuffer(ctx_.queue(), result, CL_TRUE, 0, out.sizeBytes(), out.data(), 0,
                             nullptr, nullptr),
         "clEnqueueReadBuffer");

@@ -42,9 +42,11 @@ ChannelFrame makeChannelFrame(const RgbdFrame& frame) {
   }
   if (frame.hasColor()) {
     c.intensity = Image<std::uint16_t>(w, h);
+    const Rgb8* rgb = frame.color.data();
+    std::uint16_t* luma = c.intensity.data();
     for (std::size_t i = 0; i < c.intensity.pixelCount(); ++i) {
-      const Rgb8 p = frame.color.data()[i];
-      c.intensity.data()[i] = std::uint16_t((77 * p.r + 150 * p.g + 29 * p.b + 128) >> 8);
+      const Rgb8& p = rgb[i];  // read in place (a copy of the 3-byte pixel went through the stack)
+      luma[i] = std::uint16_t((77 * p.r + 150 * p.g + 29 * p.b + 128) >> 8);
     }
   }
   return c;
