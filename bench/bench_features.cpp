@@ -354,6 +354,11 @@ const recognition::NearestWordOp::Problem& wordProblem(int words) {
 void BM_NearestWord_OpenCl(benchmark::State& s) {
   runOp<recognition::NearestWordOp>(s, "opencl", wordProblem(int(s.range(0))));
 }
+// A frame's encoding: its 12 descriptors against the paper's 1000 words.
+void BM_NearestWordFrame_OpenCl(benchmark::State& s) {
+  static const auto p = recognition::NearestWordOp::makeProblem(12, 1920, 1000, 47);
+  runOp<recognition::NearestWordOp>(s, "opencl", p);
+}
 
 // A frame's decisions: three people's histograms against the shipped
 // model's 268 training histograms of 1000 bins.
@@ -417,6 +422,7 @@ BENCHMARK(BM_MemoryCopy_Hog3dTraffic)->Unit(benchmark::kMicrosecond)->UseRealTim
 BENCHMARK(BM_Hog3d_OpenCl)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Hog3d_CpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NearestWord_OpenCl)->Arg(1)->Arg(64)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_NearestWordFrame_OpenCl)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_ChiSquared_OpenCl)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_ChiSquared_CpuReference)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK_MAIN();

@@ -3,15 +3,16 @@
  * Nearest codebook word of each descriptor, METHOD.md sec. 5 (the assignment
  * step of k-means and the bag-of-words encoding). Exact integers
  * (kernel_abi.h): the squared distance |x|^2 + |c|^2 - 2 x . c with int32 dot
- * products, so the summation order is free. One work-item per descriptor,
- * which reads its own row (row-major, contiguous, cache-resident) against the
- * words in blocks of ADHUC_WORD_BLOCK: words are dimension-major in blocks,
- * so one descriptor value meets 16 words in one vector multiply-add, and a
- * block (dims x 16 words, 61 KB) stays in cache while the work-group's
- * descriptors pass over it. A frame's few descriptors would leave most of
- * the device idle, so the words are also split into chunks (the second
- * dimension): each work-item finds the nearest word of one descriptor in one
- * chunk, and the host takes the nearest over chunks in chunk order (the
+ * products, so the summation order is free. One work-item per four
+ * descriptors (ADHUC_ROW_BLOCK), which reads their rows (row-major,
+ * contiguous, cache-resident) against the words in blocks of
+ * ADHUC_WORD_BLOCK: words are dimension-major in blocks, so one descriptor
+ * value meets 16 words in one vector multiply-add, and each block (dims x 16
+ * words, 61 KB) is read once for the four. A frame's few descriptors would
+ * leave most of the device idle, so the words are also split into chunks
+ * (the second dimension): each work-item finds the nearest word of its
+ * descriptors in one chunk, and the host takes the nearest over chunks in
+ * chunk order (the
  * lowest word index on ties, as the reference). The reference is
  * host/recognition/codebook.cpp:nearestWordReference.
  */
@@ -30,6 +31,12 @@ inline int dot_rows(__global const ushort* x, __global const ushort* y, const in
   return s;
 }
 
+/* The nearest word of ADHUC_ROW_BLOCK descriptors at once (rows i0 .. i0 +
+ * 3, the last row repeated past the end and not written): each block of
+ * words is read once for all of them, a quarter of the cache traffic of one
+ * descriptor per work-item. */
+#define ADHUC_ROW_BLOCK 4
+
 __kernel void nearest_word(__global const ushort* restrict descriptors, /* rows x dims */
                            const int rows, const int dims,
                            __global const ushort* restrict words, /* dims x padded */
@@ -39,36 +46,54 @@ __kernel void nearest_word(__global const ushort* restrict descriptors, /* rows 
                            const int chunk_words, /* a multiple of ADHUC_WORD_BLOCK */
                            __global long* restrict out) /* rows x chunks x 2 */
 {
-  const int i = (int)get_global_id(0);
+  const int i0 = (int)get_global_id(0) * ADHUC_ROW_BLOCK;
   const int chunk = (int)get_global_id(1);
   const int chunks = (int)get_global_size(1);
-  if (i >= rows) return;
-  __global const ushort* x = descriptors + (long)i * dims;
-  const int xx = dot_rows(x, x, dims);
-  long best = LONG_MAX;
-  int best_word = 0;
+  if (i0 >= rows) return;
+  __global const ushort* x[ADHUC_ROW_BLOCK];
+  int xx[ADHUC_ROW_BLOCK];
+  long best[ADHUC_ROW_BLOCK];
+  int best_word[ADHUC_ROW_BLOCK];
+  for (int r = 0; r < ADHUC_ROW_BLOCK; ++r) {
+    x[r] = descriptors + (long)min(i0 + r, rows - 1) * dims;
+    xx[r] = dot_rows(x[r], x[r], dims);
+    best[r] = LONG_MAX;
+    best_word[r] = 0;
+  }
   const int w_end = min(word_count, (chunk + 1) * chunk_words);
   if (word_count == 1) { /* k-means++ seeding asks one word at a time */
     if (chunk == 0)
-      best = (long)xx + (long)word_norms[0] - 2 * (long)dot_rows(x, first_word, dims);
+      for (int r = 0; r < ADHUC_ROW_BLOCK; ++r)
+        best[r] = (long)xx[r] + (long)word_norms[0] - 2 * (long)dot_rows(x[r], first_word, dims);
   } else {
     for (int w0 = chunk * chunk_words; w0 < w_end; w0 += ADHUC_WORD_BLOCK) {
-      int16 dot = (int16)(0);
-      for (int d = 0; d < dims; ++d)
-        dot += (int)x[d] * convert_int16(vload16(0, words + (long)d * padded + w0));
-      const int n = min(ADHUC_WORD_BLOCK, w_end - w0);
-      int dots[ADHUC_WORD_BLOCK];
-      vstore16(dot, 0, dots);
-      for (int k = 0; k < n; ++k) {
-        const long dist = (long)xx + (long)word_norms[w0 + k] - 2 * (long)dots[k];
-        if (dist < best) {
-          best = dist;
-          best_word = w0 + k;
-        }
+      int16 dot0 = (int16)(0), dot1 = (int16)(0), dot2 = (int16)(0), dot3 = (int16)(0);
+      for (int d = 0; d < dims; ++d) {
+        const int16 w = convert_int16(vload16(0, words + (long)d * padded + w0));
+        dot0 += (int)x[0][d] * w;
+        dot1 += (int)x[1][d] * w;
+        dot2 += (int)x[2][d] * w;
+        dot3 += (int)x[3][d] * w;
       }
+      const int n = min(ADHUC_WORD_BLOCK, w_end - w0);
+      int dots[ADHUC_ROW_BLOCK][ADHUC_WORD_BLOCK];
+      vstore16(dot0, 0, dots[0]);
+      vstore16(dot1, 0, dots[1]);
+      vstore16(dot2, 0, dots[2]);
+      vstore16(dot3, 0, dots[3]);
+      for (int r = 0; r < ADHUC_ROW_BLOCK; ++r)
+        for (int k = 0; k < n; ++k) {
+          const long dist = (long)xx[r] + (long)word_norms[w0 + k] - 2 * (long)dots[r][k];
+          if (dist < best[r]) {
+            best[r] = dist;
+            best_word[r] = w0 + k;
+          }
+        }
     }
   }
-  const long at = 2 * ((long)i * chunks + chunk);
-  out[at] = best_word;
-  out[at + 1] = best;
+  for (int r = 0; r < ADHUC_ROW_BLOCK && i0 + r < rows; ++r) {
+    const long at = 2 * ((long)(i0 + r) * chunks + chunk);
+    out[at] = best_word[r];
+    out[at + 1] = best[r];
+  }
 }

@@ -418,10 +418,12 @@ Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInp
           "clEnqueueWriteBuffer");
     wordsGeneration_ = in.words.generation();
   }
-  // Few descriptors (one frame's): split the words into chunks so that about
-  // 16 work-groups of 64 run; many (k-means): one chunk, one pass.
+  // A work-item per 4 descriptors (nearest_word.cl's ADHUC_ROW_BLOCK). Few
+  // (one frame's): split the words into chunks so that about 16 work-groups
+  // run; many (k-means): one chunk, one pass.
   const int blocks = padded / ADHUC_WORD_BLOCK;
-  const int groups = int(roundUp(std::size_t(rows), 64) / 64);
+  const std::size_t items = (std::size_t(rows) + 3) / 4;
+  const int groups = int(roundUp(items, 64) / 64);
   const int chunks = std::clamp(16 / groups, 1, blocks);
   const int chunkWords = ((blocks + chunks - 1) / chunks) * ADHUC_WORD_BLOCK;
   const int used = (blocks * ADHUC_WORD_BLOCK + chunkWords - 1) / chunkWords;
@@ -431,7 +433,7 @@ Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInp
   cl_kernel kn = ctx_.kernel("nearest_word", "nearest_word");
   setArgs(kn, descriptors_.get(), crows, cdims, words, firstWord, wordNorms, ck, cpadded, cchunk,
           result);
-  enqueue3d(ctx_, kn, std::size_t(rows), std::size_t(used), 1, {64, 1, 1});
+  enqueue3d(ctx_, kn, items, std::size_t(used), 1, {64, 1, 1});
   check(clEnqueueReadBuffer(ctx_.queue(), result, CL_TRUE, 0, partial.sizeBytes(), partial.data(),
                             0, nullptr, nullptr),
         "clEnqueueReadBuffer");
