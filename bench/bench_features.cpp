@@ -212,10 +212,11 @@ void BM_WholePipeline_OpenCl(benchmark::State& state) {
     const auto t0 = std::chrono::steady_clock::now();
     auto r = pipe.push(std::move(frame));
     auto last = i == rec.frames.size() ? pipe.flush() : std::nullopt;
+    add(r);  // four additions; the results freed inside the timed span, as before
+    add(last);
+    r.reset(), last.reset();
     perFrame.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    add(r);
-    add(last);
   }
   std::nth_element(perFrame.begin(), perFrame.begin() + long(perFrame.size() / 2), perFrame.end());
   if (!perFrame.empty()) state.counters["median_ms_per_frame"] = perFrame[perFrame.size() / 2];

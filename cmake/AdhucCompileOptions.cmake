@@ -8,9 +8,10 @@
 # -fno-semantic-interposition: without it every call from the shared library
 #   to one of its own exported functions goes through the PLT and is never
 #   inlined, in case another library replaces it at load time (the engine
-#   does not support that). The localizer's per-point dot product was such a
-#   call: BM_LocalizeAndTrack's candidates stage ... (docs/benchmarks.md).
-#   Results are unchanged: inlining moves no float operation.
+#   does not support that). The localizer's per-point dot product in its
+#   candidates' measurement was such a call (perf: a PLT call per point;
+#   docs/experiments/2026-12-21-localizer-speed.md). Cost: none measured in
+#   build time. Results are unchanged: inlining moves no float operation.
 function(adhuc_project_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -ffp-contract=off
                                            -fno-semantic-interposition)

@@ -6,7 +6,8 @@
  * contraction is off), so the result is the reference's to the bit. The
  * reference is host/recognition/chi_squared.cpp.
  *
- * A work-item takes one row of a and ADHUC_CHI_ROWS consecutive rows of b,
+ * A work-item takes one row of a and ADHUC_CHI_ROWS (kernel_abi.h: 8)
+ * consecutive rows of b,
  * one vector lane per row: every lane runs the reference's sum for its pair
  * (the bin's term added where x + y > 0, the same value selected), and the
  * row of a is read once for all of them. Rows past the end of b repeat its
@@ -14,7 +15,9 @@
  */
 #include "adhuc/kernel_abi.h"
 
-#define ADHUC_CHI_ROWS 8
+#if ADHUC_CHI_ROWS != 8
+#error "chi_squared: one float8 lane per row of b"
+#endif
 
 __kernel void chi_squared(__global const float* restrict a, const int a_rows,
                           __global const float* restrict b, const int b_rows, const int bins,

@@ -4,7 +4,7 @@
  * step of k-means and the bag-of-words encoding). Exact integers
  * (kernel_abi.h): the squared distance |x|^2 + |c|^2 - 2 x . c with int32 dot
  * products, so the summation order is free. One work-item per four
- * descriptors (ADHUC_ROW_BLOCK), which reads their rows (row-major,
+ * descriptors (ADHUC_WORD_ROWS), which reads their rows (row-major,
  * contiguous, cache-resident) against the words in blocks of
  * ADHUC_WORD_BLOCK: words are dimension-major in blocks, so one descriptor
  * value meets 16 words in one vector multiply-add, and each block (dims x 16
@@ -12,9 +12,8 @@
  * leave most of the device idle, so the words are also split into chunks
  * (the second dimension): each work-item finds the nearest word of its
  * descriptors in one chunk, and the host takes the nearest over chunks in
- * chunk order (the
- * lowest word index on ties, as the reference). The reference is
- * host/recognition/codebook.cpp:nearestWordReference.
+ * chunk order (the lowest word index on ties, as the reference). The
+ * reference is host/recognition/codebook.cpp:nearestWordReference.
  */
 #include "adhuc/kernel_abi.h"
 
@@ -31,11 +30,13 @@ inline int dot_rows(__global const ushort* x, __global const ushort* y, const in
   return s;
 }
 
-/* The nearest word of ADHUC_ROW_BLOCK descriptors at once (rows i0 .. i0 +
- * 3, the last row repeated past the end and not written): each block of
- * words is read once for all of them, a quarter of the cache traffic of one
- * descriptor per work-item. */
-#define ADHUC_ROW_BLOCK 4
+/* The nearest word of ADHUC_WORD_ROWS (kernel_abi.h: 4) descriptors at once
+ * (rows i0 .. i0 + 3, the last row repeated past the end and not written):
+ * each block of words is read once for all of them, a quarter of the cache
+ * traffic of one descriptor per work-item. */
+#if ADHUC_WORD_ROWS != 4
+#error "nearest_word: four accumulators, one per descriptor"
+#endif
 
 __kernel void nearest_word(__global const ushort* restrict descriptors, /* rows x dims */
                            const int rows, const int dims,
@@ -46,15 +47,15 @@ __kernel void nearest_word(__global const ushort* restrict descriptors, /* rows 
                            const int chunk_words, /* a multiple of ADHUC_WORD_BLOCK */
                            __global long* restrict out) /* rows x chunks x 2 */
 {
-  const int i0 = (int)get_global_id(0) * ADHUC_ROW_BLOCK;
+  const int i0 = (int)get_global_id(0) * ADHUC_WORD_ROWS;
   const int chunk = (int)get_global_id(1);
   const int chunks = (int)get_global_size(1);
   if (i0 >= rows) return;
-  __global const ushort* x[ADHUC_ROW_BLOCK];
-  int xx[ADHUC_ROW_BLOCK];
-  long best[ADHUC_ROW_BLOCK];
-  int best_word[ADHUC_ROW_BLOCK];
-  for (int r = 0; r < ADHUC_ROW_BLOCK; ++r) {
+  __global const ushort* x[ADHUC_WORD_ROWS];
+  int xx[ADHUC_WORD_ROWS];
+  long best[ADHUC_WORD_ROWS];
+  int best_word[ADHUC_WORD_ROWS];
+  for (int r = 0; r < ADHUC_WORD_ROWS; ++r) {
     x[r] = descriptors + (long)min(i0 + r, rows - 1) * dims;
     xx[r] = dot_rows(x[r], x[r], dims);
     best[r] = LONG_MAX;
@@ -63,7 +64,7 @@ __kernel void nearest_word(__global const ushort* restrict descriptors, /* rows 
   const int w_end = min(word_count, (chunk + 1) * chunk_words);
   if (word_count == 1) { /* k-means++ seeding asks one word at a time */
     if (chunk == 0)
-      for (int r = 0; r < ADHUC_ROW_BLOCK; ++r)
+      for (int r = 0; r < ADHUC_WORD_ROWS; ++r)
         best[r] = (long)xx[r] + (long)word_norms[0] - 2 * (long)dot_rows(x[r], first_word, dims);
   } else {
     for (int w0 = chunk * chunk_words; w0 < w_end; w0 += ADHUC_WORD_BLOCK) {
@@ -76,12 +77,12 @@ __kernel void nearest_word(__global const ushort* restrict descriptors, /* rows 
         dot3 += (int)x[3][d] * w;
       }
       const int n = min(ADHUC_WORD_BLOCK, w_end - w0);
-      int dots[ADHUC_ROW_BLOCK][ADHUC_WORD_BLOCK];
+      int dots[ADHUC_WORD_ROWS][ADHUC_WORD_BLOCK];
       vstore16(dot0, 0, dots[0]);
       vstore16(dot1, 0, dots[1]);
       vstore16(dot2, 0, dots[2]);
       vstore16(dot3, 0, dots[3]);
-      for (int r = 0; r < ADHUC_ROW_BLOCK; ++r)
+      for (int r = 0; r < ADHUC_WORD_ROWS; ++r)
         for (int k = 0; k < n; ++k) {
           const long dist = (long)xx[r] + (long)word_norms[w0 + k] - 2 * (long)dots[r][k];
           if (dist < best[r]) {
@@ -91,7 +92,7 @@ __kernel void nearest_word(__global const ushort* restrict descriptors, /* rows 
         }
     }
   }
-  for (int r = 0; r < ADHUC_ROW_BLOCK && i0 + r < rows; ++r) {
+  for (int r = 0; r < ADHUC_WORD_ROWS && i0 + r < rows; ++r) {
     const long at = 2 * ((long)(i0 + r) * chunks + chunk);
     out[at] = best_word[r];
     out[at + 1] = best[r];

@@ -56,7 +56,7 @@ std::unique_ptr<Backend> fastestBackend() { return makeBackend(DeviceSelection::
 
 // The depth channel in centimetres: lround(z * 100) in double, capped at
 // ADHUC_MAX_SAMPLE, 0 without a (finite, positive) reading; for the floats
-// of 0 to 10.5 m in steps of 257 ulps (400,000), the floats either side of
+// of 0 to 10.5 m in steps of 257 ulps (about 760,000), the floats either side of
 // each half centimetre, and past the cap (libm's lround overflowed past
 // 9.2e16 m, where the channel once read 0).
 TEST(ChannelFrame, DepthInCentimetresRoundsAsLroundAndCaps) {
@@ -85,7 +85,7 @@ TEST(ChannelFrame, DepthInCentimetresRoundsAsLroundAndCaps) {
     EXPECT_EQ(c.depthCm.data()[i], ADHUC_MAX_SAMPLE) << "z " << zs[i];
   for (std::size_t i = checked + 3; i < zs.size(); ++i)  // no reading
     EXPECT_EQ(c.depthCm.data()[i], 0) << "z " << zs[i];
-  EXPECT_GT(checked, 400000u);
+  EXPECT_GT(checked, 750000u);
 }
 
 TEST(GaborTaps, QuadraturePairOfEquationFive) {

@@ -418,11 +418,11 @@ Image<std::int64_t> OpenClBackend::nearestWord(const recognition::NearestWordInp
           "clEnqueueWriteBuffer");
     wordsGeneration_ = in.words.generation();
   }
-  // A work-item per 4 descriptors (nearest_word.cl's ADHUC_ROW_BLOCK). Few
+  // A work-item per ADHUC_WORD_ROWS (4) descriptors. Few
   // (one frame's): split the words into chunks so that about 16 work-groups
   // run; many (k-means): one chunk, one pass.
   const int blocks = padded / ADHUC_WORD_BLOCK;
-  const std::size_t items = (std::size_t(rows) + 3) / 4;
+  const std::size_t items = (std::size_t(rows) + ADHUC_WORD_ROWS - 1) / ADHUC_WORD_ROWS;
   const int groups = int(roundUp(items, 64) / 64);
   const int chunks = std::clamp(16 / groups, 1, blocks);
   const int chunkWords = ((blocks + chunks - 1) / chunks) * ADHUC_WORD_BLOCK;
@@ -464,10 +464,11 @@ Image<float> OpenClBackend::chiSquaredDistances(const recognition::ChiSquaredInp
   const cl_int ar = in.a.height(), br = in.b.height(), bins = in.a.width();
   cl_kernel k = ctx_.kernel("chi_squared", "chi_squared");
   setArgs(k, a, ar, b, br, bins, result);
-  // A work-item per row of a and 8 rows of b (chi_squared.cl's
-  // ADHUC_CHI_ROWS); work-groups of 8 such items: a frame's 3 x 268 pairs
-  // make 15 groups, about 8 for each core of a 2-core CPU.
-  enqueue3d(ctx_, k, (std::size_t(br) + 7) / 8, std::size_t(ar), 1, {8, 1, 1});
+  // A work-item per row of a and ADHUC_CHI_ROWS (8) rows of b; work-groups
+  // of 8 such items: a frame's 3 x 268 pairs make 15 groups, about 8 for
+  // each core of a 2-core CPU.
+  enqueue3d(ctx_, k, (std::size_t(br) + ADHUC_CHI_ROWS - 1) / ADHUC_CHI_ROWS, std::size_t(ar), 1,
+            {8, 1, 1});
   check(clEnqueueReadBuffer(ctx_.queue(), result, CL_TRUE, 0, out.sizeBytes(), out.data(), 0,
                             nullptr, nullptr),
         "clEnqueueReadBuffer");

@@ -12,9 +12,10 @@ Vec3 sub(const Vec3& a, const Vec3& b);
 float dot(const Vec3& a, const Vec3& b);
 // A grid index's row, i / width, by one multiply instead of a division:
 // (i m) >> 40 with m = floor(2^40 / width) + 1 is exact for i < 2^24 and
-// width < 2^16 (the error i (m width - 2^40) / 2^40 < 1 leaves the floor of
-// i / width unchanged, its fractional part being at most 1 - 1 / width);
-// larger clouds divide.
+// width < 2^16: i m / 2^40 exceeds i / width by i (m width - 2^40) /
+// (width 2^40) < 1 / width, which leaves the floor unchanged (the
+// fractional part of i / width is at most 1 - 1 / width); larger clouds
+// divide.
 struct GridRow {
   explicit GridRow(const OrganizedCloud& c)
       : width(c.width),

@@ -423,12 +423,29 @@ Image<Rgb8> projectCandidate(const RgbdFrame& frame, const OrganizedCloud& cloud
     vs[std::size_t(i)] = !w.maskBackground ? 0 : y >= 0 && v >= 0 && v < gh ? v : -1;
   }
   Image<Rgb8> out(w.width, w.height);
-  const WindowSamples samples{frame, depth, c.centroid[2], w.maskBackground, mask, gw, xs, us, ys, vs};
+  const WindowSamples samples{.frame = frame,
+                              .depth = depth,
+                              .centreM = c.centroid[2],
+                              .maskBackground = w.maskBackground,
+                              .mask = mask,
+                              .gw = gw,
+                              .xs = xs,
+                              .us = us,
+                              .ys = ys,
+                              .vs = vs};
   switch (n) {  // the samples per side as a constant: the mean's division a multiply
-    case 1: sampleWindow<1>(samples, out); break;
-    case 2: sampleWindow<2>(samples, out); break;
-    case 3: sampleWindow<3>(samples, out); break;
-    default: sampleWindow<4>(samples, out); break;
+    case 1:
+      sampleWindow<1>(samples, out);
+      break;
+    case 2:
+      sampleWindow<2>(samples, out);
+      break;
+    case 3:
+      sampleWindow<3>(samples, out);
+      break;
+    default:
+      sampleWindow<4>(samples, out);
+      break;
   }
   return out;
 }

@@ -361,17 +361,16 @@ std::vector<int> assignToIntervals(const OrganizedCloud& cloud,
   return doiOf;
 }
 
-// Blob labelling: 8-connected blobs of grid points in one depth of interest
-// whose neighbours' depths differ by less than neighbourJumpM (+2% of z,
-// the later point's z in scan order). One pass of union-find over the four
-// neighbours already seen (left, and the three above), each set's root its
-// least index; then blobs numbered in scan order, their points in scan
-// order. The blobs depend only on which points are joined, not on the order
-// of the unions: the left neighbour's root is the one just found.
-std::vector<Candidate> labelBlobs(const OrganizedCloud& cloud, const std::vector<int>& doiOf,
-                                  float neighbourJumpM) {
-  const std::size_t n = cloud.points.size();
-  std::vector<int> parent(n, -1);
+// Blob labelling, first pass: union-find over the four neighbours already
+// seen (left, and the three above) of each grid point in a depth of
+// interest, joined where their depths differ by less than neighbourJumpM
+// (+2% of z, the later point's z in scan order). Each set's root is its
+// least index and parent[i] <= i; -1: not a point. The sets depend only on
+// which points are joined, not on the order of the unions: the left
+// neighbour's root is the one just found.
+std::vector<int> joinNeighbours(const OrganizedCloud& cloud, const std::vector<int>& doiOf,
+                                float neighbourJumpM) {
+  std::vector<int> parent(cloud.points.size(), -1);
   int* const P = parent.data();
   const int* const D = doiOf.data();
   const Vec3* const Q = cloud.points.data();
@@ -413,9 +412,20 @@ std::vector<Candidate> labelBlobs(const OrganizedCloud& cloud, const std::vector
       leftRoot = root;
     }
   }
-  // Each point's parent becomes its blob's code, -2 - blob: a root is met
-  // before the rest of its set (the least index), and a parent before its
-  // children (parent[i] <= i), so one forward pass codes every point.
+  return parent;
+}
+
+// Blob labelling, second pass: 8-connected blobs of grid points in one
+// depth of interest (joinNeighbours), numbered in scan order, their points
+// in scan order. Each point's parent becomes its blob's code, -2 - blob: a
+// root is met before the rest of its set (the least index), and a parent
+// before its children (parent[i] <= i), so one forward pass codes every
+// point; runs of one blob are counted and filled from registers.
+std::vector<Candidate> labelBlobs(const OrganizedCloud& cloud, const std::vector<int>& doiOf,
+                                  float neighbourJumpM) {
+  std::vector<int> parent = joinNeighbours(cloud, doiOf, neighbourJumpM);
+  int* const P = parent.data();
+  const std::size_t n = parent.size();
   std::vector<Candidate> blobs;
   std::vector<std::size_t> sizes;
   int last = -1;  // the blob of the run of points just counted
@@ -425,7 +435,7 @@ std::vector<Candidate> labelBlobs(const OrganizedCloud& cloud, const std::vector
     if (std::size_t(P[i]) == i) {
       P[i] = -2 - int(blobs.size());
       blobs.emplace_back();
-      blobs.back().interval = D[i];
+      blobs.back().interval = doiOf[i];
       sizes.push_back(0);
     } else {
       P[i] = P[P[i]];

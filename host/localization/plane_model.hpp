@@ -10,16 +10,20 @@ namespace adhuc::localization::detail {
 
 // PCL's perpendicular-plane model with its two per-point loops, the inlier
 // count (every RANSAC iteration) and the inlier selection, over the points
-// as three contiguous arrays so that they vectorize. The distance is PCL's
-// to the bit: |c . (x, y, z, 1)| in Eigen's order for a 4-vector dot,
-// (c0 x + c2 z) + (c1 y + c3), compared with the threshold in double
-// (tests/test_localization.cpp compares both with PCL's own on random
-// planes and points near the threshold). RANSAC draws its samples and
-// keeps its best model as before: the same plane, in less time.
+// as three contiguous arrays so that they vectorize. The distance is that
+// of PCL's portable loops (countWithinDistanceStandard, selectWithinDistance:
+// Debian's PCL is built without SSE4.1 or AVX2, whose versions of the count
+// add in another order) to the bit: |c . (x, y, z, 1)| in Eigen's order for
+// a 4-vector dot, (c0 x + c2 z) + (c1 y + c3), compared with the threshold
+// in double. tests/test_localization.cpp compares both with the installed
+// PCL on random planes and points near the threshold, so a PCL built
+// otherwise fails there. RANSAC draws its samples and keeps its best model
+// as before: the same plane, in less time.
 class PlaneModel : public pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ> {
  public:
   using Base = pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>;
-  explicit PlaneModel(const PointCloudConstPtr& cloud) : Base(cloud, /*random=*/false) {
+  explicit PlaneModel(const PointCloudConstPtr& cloud)
+      : Base(cloud, /*random=*/false), cloud_(input_.get()), indicesAtStart_(indices_.get()) {
     xs_.reserve(cloud->size()), ys_.reserve(cloud->size()), zs_.reserve(cloud->size());
     for (const auto& q : *cloud) xs_.push_back(q.x), ys_.push_back(q.y), zs_.push_back(q.z);
   }
@@ -55,9 +59,14 @@ class PlaneModel : public pcl::SampleConsensusModelPerpendicularPlane<pcl::Point
   }
 
  private:
-  // The model still over every point of its cloud, in order (nobody set
-  // other indices): then point i is index i.
-  bool allPoints() const { return indices_ && indices_->size() == xs_.size(); }
+  // The model still over the cloud it was made with and every point of it,
+  // in order (nobody set another cloud or other indices): point i is index i.
+  bool allPoints() const {
+    return input_.get() == cloud_ && indices_.get() == indicesAtStart_ &&
+           indices_->size() == xs_.size();
+  }
+  const void* cloud_;
+  const void* indicesAtStart_;
   std::vector<float> xs_, ys_, zs_;
 };
 

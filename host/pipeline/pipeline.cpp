@@ -373,7 +373,7 @@ void Pipeline::reset() {
   m.broken = false;
 }
 
-int Pipeline::warmUp(int maxFrames) {
+int Pipeline::warmUp(int maxFrames) const {
   const Impl& m = *impl_;
   if (!m.model || !m.extractor) return 0;
   auto scene = sim::SimConfig::preset("paper");
@@ -392,6 +392,9 @@ int Pipeline::warmUp(int maxFrames) {
   while (frames < maxFrames && after < 3) {
     auto f = source.next();
     if (!f) break;
+    // A baseline whose window model the model was not trained with is
+    // refused on color frames only (check): it warms up on depth.
+    if (m.mismatch) f->color = {};
     look(warm.push(std::move(*f)));
     ++frames;
     if (after >= 0) ++after;

@@ -15,9 +15,11 @@ std::uint64_t nextGeneration() {
   return counter.fetch_add(1);
 }
 
-// min(ADHUC_MAX_SAMPLE, lround(x)) for x > 0, without libm's call per pixel
-// (a frame has 307,200): below the cap, x - trunc(x) is exact in double,
-// and lround rounds halves away from zero, i.e. up.
+// min(ADHUC_MAX_SAMPLE, lround(x)) for 0 < x < 2^63, without libm's call
+// per pixel (a frame has 307,200): below the cap, x - trunc(x) is exact in
+// double, and lround rounds halves away from zero, i.e. up. From 2^63 on
+// (depths past 9.2e16 m) lround overflowed and the channel read 0; it reads
+// the cap.
 std::uint16_t centimetresOf(double x) {
   if (!(x < double(ADHUC_MAX_SAMPLE))) return ADHUC_MAX_SAMPLE;
   const long t = long(x);

@@ -124,11 +124,15 @@ static inline adhuc_i32 adhuc_isqrt(adhuc_i32 v)
 #define ADHUC_MAX_WORD_VALUE 1000
 #define ADHUC_MAX_WORD_DIMS 1920
 #define ADHUC_WORD_BLOCK 16
+/* Descriptors per work-item of nearest_word (its four accumulators). */
+#define ADHUC_WORD_ROWS 4
 
 /* ---- chi-squared distance between histograms, sec. 5 -----------------------------
  * D(x, y) = sum_i (x_i - y_i)^2 / (x_i + y_i) over bins with x_i + y_i > 0, in
  * float, bins in increasing order, each term rounded as IEEE does (no
  * contraction; correctly rounded division), so every backend gives the same
  * float. K = exp(-gamma D) is taken on the host.                          */
+/* Rows of the second set per work-item of chi_squared (one vector lane each). */
+#define ADHUC_CHI_ROWS 8
 
 #endif /* ADHUC_KERNEL_ABI_H */

@@ -169,7 +169,7 @@ class Pipeline {
   // frame), so a live stream would otherwise drop frames at its start
   // (docs/ros.md). This pipeline's own state is untouched. Returns the
   // frames it ran. Without a model or features, nothing runs (returns 0).
-  int warmUp(int maxFrames = 150);
+  int warmUp(int maxFrames = 150) const;
 
   // Features of frame t come out with frame t + latencyFrames().
   int latencyFrames() const noexcept;

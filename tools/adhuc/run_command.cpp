@@ -369,12 +369,9 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
   if (live) {  // every kernel built before the first frame, not on it
     const auto t0 = std::chrono::steady_clock::now();
     const int n = Pipeline(model, *backend, pp).warmUp();
-    std::cerr
-        << "run: kernels built on " << n << " simulated frames in " << std::fixed
-        << std::setprecision(0)
-        << std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()
-        << " ms\n"
-        << std::defaultfloat;
+    const long ms = std::lround(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    std::cerr << "run: kernels built on " << n << " simulated frames in " << ms << " ms\n";
   }
   RunWriter writer(o);
   StatsLog stats(o.stats, o.statsEveryS);
