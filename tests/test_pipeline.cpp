@@ -180,13 +180,18 @@ TEST(Pipeline, WarmingUpLeavesTheStreamsResultsAsTheyWere) {
   p.threads = 2;
   Pipeline pipe(shippedModel(), *backend, p);
   const int ran = pipe.warmUp();
-  EXPECT_GT(ran, pipe.latencyFrames());  // features, then a decision
-  EXPECT_LT(ran, 150);                   // reached one before its limit
+  const bool builds = backend->kind() != BackendKind::CpuReference;
+  if (builds) {
+    EXPECT_GT(ran, pipe.latencyFrames());  // features, then a decision
+    EXPECT_LT(ran, 150);                   // reached one before its limit
+  } else {
+    EXPECT_EQ(ran, 0);  // the CPU reference has no kernels to build
+  }
   std::vector<std::string> got;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     if (auto r = pipe.push(frames[i])) got.push_back(fingerprint(*r));
     if (i == 20) {
-      EXPECT_GT(pipe.warmUp(40), 0);  // a frame in flight meanwhile
+      EXPECT_EQ(pipe.warmUp(40) > 0, builds);  // a frame in flight meanwhile
     }
   }
   if (auto r = pipe.flush()) got.push_back(fingerprint(*r));

@@ -375,7 +375,8 @@ void Pipeline::reset() {
 
 int Pipeline::warmUp(int maxFrames) const {
   const Impl& m = *impl_;
-  if (!m.model || !m.extractor) return 0;
+  // The CPU reference builds nothing: its first frame costs what the others do.
+  if (!m.model || !m.extractor || m.backend.kind() == BackendKind::CpuReference) return 0;
   auto scene = sim::SimConfig::preset("paper");
   scene.players = 3;
   scene.rounds = 1;

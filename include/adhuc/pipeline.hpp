@@ -168,7 +168,8 @@ class Pipeline {
   // (PoCL: about 200 ms in all, six frames of a 30 Hz camera, all on one
   // frame), so a live stream would otherwise drop frames at its start
   // (docs/ros.md). This pipeline's own state is untouched. Returns the
-  // frames it ran. Without a model or features, nothing runs (returns 0).
+  // frames it ran. Without a model or features, or on the CPU reference
+  // (which builds nothing), nothing runs (returns 0).
   int warmUp(int maxFrames = 150) const;
 
   // Features of frame t come out with frame t + latencyFrames().

@@ -285,11 +285,14 @@ TEST_F(RosGraph, TwoNodesOnTwoNamespacesPublishWhatAdhucRunSays) {
   // Queues that hold the whole bag (the player's, the engine's and the
   // subscribers'): nothing is dropped even on a loaded machine (under ASan
   // beside other tests), so every frame can be compared; cam1 pairs by equal
-  // stamps, cam2 by the approximate policy.
+  // stamps, cam2 by the approximate policy. cam1 builds its kernels on the
+  // warm-up's simulated frames first (the default), cam2 on its first frames
+  // (~warm_up false): both publish what adhuc run says.
   Child node1({kNode, "__ns:=cam1", "_queue_size:=400", "_subscriber_queue_size:=400", "_sync:=exact",
                "_forget_unseen:=false"},
               dir_ / "node1.log");
-  Child node2({kNode, "__ns:=cam2", "_queue_size:=400", "_subscriber_queue_size:=400", "_forget_unseen:=false"},
+  Child node2({kNode, "__ns:=cam2", "_queue_size:=400", "_subscriber_queue_size:=400",
+               "_forget_unseen:=false", "_warm_up:=false"},
               dir_ / "node2.log");
   Child play1(play(a, "cam1"), dir_ / "play1.log");
   Child play2(play(b, "cam2"), dir_ / "play2.log");
@@ -319,6 +322,9 @@ TEST_F(RosGraph, TwoNodesOnTwoNamespacesPublishWhatAdhucRunSays) {
   EXPECT_EQ(node1.stop(), 0);
   EXPECT_NE(node1.output().find("depth images, 0 never paired;"), std::string::npos) << node1.output();
   EXPECT_NE(node1.output().find("0 dropped, 0 skipped"), std::string::npos) << node1.output();
+  EXPECT_NE(node1.output().find("kernels built on"), std::string::npos) << node1.output();
+  EXPECT_EQ(node2.stop(), 0);
+  EXPECT_EQ(node2.output().find("kernels built on"), std::string::npos) << node2.output();
 }
 
 sensor_msgs::CameraInfo info(std::uint32_t w, std::uint32_t h, const ros::Time& t) {
@@ -344,7 +350,8 @@ TEST_F(RosGraph, BadFramesAreSkippedCountedAndTheNodeGoesOn) {
   auto sub = nh.subscribe<adhuc_msgs::People>("/cam3/adhuc_node/people", 100, &Collected::add, &cam3);
   auto pubDepth = nh.advertise<sensor_msgs::Image>("/cam3/camera/depth/image_raw", 10);
   auto pubInfo = nh.advertise<sensor_msgs::CameraInfo>("/cam3/camera/depth/camera_info", 10);
-  Child node({kNode, "__ns:=cam3", "_color_topic:=none", "_sync:=exact", "_queue_size:=10"},
+  Child node({kNode, "__ns:=cam3", "_color_topic:=none", "_sync:=exact", "_queue_size:=10",
+              "_warm_up:=false"},
              dir_ / "node3.log");
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while ((pubDepth.getNumSubscribers() == 0 || pubInfo.getNumSubscribers() == 0 || sub.getNumPublishers() == 0) &&
