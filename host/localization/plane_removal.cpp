@@ -28,9 +28,9 @@ std::optional<Plane> fitPlane(const OrganizedCloud& cloud, const std::vector<int
     const Vec3& q = cloud.points[std::size_t(i)];
     pts->push_back({q[0], q[1], q[2]});
   }
-  const std::shared_ptr<detail::PlaneModel> model(
-      new detail::PlaneModel(pts));                          // fixed seed: repeatable
-  model->setAxis(Eigen::Vector3f(0, 1, 0));                  // the camera's vertical (y is down)
+  // PCL's model with its fixed seed (repeatable), its inlier loops ours.
+  const std::shared_ptr<detail::PlaneModel> model(new detail::PlaneModel(pts));
+  model->setAxis(Eigen::Vector3f(0, 1, 0));  // the camera's vertical (y is down)
   model->setEpsAngle(double(p.maxTiltDeg * float(M_PI) / 180.0f));
   pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, double(p.inlierDistanceM));
   ransac.setMaxIterations(p.iterations);

@@ -371,7 +371,8 @@ int runStream(const RunOptions& o, const DeviceSelection& device) {
     const int n = Pipeline(model, *backend, pp).warmUp();
     const long ms = std::lround(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    std::cerr << "run: kernels built on " << n << " simulated frames in " << ms << " ms\n";
+    if (n > 0)  // the CPU reference builds nothing (Pipeline::warmUp), as adhuc_node says it
+      std::cerr << "run: kernels built on " << n << " simulated frames in " << ms << " ms\n";
   }
   RunWriter writer(o);
   StatsLog stats(o.stats, o.statsEveryS);
