@@ -17,13 +17,24 @@
  */
 #include "adhuc/kernel_abi.h"
 
+/* Values are at most ADHUC_MAX_WORD_VALUE (1000, checked by the host), so
+ * masking them with LOW15 changes nothing; it tells the compiler that each
+ * 32-bit product's factors fit in 15 bits, and LLVM's x86 backend then
+ * multiplies with vpmaddwd (one micro-op) instead of vpmulld (two, on one
+ * port): 1.3-1.5x for a frame's encoding on PoCL (docs/benchmarks.md). */
+#if ADHUC_MAX_WORD_VALUE > 0x7fff
+#error "nearest_word: the 15-bit mask below would change values"
+#endif
+#define LOW15 0x7fff
+
 /* x . y over n values of two contiguous rows, 16 at a time. */
 inline int dot_rows(__global const ushort* x, __global const ushort* y, const int n)
 {
   int16 acc = (int16)(0);
   int d = 0;
   for (; d + 16 <= n; d += 16)
-    acc += convert_int16(vload16(0, x + d)) * convert_int16(vload16(0, y + d));
+    acc += convert_int16(vload16(0, x + d) & (ushort16)(LOW15)) *
+           convert_int16(vload16(0, y + d) & (ushort16)(LOW15));
   int s = acc.s0 + acc.s1 + acc.s2 + acc.s3 + acc.s4 + acc.s5 + acc.s6 + acc.s7 + acc.s8 +
           acc.s9 + acc.sa + acc.sb + acc.sc + acc.sd + acc.se + acc.sf;
   for (; d < n; ++d) s += (int)x[d] * (int)y[d];
@@ -70,11 +81,12 @@ __kernel void nearest_word(__global const ushort* restrict descriptors, /* rows 
     for (int w0 = chunk * chunk_words; w0 < w_end; w0 += ADHUC_WORD_BLOCK) {
       int16 dot0 = (int16)(0), dot1 = (int16)(0), dot2 = (int16)(0), dot3 = (int16)(0);
       for (int d = 0; d < dims; ++d) {
-        const int16 w = convert_int16(vload16(0, words + (long)d * padded + w0));
-        dot0 += (int)x[0][d] * w;
-        dot1 += (int)x[1][d] * w;
-        dot2 += (int)x[2][d] * w;
-        dot3 += (int)x[3][d] * w;
+        const int16 w =
+            convert_int16(vload16(0, words + (long)d * padded + w0) & (ushort16)(LOW15));
+        dot0 += (int)(x[0][d] & LOW15) * w;
+        dot1 += (int)(x[1][d] & LOW15) * w;
+        dot2 += (int)(x[2][d] & LOW15) * w;
+        dot3 += (int)(x[3][d] & LOW15) * w;
       }
       const int n = min(ADHUC_WORD_BLOCK, w_end - w0);
       int dots[ADHUC_WORD_ROWS][ADHUC_WORD_BLOCK];
