@@ -88,6 +88,30 @@ TEST(ChannelFrame, DepthInCentimetresRoundsAsLroundAndCaps) {
   EXPECT_GT(checked, 750000u);
 }
 
+// Every float bit pattern, in frames of 2^22 pixels (about 20 s: label long).
+TEST(ChannelFrameLong, DepthInCentimetresIsLroundForEveryFloat) {
+  RgbdFrame f;
+  f.depthM = Image<float>(4096, 1024);
+  const std::size_t n = f.depthM.pixelCount();
+  std::uint64_t wrong = 0;
+  for (std::uint64_t first = 0; first < (std::uint64_t(1) << 32); first += n) {
+    for (std::size_t i = 0; i < n; ++i)
+      f.depthM.data()[i] = std::bit_cast<float>(std::uint32_t(first + i));
+    const auto c = saliency::makeChannelFrame(f);
+    for (std::size_t i = 0; i < n; ++i) {
+      const float z = f.depthM.data()[i];
+      const long want = !(std::isfinite(z) && z > 0.0f) ? 0
+                        : !(double(z) * 100.0 < ADHUC_MAX_SAMPLE)
+                            ? ADHUC_MAX_SAMPLE
+                            : std::min<long>(ADHUC_MAX_SAMPLE, std::lround(double(z) * 100.0));
+      if (long(c.depthCm.data()[i]) != want && ++wrong <= 5)
+        ADD_FAILURE() << "z " << z << " (bits " << std::hex << (first + i) << std::dec
+                      << "): " << c.depthCm.data()[i] << ", lround " << want;
+    }
+  }
+  EXPECT_EQ(wrong, 0u);
+}
+
 TEST(GaborTaps, QuadraturePairOfEquationFive) {
   const GaborTaps g = GaborTaps::make(3.0);
   EXPECT_EQ(g.radius, 9);                                          // ceil(3 tau)

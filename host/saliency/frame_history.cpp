@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cmath>
+#include <cfloat>
 
 #include "adhuc/kernel_abi.h"
 #include "adhuc/sources/frame_source.hpp"
@@ -15,15 +15,21 @@ std::uint64_t nextGeneration() {
   return counter.fetch_add(1);
 }
 
-// min(ADHUC_MAX_SAMPLE, lround(x)) for 0 < x < 2^63, without libm's call
-// per pixel (a frame has 307,200): below the cap, x - trunc(x) is exact in
-// double, and lround rounds halves away from zero, i.e. up. From 2^63 on
-// (depths past 9.2e16 m) lround overflowed and the channel read 0; it reads
-// the cap.
-std::uint16_t centimetresOf(double x) {
-  if (!(x < double(ADHUC_MAX_SAMPLE))) return ADHUC_MAX_SAMPLE;
-  const long t = long(x);
-  return std::uint16_t(t + (x - double(t) >= 0.5));
+// The depth channel, eq. (1)'s depth sample: centimetres rounded half up
+// (as lround), capped at ADHUC_MAX_SAMPLE, 0 where there is no reading
+// (zero, negative, infinite or NaN depth). Branch-free so that it
+// vectorizes (0.66 -> 0.31 ms a 640x480 frame): x = z * 100 is exact in
+// double (24 + 7 bits), and so is x + 0.5 wherever it can reach an integer,
+// so truncating min(x + 0.5, cap) is lround's answer below the cap and the
+// cap above it. Checked against min(cap, lround(z * 100)) for every one of
+// the 2^32 float bit patterns (ChannelFrameLong.DepthInCentimetresIsLround-
+// ForEveryFloat, tests/test_features.cpp).
+void centimetresOf(const float* depthM, std::uint16_t* cm, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const float z = depthM[i];
+    const double x = std::min(double(z) * 100.0 + 0.5, double(ADHUC_MAX_SAMPLE));
+    cm[i] = z > 0.0f && z <= FLT_MAX ? std::uint16_t(int(x)) : std::uint16_t(0);
+  }
 }
 }  // namespace
 
@@ -38,10 +44,7 @@ ChannelFrame makeChannelFrame(const RgbdFrame& frame) {
   c.index = frame.index;
   c.depthM = frame.depthM;
   c.depthCm = Image<std::uint16_t>(w, h);
-  for (std::size_t i = 0; i < c.depthM.pixelCount(); ++i) {
-    const float z = c.depthM.data()[i];
-    if (std::isfinite(z) && z > 0.0f) c.depthCm.data()[i] = centimetresOf(double(z) * 100.0);
-  }
+  centimetresOf(c.depthM.data(), c.depthCm.data(), c.depthM.pixelCount());
   if (frame.hasColor()) {
     c.intensity = Image<std::uint16_t>(w, h);
     const Rgb8* rgb = frame.color.data();
