@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <optional>
@@ -168,6 +169,12 @@ void BM_Representation_OpenCl(benchmark::State& s) {
 // decisions, over the recorded frames. Arg: PipelineParameters::threads
 // (2: the front half of frame t+1 beside the back half of frame t). The
 // time per iteration is the wall time per frame of the whole pass.
+double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 void BM_WholePipeline_OpenCl(benchmark::State& state) {
   auto backend = backendOrSkip(state, "opencl");
   if (!backend) return;
@@ -203,6 +210,8 @@ void BM_WholePipeline_OpenCl(benchmark::State& state) {
     ++results;
   };
   std::size_t i = 0;
+  const double cpu0 = processCpuSeconds();
+  const auto wall0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     if (i == rec.frames.size()) {  // only if the fixed count were overridden
       state.SkipWithError("more iterations than the recorded frames");
@@ -218,6 +227,11 @@ void BM_WholePipeline_OpenCl(benchmark::State& state) {
     perFrame.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
+  // How many of the machine's cores the pass kept busy (every thread of the
+  // process, PoCL's included): below the core count, the stages wait.
+  state.counters["cores_busy"] =
+      (processCpuSeconds() - cpu0) /
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   std::nth_element(perFrame.begin(), perFrame.begin() + long(perFrame.size() / 2), perFrame.end());
   if (!perFrame.empty()) state.counters["median_ms_per_frame"] = perFrame[perFrame.size() / 2];
   if (results > 0) {  // where a frame's time goes (with threads = 2 the halves overlap)

@@ -33,10 +33,10 @@ int DlmcStipFeatures::layerOf(double zM) const noexcept {
   return u >= double(parameters_.layers - 1) ? parameters_.layers - 1 : int(u);
 }
 
-std::vector<Feature> DlmcStipFeatures::process(
-    Backend& backend, const RgbdFrame& frame,
-    std::span<const tracking::AffiliationRegion> regions) {
-  std::vector<Feature> features = harris_.process(backend, frame, regions);
+std::vector<Feature> DlmcStipFeatures::process(Backend& backend, const RgbdFrame& frame,
+                                               std::span<const tracking::AffiliationRegion> regions,
+                                               saliency::ChannelFrame channels) {
+  std::vector<Feature> features = harris_.process(backend, frame, regions, std::move(channels));
   const auto people = harris_.regionsOfFeatureFrame();
   for (auto& f : features) {
     int layer = layerOf(f.zM);

@@ -27,9 +27,10 @@ DstipFeatures::DstipFeatures(Parameters p)
 }
 
 std::vector<Feature> DstipFeatures::process(Backend& backend, const RgbdFrame& frame,
-                                            std::span<const tracking::AffiliationRegion> regions) {
+                                            std::span<const tracking::AffiliationRegion> regions,
+                                            saliency::ChannelFrame c) {
+  saliency::checkChannelsOf(c, frame);
   const std::int64_t previous = history_.empty() ? frame.index - 1 : history_.newest();
-  saliency::ChannelFrame c = saliency::makeChannelFrame(frame);
   // Noise suppression: a pixel without a reading keeps its last one, so
   // depth flipping between a reading and none is no change to filter.
   if (frame.index != previous + 1 || held_.width() != c.width() || held_.height() != c.height()) {

@@ -88,10 +88,11 @@ const HumanCenteredFeatures::RegionRecord& HumanCenteredFeatures::nearest(
 }
 
 std::vector<Feature> HumanCenteredFeatures::process(
-    Backend& backend, const RgbdFrame& frame,
-    std::span<const tracking::AffiliationRegion> regions) {
+    Backend& backend, const RgbdFrame& frame, std::span<const tracking::AffiliationRegion> regions,
+    saliency::ChannelFrame channels) {
+  saliency::checkChannelsOf(channels, frame);
   const std::int64_t previous = history_.empty() ? frame.index - 1 : history_.newest();
-  history_.push(saliency::makeChannelFrame(frame));
+  history_.push(std::move(channels));
   if (frame.index != previous + 1) people_.clear();  // the history restarted
   for (const auto& a : regions) {
     if (a.box.empty() || !(a.center[2] > 0.0f) || !std::isfinite(a.center[2])) continue;
@@ -223,9 +224,10 @@ WholeFrameCuboidFeatures::WholeFrameCuboidFeatures(Parameters p)
 }
 
 std::vector<Feature> WholeFrameCuboidFeatures::process(
-    Backend& backend, const RgbdFrame& frame,
-    std::span<const tracking::AffiliationRegion> regions) {
-  history_.push(saliency::makeChannelFrame(frame));
+    Backend& backend, const RgbdFrame& frame, std::span<const tracking::AffiliationRegion> regions,
+    saliency::ChannelFrame channels) {
+  saliency::checkChannelsOf(channels, frame);
+  history_.push(std::move(channels));
   regions_.push(frame.index, regions, latency_);
   const std::int64_t t = frame.index - latency_;
   const int half = frames_ / 2;

@@ -182,10 +182,10 @@ Harris3dFeatures::Harris3dFeatures(Parameters p)
   history_ = saliency::FrameHistory(latency_ + half + 2);
 }
 
-std::vector<Feature> Harris3dFeatures::process(
-    Backend& backend, const RgbdFrame& frame,
-    std::span<const tracking::AffiliationRegion> regions) {
-  saliency::ChannelFrame channels = saliency::makeChannelFrame(frame);
+std::vector<Feature> Harris3dFeatures::process(Backend& backend, const RgbdFrame& frame,
+                                               std::span<const tracking::AffiliationRegion> regions,
+                                               saliency::ChannelFrame channels) {
+  saliency::checkChannelsOf(channels, frame);
   std::vector<Feature> found = detector_.process(channels);
   history_.push(std::move(channels));
   regions_.push(frame.index, regions, latency_);

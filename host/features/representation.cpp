@@ -151,12 +151,14 @@ int PersonFeatures::latencyFrames() const noexcept {
 }
 
 std::vector<Feature> PersonFeatures::process(Backend& backend, const RgbdFrame& frame,
-                                             std::span<const tracking::AffiliationRegion> regions) {
+                                             std::span<const tracking::AffiliationRegion> regions,
+                                             saliency::ChannelFrame channels) {
   // Depth-only input would silently turn intensity features into depth ones.
   if (representationNeedsColor(representation_) && !frame.hasColor())
     throw InvalidArgument(representationName(representation_) + " needs color frames; frame " +
                           std::to_string(frame.index) + " has depth only");
-  return std::visit([&](auto& s) { return s.process(backend, frame, regions); }, stage_);
+  return std::visit(
+      [&](auto& s) { return s.process(backend, frame, regions, std::move(channels)); }, stage_);
 }
 
 }  // namespace adhuc::features

@@ -1,6 +1,7 @@
 // The frame flow (include/adhuc/pipeline.hpp): a front half (localization
-// and tracking, host code with state of its own) and a back half (features,
-// words, windows and decisions, on the backend). With threads = 2 the front
+// and tracking, host code with state of its own, and the frame's channel
+// samples for the features stage) and a back half (features, words, windows
+// and decisions, on the backend). With threads = 2 the front
 // half of frame t+1 runs on a worker while the back half of frame t runs on
 // the caller's thread; the halves share no state, so the results are those
 // of one thread.
@@ -98,8 +99,15 @@ struct Pipeline::Impl {
   Impl(Backend& b, PipelineParameters p, const recognition::ActivityModel* m);
 
   void check(const RgbdFrame& f);
-  FrameResult front(const RgbdFrame& f);
-  void back(const RgbdFrame& f, FrameResult& r);
+  // The front half's result, with the frame's channels for the features
+  // stage (made here: host work that needs nothing from earlier frames,
+  // taken off the back half, which sets the rate with threads = 2).
+  struct Front {
+    FrameResult result;
+    std::optional<saliency::ChannelFrame> channels;
+  };
+  Front front(const RgbdFrame& f);
+  void back(const RgbdFrame& f, Front& r);
   void recognize(const RgbdFrame& f, FrameResult& r);
 
   Backend& backend;
@@ -116,7 +124,7 @@ struct Pipeline::Impl {
   // for its back half.
   struct InFlight {
     std::shared_ptr<RgbdFrame> frame;  // where the worker reads it: never moved meanwhile
-    std::future<FrameResult> front;
+    std::future<Front> front;
   };
   std::optional<InFlight> inFlight;
   bool broken = false;
@@ -194,8 +202,9 @@ void Pipeline::Impl::check(const RgbdFrame& f) {
 
 // Localization and tracking: the tracks' states are read here, before the
 // next frame's front half moves them on.
-FrameResult Pipeline::Impl::front(const RgbdFrame& f) {
-  FrameResult r;
+Pipeline::Impl::Front Pipeline::Impl::front(const RgbdFrame& f) {
+  Front out;
+  FrameResult& r = out.result;
   r.frame = f.index;
   r.timestampS = f.timestampS;
   const auto t0 = Clock::now();
@@ -213,15 +222,21 @@ FrameResult Pipeline::Impl::front(const RgbdFrame& f) {
       r.people.push_back(
           {t.id, t.confirmed ? TrackState::Lost : TrackState::Tentative, t.position, -1, {}});
   }
-  return r;
+  if (extractor) {  // its time counts as the features stage's (FrameResult::ms)
+    const auto t2 = Clock::now();
+    out.channels = saliency::makeChannelFrame(f);
+    r.ms.featuresMs = msBetween(t2, Clock::now());
+  }
+  return out;
 }
 
-void Pipeline::Impl::back(const RgbdFrame& f, FrameResult& r) {
+void Pipeline::Impl::back(const RgbdFrame& f, Front& done) {
   if (!extractor) return;
+  FrameResult& r = done.result;
   const auto t0 = Clock::now();
-  r.features = extractor->process(backend, f, r.regions);
+  r.features = extractor->process(backend, f, r.regions, std::move(*done.channels));
   const auto t1 = Clock::now();
-  r.ms.featuresMs = msBetween(t0, t1);
+  r.ms.featuresMs += msBetween(t0, t1);
   if (!model) return;
   recognize(f, r);
   r.ms.recognizeMs = msBetween(t1, Clock::now());
@@ -300,9 +315,9 @@ FrameResult Pipeline::process(const RgbdFrame& frame) {
     throw InvalidArgument("pipeline: process() with a frame in flight; flush() first");
   impl_->check(frame);
   try {
-    FrameResult r = impl_->front(frame);
+    Impl::Front r = impl_->front(frame);
     impl_->back(frame, r);
-    return r;
+    return std::move(r.result);
   } catch (...) {
     impl_->broken = true;
     throw;
@@ -323,15 +338,15 @@ std::optional<FrameResult> Pipeline::push(RgbdFrame frame) {
   m.inFlight.reset();
   Impl::InFlight next{std::make_shared<RgbdFrame>(std::move(frame)), {}};
   try {
-    FrameResult done;
+    Impl::Front done;
     if (previous) done = previous->front.get();  // front(t), finished or nearly
     next.front = std::async(std::launch::async,
                             [&m, input = next.frame] { return m.front(*input); });
     std::optional<FrameResult> out;
     if (previous) {
       m.back(*previous->frame, done);
-      done.input = std::move(*previous->frame);
-      out = std::move(done);
+      done.result.input = std::move(*previous->frame);
+      out = std::move(done.result);
     }
     m.inFlight.emplace(std::move(next));
     return out;
@@ -348,10 +363,10 @@ std::optional<FrameResult> Pipeline::flush() {
   Impl::InFlight last = std::move(*m.inFlight);
   m.inFlight.reset();
   try {
-    FrameResult r = last.front.get();
+    Impl::Front r = last.front.get();
     m.back(*last.frame, r);
-    r.input = std::move(*last.frame);
-    return r;
+    r.result.input = std::move(*last.frame);
+    return std::move(r.result);
   } catch (...) {
     m.broken = true;
     throw;

@@ -57,6 +57,18 @@ ChannelFrame makeChannelFrame(const RgbdFrame& frame) {
   return c;
 }
 
+void checkChannelsOf(const ChannelFrame& channels, const RgbdFrame& frame) {
+  if (channels.index != frame.index || channels.width() != frame.depthM.width() ||
+      channels.height() != frame.depthM.height() || channels.hasColor() != frame.hasColor())
+    throw InvalidArgument(
+        "features: the channels given are of frame " + std::to_string(channels.index) + " (" +
+        std::to_string(channels.width()) + "x" + std::to_string(channels.height()) +
+        (channels.hasColor() ? ", color" : ", depth only") + "), not of frame " +
+        std::to_string(frame.index) + " (" + std::to_string(frame.depthM.width()) + "x" +
+        std::to_string(frame.depthM.height()) + (frame.hasColor() ? ", color" : ", depth only") +
+        ")");
+}
+
 FrameHistory::FrameHistory(int capacity) : capacity_(capacity), generation_(nextGeneration()) {
   if (capacity < 1)
     throw InvalidArgument("FrameHistory: capacity must be >= 1, got " + std::to_string(capacity));

@@ -107,6 +107,8 @@ struct PersonResult {
   std::optional<PersonActivity> activity;
 };
 
+// Each stage's own clock, ms. featuresMs includes making the frame's channel
+// samples, which the front half does (with threads = 2, beside the back half).
 struct StageTimes {
   double localizeMs = 0, trackMs = 0, featuresMs = 0, recognizeMs = 0;
   double totalMs() const { return localizeMs + trackMs + featuresMs + recognizeMs; }

@@ -38,7 +38,14 @@ class DlmcStipFeatures {
   int layerOf(double zM) const noexcept;
   // As HumanCenteredFeatures::process; each feature's channel is its layer.
   std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
-                               std::span<const tracking::AffiliationRegion> regions);
+                               std::span<const tracking::AffiliationRegion> regions) {
+    return process(backend, frame, regions, saliency::makeChannelFrame(frame));
+  }
+  // The same with the frame's channels made beforehand (channels =
+  // saliency::makeChannelFrame(frame); Pipeline makes them in its front half).
+  std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
+                               std::span<const tracking::AffiliationRegion> regions,
+                               saliency::ChannelFrame channels);
 
  private:
   Parameters parameters_;

@@ -36,7 +36,14 @@ class DstipFeatures {
   int latencyFrames() const noexcept { return latency_; }
   // As HumanCenteredFeatures::process.
   std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
-                               std::span<const tracking::AffiliationRegion> regions);
+                               std::span<const tracking::AffiliationRegion> regions) {
+    return process(backend, frame, regions, saliency::makeChannelFrame(frame));
+  }
+  // The same with the frame's channels made beforehand (channels =
+  // saliency::makeChannelFrame(frame); Pipeline makes them in its front half).
+  std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
+                               std::span<const tracking::AffiliationRegion> regions,
+                               saliency::ChannelFrame channels);
   std::int64_t unaffiliated() const noexcept { return unaffiliated_; }
   std::int64_t corrected() const noexcept { return corrected_; }  // missing readings held
 

@@ -98,7 +98,14 @@ class HumanCenteredFeatures {
   // for a person not seen in that frame). Frames must come in order; a gap
   // restarts the warm-up.
   std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
-                               std::span<const tracking::AffiliationRegion> regions);
+                               std::span<const tracking::AffiliationRegion> regions) {
+    return process(backend, frame, regions, saliency::makeChannelFrame(frame));
+  }
+  // The same with the frame's channels made beforehand (channels =
+  // saliency::makeChannelFrame(frame); Pipeline makes them in its front half).
+  std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
+                               std::span<const tracking::AffiliationRegion> regions,
+                               saliency::ChannelFrame channels);
 
   // The frames the filters read, for other detectors sharing them.
   const saliency::FrameHistory& history() const noexcept { return history_; }
@@ -176,7 +183,14 @@ class WholeFrameCuboidFeatures {
   int latencyFrames() const noexcept { return latency_; }
   // As HumanCenteredFeatures::process.
   std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
-                               std::span<const tracking::AffiliationRegion> regions);
+                               std::span<const tracking::AffiliationRegion> regions) {
+    return process(backend, frame, regions, saliency::makeChannelFrame(frame));
+  }
+  // The same with the frame's channels made beforehand (channels =
+  // saliency::makeChannelFrame(frame); Pipeline makes them in its front half).
+  std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
+                               std::span<const tracking::AffiliationRegion> regions,
+                               saliency::ChannelFrame channels);
   // Features found in no person's box so far.
   std::int64_t unaffiliated() const noexcept { return unaffiliated_; }
 

@@ -72,7 +72,14 @@ class Harris3dFeatures {
   int latencyFrames() const noexcept { return latency_; }
   // As HumanCenteredFeatures::process.
   std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
-                               std::span<const tracking::AffiliationRegion> regions);
+                               std::span<const tracking::AffiliationRegion> regions) {
+    return process(backend, frame, regions, saliency::makeChannelFrame(frame));
+  }
+  // The same with the frame's channels made beforehand (channels =
+  // saliency::makeChannelFrame(frame); Pipeline makes them in its front half).
+  std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
+                               std::span<const tracking::AffiliationRegion> regions,
+                               saliency::ChannelFrame channels);
   std::int64_t unaffiliated() const noexcept { return unaffiliated_; }
   // The affiliation regions of the frame the last process() returned
   // features of (its people); empty before any frame.

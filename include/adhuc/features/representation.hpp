@@ -83,7 +83,14 @@ class PersonFeatures {
   int latencyFrames() const noexcept;
   // As HumanCenteredFeatures::process: features of frame t - latencyFrames().
   std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
-                               std::span<const tracking::AffiliationRegion> regions);
+                               std::span<const tracking::AffiliationRegion> regions) {
+    return process(backend, frame, regions, saliency::makeChannelFrame(frame));
+  }
+  // The same with the frame's channels made beforehand (channels =
+  // saliency::makeChannelFrame(frame); Pipeline makes them in its front half).
+  std::vector<Feature> process(Backend& backend, const RgbdFrame& frame,
+                               std::span<const tracking::AffiliationRegion> regions,
+                               saliency::ChannelFrame channels);
 
  private:
   Representation representation_;

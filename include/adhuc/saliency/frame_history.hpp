@@ -28,6 +28,10 @@ struct ChannelFrame {
 // the Kinect's 8 m range). Throws DataError if color and depth sizes differ.
 ChannelFrame makeChannelFrame(const RgbdFrame& frame);
 
+// Throws InvalidArgument unless `channels` are of `frame` (its index, size
+// and channel set): for stages that take channels made beforehand.
+void checkChannelsOf(const ChannelFrame& channels, const RgbdFrame& frame);
+
 class FrameHistory {
  public:
   // Holds the newest `capacity` frames (>= 1).
