@@ -112,6 +112,29 @@ TEST(ChannelFrameLong, DepthInCentimetresIsLroundForEveryFloat) {
   EXPECT_EQ(wrong, 0u);
 }
 
+// Channels made beforehand (Pipeline's front half) must be the frame's.
+TEST(ChannelFrame, ChannelsOfAnotherFrameAreRefused) {
+  auto backend = makeCpuReferenceBackend();
+  features::PersonFeatures stage(features::Representation::AdHuC, {});
+  RgbdFrame f;
+  f.index = 5;
+  f.depthM = Image<float>(8, 6, 2.0f);
+  RgbdFrame other = f;
+  other.index = 4;
+  try {
+    stage.process(*backend, f, {}, saliency::makeChannelFrame(other));
+    FAIL() << "accepted the channels of frame 4 for frame 5";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("of frame 4 (8x6, depth only), not of frame 5"),
+              std::string::npos)
+        << e.what();
+  }
+  other = f;
+  other.depthM = Image<float>(8, 7, 2.0f);
+  EXPECT_THROW(stage.process(*backend, f, {}, saliency::makeChannelFrame(other)), InvalidArgument);
+  EXPECT_NO_THROW(stage.process(*backend, f, {}, saliency::makeChannelFrame(f)));
+}
+
 TEST(GaborTaps, QuadraturePairOfEquationFive) {
   const GaborTaps g = GaborTaps::make(3.0);
   EXPECT_EQ(g.radius, 9);                                          // ceil(3 tau)
