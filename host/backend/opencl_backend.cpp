@@ -368,7 +368,7 @@ Image<std::int64_t> OpenClBackend::hog3dBinning(const description::Hog3dInput& i
   cl_kernel k = ctx_.kernel("hog3d_binning", "hog3d_binning");
   setArgs(k, intensity, ring.depthCm.get(), ring.depthM.get(), fw, fh, cap, supports, count,
           normalBuf, threshold, color, bins);
-  enqueue3d(ctx_, k, ADHUC_HOG3D_CELLS, in.supports.size(), 2, {16, 1, 1});
+  enqueue3d(ctx_, k, ADHUC_HOG3D_BANDS, in.supports.size(), 2, {ADHUC_HOG3D_BANDS, 1, 1});
   check(clEnqueueReadBuffer(ctx_.queue(), bins, CL_TRUE, 0, out.sizeBytes(), out.data(), 0, nullptr,
                             nullptr),
         "clEnqueueReadBuffer");

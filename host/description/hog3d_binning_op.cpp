@@ -7,18 +7,20 @@
 namespace adhuc::description {
 
 Hog3dProblem Hog3dBinningOp::makeProblem(int width, int height, int count, int minSide, int maxSide,
-                                  bool color, std::uint64_t seed) {
+                                         bool color, std::uint64_t seed, int historyFrames,
+                                         int supportFrames) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   Problem p;
   const double centre = 1.0 + 5.0 * unit(rng);
   const auto w = saliency::PassThroughWindow::around(centre, 0.4);
-  const int frames = 17;
+  const int frames = historyFrames;
   p.history = conformance::randomHistory(width, height, frames, 40, color, w, seed);
   for (int i = 0; i < count; ++i) {
     SupportRegion s;
     s.side = minSide + int(rng() % std::uint64_t(maxSide - minSide + 1));
     s.frames = 3 + int(rng() % std::uint64_t(frames - 2 - 3 + 1));
+    if (supportFrames > 0) s.frames = supportFrames;
     s.firstFrame = 41 + std::int64_t(rng() % std::uint64_t(frames - 2 - s.frames + 1));
     s.x = int(rng() % std::uint64_t(width + s.side)) - s.side / 2 - int(rng() % 3);
     s.y = int(rng() % std::uint64_t(height + s.side)) - s.side / 2 - int(rng() % 3);
@@ -47,6 +49,9 @@ std::vector<Hog3dProblem> Hog3dBinningOp::conformanceProblems(const conformance:
   add(640, 480, 40, 4, 40, false);
   add(640, 480, 2, 200, 255, true);  // the largest supports
   add(64, 48, 30, 4, 4, true);       // smallest: one-pixel cells
+  // The longest bands: 64 rows x 17 frames of side-255 cells (the OpenCL
+  // kernel's per-lane int32 sums go into the cells' bins every 1023 rows).
+  problems.push_back(makeProblem(300, 300, 1, 255, 255, true, seed++, 55, 51));
   std::mt19937_64 rng(options.seed ^ 0x4093dull);
   for (int i = 0; i < options.randomCases; ++i) {
     const int w = 1 + int(rng() % 400), h = 1 + int(rng() % 400);

@@ -25,9 +25,10 @@ struct Hog3dBinningOp {
   using Output = Image<std::int64_t>;
 
   // `count` supports of random position (some past every frame edge), side
-  // and window over a random history.
+  // and window over a random history of `historyFrames` frames; each
+  // support `supportFrames` frames long (0: random, 3 to historyFrames - 2).
   static Problem makeProblem(int width, int height, int count, int minSide, int maxSide, bool color,
-                             std::uint64_t seed);
+                             std::uint64_t seed, int historyFrames = 17, int supportFrames = 0);
   static std::vector<Problem> conformanceProblems(const conformance::Options& options);
 
   static Output runReference(const Problem& p) { return hog3dBinningReference(p.input()); }

@@ -93,6 +93,12 @@ typedef int64_t adhuc_i64;
 #define ADHUC_HOG3D_CHANNEL_VALUES (ADHUC_HOG3D_CELLS * ADHUC_HOG3D_CELL_VALUES)
 #define ADHUC_HOG3D_ROW_VALUES (2 * ADHUC_HOG3D_CHANNEL_VALUES)
 #define ADHUC_HOG3D_MAX_SIDE 255
+/* The OpenCL kernel: one work-item per band (a cell row of one cell frame:
+ * ADHUC_HOG3D_CELLS_X cells), its voxels ADHUC_HOG3D_LANES to a vector
+ * (16 measured 2.7 ms, 8 2.9 ms for BM_Hog3d_OpenCl on PoCL; before, one
+ * work-item per cell, 10.4 ms). */
+#define ADHUC_HOG3D_BANDS (ADHUC_HOG3D_CELLS_Y * ADHUC_HOG3D_CELLS_T)
+#define ADHUC_HOG3D_LANES 16
 
 /* floor(sqrt(v)) for 0 <= v < 2^24, exactly: a float square root (v is
  * exact in a float), then integer corrections, so the result does not
