@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -160,6 +161,19 @@ TEST(ChiSquared, ByHandAndAsAKernel) {
   EXPECT_NEAR(chiSquaredKernel(d, 1.5).at(0, 0), std::exp(-1.0), 1e-6);
   Image<float> bad(3, 1, -1.0f);
   EXPECT_THROW(chiSquaredReference({a, bad}), InvalidArgument);
+  // One bad value among many, in either input, on every backend.
+  const auto backend = makeBackend(DeviceSelection::parse("auto"));
+  for (const float v :
+       {-0.5f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+        -std::numeric_limits<float>::infinity()}) {
+    Image<float> many(37, 5, 0.25f);
+    many.at(29, 3) = v;
+    const Image<float> good(37, 2, 0.5f);
+    EXPECT_THROW(chiSquaredReference({many, good}), InvalidArgument) << v;
+    EXPECT_THROW(chiSquaredReference({good, many}), InvalidArgument) << v;
+    EXPECT_THROW(backend->chiSquaredDistances({good, many}), InvalidArgument) << v;
+  }
+  EXPECT_NO_THROW(chiSquaredReference({Image<float>(37, 5, FLT_MAX), Image<float>(37, 2, 0.0f)}));
 }
 
 namespace {

@@ -1,6 +1,8 @@
 #include "adhuc/recognition/chi_squared.hpp"
 
+#include <cfloat>
 #include <cmath>
+#include <cstdint>
 
 namespace adhuc::recognition {
 
@@ -8,10 +10,13 @@ void ChiSquaredInput::validate() const {
   if (a.width() != b.width())
     throw InvalidArgument("chi-squared: histograms of " + std::to_string(a.width()) + " and " +
                           std::to_string(b.width()) + " bins");
+  // Branch-free, so that it vectorizes (a frame checks the model's 268,000
+  // training values): NaN fails both comparisons, infinity the second.
+  std::uint32_t bad = 0;
   for (const Image<float>* m : {&a, &b})
     for (const float v : m->pixels())
-      if (!(v >= 0.0f) || !std::isfinite(v))
-        throw InvalidArgument("chi-squared: a histogram value is negative or not finite");
+      bad |= std::uint32_t(!(v >= 0.0f)) | std::uint32_t(!(v <= FLT_MAX));
+  if (bad) throw InvalidArgument("chi-squared: a histogram value is negative or not finite");
 }
 
 // sec. 5: D(x, y) = sum_i (x_i - y_i)^2 / (x_i + y_i), in the order kernel_abi.h fixes.
