@@ -9,11 +9,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <map>
 #include <memory>
 #include <optional>
+#include <sstream>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -25,6 +29,7 @@
 #include "adhuc/recognition/activity_model.hpp"
 #include "adhuc/sources/simulator.hpp"
 #include "adhuc/tracking/tracker.hpp"
+#include "bench_device.hpp"
 #include "conformance/compare.hpp"
 #include "description/hog3d_binning_op.hpp"
 #include "recognition/nearest_word_op.hpp"
@@ -37,7 +42,7 @@ using namespace adhuc;
 
 std::unique_ptr<Backend> backendOrSkip(benchmark::State& state, const char* device) {
   try {
-    return makeBackend(DeviceSelection::parse(device));
+    return makeBackend(bench::deviceFor(device));
   } catch (const std::exception& e) {
     state.SkipWithError(e.what());
     return nullptr;
@@ -254,7 +259,7 @@ void BM_Streams_OpenCl(benchmark::State& state) {
   std::optional<recognition::ActivityModel> model;
   try {
     model = recognition::ActivityModel::load(ADHUC_DEFAULT_ACTIVITY_MODEL);
-    makeBackend(DeviceSelection::parse("opencl"));
+    makeBackend(bench::deviceFor("opencl"));
   } catch (const std::exception& e) {
     state.SkipWithError(e.what());
     return;
@@ -262,7 +267,7 @@ void BM_Streams_OpenCl(benchmark::State& state) {
   const auto& rec = recorded();
   std::vector<std::unique_ptr<Backend>> backends;
   for (int s = 0; s < streams; ++s) {
-    backends.push_back(makeBackend(DeviceSelection::parse("opencl")));
+    backends.push_back(makeBackend(bench::deviceFor("opencl")));
     Pipeline warm(*model, *backends.back());  // builds every kernel, untimed
     for (const auto& f : rec.frames) warm.process(f);
   }
@@ -440,4 +445,31 @@ BENCHMARK(BM_NearestWord_OpenCl)->Arg(1)->Arg(64)->Unit(benchmark::kMillisecond)
 BENCHMARK(BM_NearestWordFrame_OpenCl)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_ChiSquared_OpenCl)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_ChiSquared_CpuReference)->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK_MAIN();
+// ADHUC_BENCH_STREAMS=8,16,32 adds those stream counts to BM_Streams_OpenCl
+// (a GPU serving many cameras; on a 2-core CPU each added stream costs a
+// whole pass of its own).
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  if (const char* more = std::getenv("ADHUC_BENCH_STREAMS")) {
+    std::stringstream list(more);
+    for (std::string item; std::getline(list, item, ',');) {
+      char* end = nullptr;
+      const long n = std::strtol(item.c_str(), &end, 10);
+      if (item.empty() || *end || n < 1 || n > 256) {
+        std::fprintf(stderr, "ADHUC_BENCH_STREAMS: '%s' is not a stream count (1 to 256)\n",
+                     item.c_str());
+        return 1;
+      }
+      benchmark::RegisterBenchmark("BM_Streams_OpenCl", BM_Streams_OpenCl)
+          ->ArgName("streams")
+          ->Arg(int(n))
+          ->Iterations(1)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
+  }
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "adhuc/backend.hpp"
+#include "bench_device.hpp"
 #include "conformance/compare.hpp"
 #include "saliency/spatial_filter_op.hpp"
 
@@ -56,7 +57,7 @@ void setCounters(benchmark::State& state, const SpatialFilterOp::Problem& p) {
 void runBackend(benchmark::State& state, const char* device) {
   std::unique_ptr<adhuc::Backend> backend;
   try {
-    backend = adhuc::makeBackend(adhuc::DeviceSelection::parse(device));
+    backend = adhuc::makeBackend(adhuc::bench::deviceFor(device));
   } catch (const std::exception& e) {
     state.SkipWithError(e.what());
     return;
