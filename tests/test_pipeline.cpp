@@ -201,6 +201,30 @@ TEST(Pipeline, WarmingUpLeavesTheStreamsResultsAsTheyWere) {
   EXPECT_EQ(noModel.warmUp(), 0);  // no activities to decide: nothing to warm
 }
 
+// A model trained on the paper's baseline with another window model than
+// the one the baseline runs is refused on color frames; warming up runs the
+// simulated scene without its color, so it neither throws nor hides the
+// refusal from the stream.
+TEST(Pipeline, WarmingUpWithAMismatchedWindowModelRunsOnDepth) {
+  recognition::ActivityModel model = shippedModel();
+  model.localizer = localization::LocalizerKind::Baseline;
+  model.baselineModel = "opencv";
+  model.baselineModelFingerprint.clear();  // compared by name
+  auto backend = makeBackend(DeviceSelection::parse("auto"));
+  Pipeline pipe(model, *backend);
+  int ran = -1;
+  EXPECT_NO_THROW(ran = pipe.warmUp(12));
+  EXPECT_EQ(ran, backend->kind() == BackendKind::CpuReference ? 0 : 12);
+  const auto frames = simFrames(5, 30, 1);
+  try {
+    pipe.push(frames.front());
+    FAIL() << "a color frame was taken with a mismatched window model";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("has color, where the baseline runs"), std::string::npos)
+        << e.what();
+  }
+}
+
 // One pipeline per camera, four at once in one process, each with its own
 // Backend on the same device (a Backend serves one thread): each stream's
 // results are those it gives alone. tools/tsan.sh runs this under
