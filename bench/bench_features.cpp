@@ -445,7 +445,7 @@ BENCHMARK(BM_NearestWord_OpenCl)->Arg(1)->Arg(64)->Unit(benchmark::kMillisecond)
 BENCHMARK(BM_NearestWordFrame_OpenCl)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_ChiSquared_OpenCl)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_ChiSquared_CpuReference)->Unit(benchmark::kMicrosecond)->UseRealTime();
-// ADHUC_BENCH_STREAMS=8,16,32 adds those stream counts to BM_Streams_OpenCl
+// ADHUC_BENCH_STREAMS=8,16,32 adds those stream counts to BM_Streams_OpenCl's 1, 2, 4
 // (a GPU serving many cameras; on a 2-core CPU each added stream costs a
 // whole pass of its own).
 int main(int argc, char** argv) {
@@ -461,6 +461,7 @@ int main(int argc, char** argv) {
                      item.c_str());
         return 1;
       }
+      if (n == 1 || n == 2 || n == 4) continue;  // registered with the others
       benchmark::RegisterBenchmark("BM_Streams_OpenCl", BM_Streams_OpenCl)
           ->ArgName("streams")
           ->Arg(int(n))

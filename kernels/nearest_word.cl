@@ -21,7 +21,8 @@
  * masking them with LOW15 changes nothing; it tells the compiler that each
  * 32-bit product's factors fit in 15 bits, and LLVM's x86 backend then
  * multiplies with vpmaddwd (one micro-op) instead of vpmulld (two, on one
- * port): 1.3-1.5x for a frame's encoding on PoCL (docs/benchmarks.md). */
+ * port): a frame's encoding 1.12x, k-means' /64 row 1.22x on PoCL
+ * (docs/benchmarks.md). */
 #if ADHUC_MAX_WORD_VALUE > 0x7fff
 #error "nearest_word: the 15-bit mask below would change values"
 #endif

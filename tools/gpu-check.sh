@@ -15,11 +15,15 @@
 #   ADHUC_BUILD_DIR            build folder (default build-gpu-check; reused)
 #   ADHUC_GPU_CHECK_STREAMS    extra stream counts (default 8,16,32)
 #   ADHUC_GPU_CHECK_ALLOW_CPU  1: run on a CPU device too (to try the script)
-# Time: about 8 minutes on a 16-core machine with a GPU, most of it the
-# first build; each step has a time limit and a failing step does not stop
-# the others. Exit status: 0 all passed, 1 a step failed, 2 no usable device
+# Time: 3 min 22 s on 2 cores with PoCL (ADHUC_GPU_CHECK_STREAMS=3), about
+# half of it the build; not yet timed on a GPU machine. Each step has a time
+# limit and a failing step does not stop the others; a benchmark row in
+# error (its result differed from the reference) fails its step. Exit status: 0 all passed, 1 a step failed, 2 no usable device
 # or a missing package (tools/setup.sh installs them).
 set -uo pipefail
+# Folders named relative to where the script was started.
+case "${2:-}" in "" | /*) ;; *) set -- "${1:-}" "$PWD/$2" ;; esac
+case "${ADHUC_BUILD_DIR:-}" in "" | /*) ;; *) ADHUC_BUILD_DIR="$PWD/$ADHUC_BUILD_DIR" ;; esac
 cd "$(dirname "$0")/.."
 started=$SECONDS
 elapsed() { local t=$((SECONDS - started)); printf '%dm%02ds' $((t / 60)) $((t % 60)); }
@@ -77,6 +81,11 @@ if [ -z "$device" ]; then
   fi
 fi
 label=$(awk -v d="$device" '$1 == d {sub(/^ *[^ ]+ +/, ""); print; exit}' "$out/devices.txt")
+if [ -z "$label" ]; then
+  cat "$out/devices.txt" >&2
+  echo "gpu-check: there is no OpenCL device $device (the devices are above)" >&2
+  exit 2
+fi
 say "device $device: $label"
 export ADHUC_DEVICE="$device"
 
@@ -90,6 +99,12 @@ step() {
   timeout "$limit" "$@" >"$out/$name.txt" 2>&1 || rc=$?
   local verdict=passed
   ((rc == 0)) || { verdict="FAILED (exit $rc$( ((rc == 124)) && echo ", over ${limit} s"))"; failed=1; }
+  # A benchmark row whose result differs from the reference (or whose device
+  # failed) is an error row; the program still exits 0.
+  if ((rc == 0)) && grep -q 'ERROR OCCURRED' "$out/$name.txt"; then
+    verdict="FAILED ($(grep -c 'ERROR OCCURRED' "$out/$name.txt") rows in error)"
+    failed=1
+  fi
   printf '| %s | %s | %d s |\n' "$name" "$verdict" $((SECONDS - t0)) >>"$out/steps.md"
 }
 
@@ -110,7 +125,9 @@ step streams 300 env ADHUC_BENCH_STREAMS="$streams" "$build/bin/adhuc_bench_feat
   echo "# gpu-check, $(date -u +%Y-%m-%dT%H:%M:%SZ)"
   echo
   echo "- device: $device, $label"
-  echo "- commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)$(git diff --quiet 2>/dev/null || echo ' (with local changes)')"
+  if git rev-parse --short HEAD >/dev/null 2>&1; then
+    echo "- commit: $(git rev-parse --short HEAD)$(git diff --quiet HEAD || echo ' (with local changes)')"
+  fi
   echo "- machine: $(nproc) cores, $(awk -F: '/model name/ {print $2; exit}' /proc/cpuinfo | sed 's/^ *//')"
   echo
   echo "| step | result | time |"
@@ -121,7 +138,7 @@ step streams 300 env ADHUC_BENCH_STREAMS="$streams" "$build/bin/adhuc_bench_feat
     "$(grep -cE '^FAIL' "$out/conformance.txt") failed."
   echo
   echo '```'
-  grep -hE '_median|streams:' "$out/kernels.txt" "$out/feature-kernels.txt" "$out/pipeline.txt" \
+  grep -hE '_median|streams:|ERROR OCCURRED' "$out/kernels.txt" "$out/feature-kernels.txt" "$out/pipeline.txt" \
     "$out/streams.txt" 2>/dev/null | grep -v '^\*\*\*' | cut -c1-220
   echo '```'
 } >"$out/summary.md"

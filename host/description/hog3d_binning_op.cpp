@@ -52,6 +52,7 @@ std::vector<Hog3dProblem> Hog3dBinningOp::conformanceProblems(const conformance:
   // The longest bands: 64 rows x 17 frames of side-255 cells (the OpenCL
   // kernel's per-lane int32 sums go into the cells' bins every 1023 rows).
   problems.push_back(makeProblem(300, 300, 1, 255, 255, true, seed++, 55, 51));
+  problems.back().supports[0].x = problems.back().supports[0].y = 20;  // inside, whatever the seed
   std::mt19937_64 rng(options.seed ^ 0x4093dull);
   for (int i = 0; i < options.randomCases; ++i) {
     const int w = 1 + int(rng() % 400), h = 1 + int(rng() % 400);
