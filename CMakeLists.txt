@@ -114,6 +114,7 @@ add_library(adhuc SHARED
   host/pipeline/pipeline.cpp
   host/saliency/saliency_response_op.cpp
   host/saliency/local_maxima_op.cpp
+  host/saliency/response_maxima_op.cpp
   host/description/hog3d_binning_op.cpp
   host/sources/files.cpp
   host/sources/staging.cpp

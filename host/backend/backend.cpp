@@ -11,6 +11,16 @@
 
 namespace adhuc {
 
+Backend::ResponseMaxima Backend::responseAndMaxima(const saliency::ResponseInput& response,
+                                                   saliency::PassThroughWindow surface,
+                                                   std::int64_t threshold, int radius) {
+  ResponseMaxima out;
+  out.response = saliencyResponse(response);
+  out.maxima = localMaxima({out.response, response.history.at(response.centreFrame).depthM,
+                            response.region, surface, threshold, radius});
+  return out;
+}
+
 std::unique_ptr<Backend> makeCpuReferenceBackend() {
   return std::make_unique<CpuReferenceBackend>();
 }

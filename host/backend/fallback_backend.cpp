@@ -45,6 +45,12 @@ Image<std::int64_t> DeviceFallbackBackend::saliencyResponse(const saliency::Resp
 Image<std::uint8_t> DeviceFallbackBackend::localMaxima(const saliency::LocalMaximaInput& in) {
   return guarded("local maxima", [&](Backend& b) { return b.localMaxima(in); });
 }
+Backend::ResponseMaxima DeviceFallbackBackend::responseAndMaxima(
+    const saliency::ResponseInput& in, saliency::PassThroughWindow surface, std::int64_t threshold,
+    int radius) {
+  return guarded("saliency response and local maxima",
+                 [&](Backend& b) { return b.responseAndMaxima(in, surface, threshold, radius); });
+}
 Image<std::int64_t> DeviceFallbackBackend::hog3dBinning(const description::Hog3dInput& in) {
   return guarded("HOG3D binning", [&](Backend& b) { return b.hog3dBinning(in); });
 }

@@ -24,6 +24,9 @@ class DeviceFallbackBackend final : public Backend {
   Image<std::int32_t> spatialSaliencyFilter(const saliency::SpatialFilterInput& in) override;
   Image<std::int64_t> saliencyResponse(const saliency::ResponseInput& in) override;
   Image<std::uint8_t> localMaxima(const saliency::LocalMaximaInput& in) override;
+  ResponseMaxima responseAndMaxima(const saliency::ResponseInput& in,
+                                   saliency::PassThroughWindow surface, std::int64_t threshold,
+                                   int radius) override;
   Image<std::int64_t> hog3dBinning(const description::Hog3dInput& in) override;
   Image<std::int64_t> nearestWord(const recognition::NearestWordInput& in) override;
   Image<float> chiSquaredDistances(const recognition::ChiSquaredInput& in) override;

@@ -14,9 +14,7 @@
 
 namespace adhuc {
 
-namespace {
-
-using opencl::check;
+namespace detail {
 
 // One operation's host side of the queue. Non-blocking writes read host
 // memory until the device has copied it, so a table the operation builds for
@@ -50,6 +48,13 @@ class HostStaging {
   int exceptions_;
   std::vector<std::shared_ptr<void>> kept_;  // destroyed after the drain above
 };
+
+}  // namespace detail
+
+namespace {
+
+using detail::HostStaging;
+using opencl::check;
 
 // Work-group shape for the 2D kernels; the global size is rounded up and the
 // kernels return early outside the image. 16x16 measured best or tied on
@@ -232,12 +237,9 @@ Image<std::int32_t> OpenClBackend::spatialSaliencyFilter(const saliency::Spatial
   return out;
 }
 
-Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInput& in) {
-  HostStaging staging(ctx_.queue());
-  in.validate();
-  const int w = std::max(in.region.width, 0), h = std::max(in.region.height, 0);
-  Image<std::int64_t> out(w, h);
-  if (in.region.empty()) return out;
+OpenClBackend::EnqueuedResponse OpenClBackend::enqueueResponse(const saliency::ResponseInput& in,
+                                                               detail::HostStaging& staging) {
+  const int w = in.region.width, h = in.region.height;
   const int rt = in.temporal.radius;
   DeviceFrames& ring = residentFrames(in.history, in.centreFrame - rt, in.centreFrame + rt);
 
@@ -293,13 +295,38 @@ Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInpu
   setArgs(ky, rows, ch, cstride, spatialTaps, radius, alpha, result);
   enqueue2d(ctx_, ky, stride / vw, std::size_t(h));
 
+  return {result, stride, &ring};
+}
+
+Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInput& in) {
+  HostStaging staging(ctx_.queue());
+  in.validate();
+  const int w = std::max(in.region.width, 0), h = std::max(in.region.height, 0);
+  Image<std::int64_t> out(w, h);
+  if (in.region.empty()) return out;
+  const EnqueuedResponse r = enqueueResponse(in, staging);
   const std::array<std::size_t, 3> origin{0, 0, 0};
   const std::array<std::size_t, 3> extent{std::size_t(w) * sizeof(cl_long), std::size_t(h), 1};
-  check(clEnqueueReadBufferRect(ctx_.queue(), result, CL_TRUE, origin.data(), origin.data(),
-                                extent.data(), stride * sizeof(cl_long), 0, extent[0], 0,
+  check(clEnqueueReadBufferRect(ctx_.queue(), r.result, CL_TRUE, origin.data(), origin.data(),
+                                extent.data(), r.stride * sizeof(cl_long), 0, extent[0], 0,
                                 out.data(), 0, nullptr, nullptr),
         "clEnqueueReadBufferRect");
   return out;
+}
+
+cl_mem OpenClBackend::enqueueMaxima(cl_mem response, int stride, cl_mem depth, int depthOffset,
+                                    int depthStride, int width, int height,
+                                    saliency::PassThroughWindow surface, std::int64_t threshold,
+                                    int radius) {
+  cl_mem flags = flags_.get(ctx_, std::size_t(width) * std::size_t(height));
+  const cl_int cw = width, ch = height, cstride = stride, coffset = depthOffset,
+               cdstride = depthStride, cradius = radius;
+  const cl_long cthreshold = threshold;
+  cl_kernel k = ctx_.kernel("local_maxima", "local_maxima");
+  setArgs(k, response, cstride, depth, coffset, cdstride, cw, ch, cl_float(surface.nearM),
+          cl_float(surface.farM), cthreshold, cradius, flags);
+  enqueue2d(ctx_, k, std::size_t(width), std::size_t(height));
+  return flags;
 }
 
 Image<std::uint8_t> OpenClBackend::localMaxima(const saliency::LocalMaximaInput& in) {
@@ -311,18 +338,45 @@ Image<std::uint8_t> OpenClBackend::localMaxima(const saliency::LocalMaximaInput&
   const std::size_t px = std::size_t(w) * std::size_t(h);
   cl_mem response = response_.get(ctx_, px * sizeof(cl_long));
   cl_mem depth = depth_.get(ctx_, px * sizeof(float));
-  cl_mem flags = flags_.get(ctx_, px);
   check(clEnqueueWriteBuffer(ctx_.queue(), response, CL_FALSE, 0, px * sizeof(cl_long),
                              in.response.data(), 0, nullptr, nullptr),
         "clEnqueueWriteBuffer");
   writeRegion(ctx_, depth, in.depth, in.region);
-  const cl_int cw = w, ch = h, radius = in.radius;
-  const cl_long threshold = in.threshold;
-  cl_kernel k = ctx_.kernel("local_maxima", "local_maxima");
-  setArgs(k, response, depth, cw, ch, cl_float(in.surface.nearM), cl_float(in.surface.farM),
-          threshold, radius, flags);
-  enqueue2d(ctx_, k, std::size_t(w), std::size_t(h));
+  cl_mem flags = enqueueMaxima(response, w, depth, 0, w, w, h, in.surface, in.threshold, in.radius);
   check(clEnqueueReadBuffer(ctx_.queue(), flags, CL_TRUE, 0, px, out.data(), 0, nullptr, nullptr),
+        "clEnqueueReadBuffer");
+  return out;
+}
+
+// R stays in its device buffer and the depth in the ring: the local-maxima
+// kernel reads both there (no read-back and re-upload of R, no upload of
+// the region's depth), and one wait reads both results.
+Backend::ResponseMaxima OpenClBackend::responseAndMaxima(const saliency::ResponseInput& in,
+                                                         saliency::PassThroughWindow surface,
+                                                         std::int64_t threshold, int radius) {
+  HostStaging staging(ctx_.queue());
+  in.validate();
+  const int w = std::max(in.region.width, 0), h = std::max(in.region.height, 0);
+  ResponseMaxima out{Image<std::int64_t>(w, h), Image<std::uint8_t>(w, h)};
+  // The maxima's own checks, on what R will be.
+  saliency::LocalMaximaInput{
+      out.response, in.history.at(in.centreFrame).depthM, in.region, surface, threshold, radius}
+      .validate();
+  if (in.region.empty()) return out;
+  const EnqueuedResponse r = enqueueResponse(in, staging);
+  const DeviceFrames& ring = *r.ring;
+  const int slot = slotOf(in.centreFrame, ring.capacity);
+  const int depthOffset = slot * ring.width * ring.height + in.region.y * ring.width + in.region.x;
+  cl_mem flags = enqueueMaxima(r.result, int(r.stride), ring.depthM.get(), depthOffset, ring.width,
+                               w, h, surface, threshold, radius);
+  const std::array<std::size_t, 3> origin{0, 0, 0};
+  const std::array<std::size_t, 3> extent{std::size_t(w) * sizeof(cl_long), std::size_t(h), 1};
+  check(clEnqueueReadBufferRect(ctx_.queue(), r.result, CL_FALSE, origin.data(), origin.data(),
+                                extent.data(), r.stride * sizeof(cl_long), 0, extent[0], 0,
+                                out.response.data(), 0, nullptr, nullptr),
+        "clEnqueueReadBufferRect");
+  check(clEnqueueReadBuffer(ctx_.queue(), flags, CL_TRUE, 0, std::size_t(w) * std::size_t(h),
+                            out.maxima.data(), 0, nullptr, nullptr),
         "clEnqueueReadBuffer");
   return out;
 }

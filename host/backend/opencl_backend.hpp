@@ -6,6 +6,10 @@
 
 namespace adhuc {
 
+namespace detail {
+class HostStaging;  // opencl_backend.cpp: host tables kept alive for the queue
+}
+
 // The OpenCL path: kernels/*.cl on one device. Buffers are kept and reused
 // between calls, so steady-state calls allocate nothing.
 class OpenClBackend final : public Backend {
@@ -16,6 +20,9 @@ class OpenClBackend final : public Backend {
   Image<std::int32_t> spatialSaliencyFilter(const saliency::SpatialFilterInput& input) override;
   Image<std::int64_t> saliencyResponse(const saliency::ResponseInput& input) override;
   Image<std::uint8_t> localMaxima(const saliency::LocalMaximaInput& input) override;
+  ResponseMaxima responseAndMaxima(const saliency::ResponseInput& response,
+                                   saliency::PassThroughWindow surface, std::int64_t threshold,
+                                   int radius) override;
   Image<std::int64_t> hog3dBinning(const description::Hog3dInput& input) override;
   Image<std::int64_t> nearestWord(const recognition::NearestWordInput& input) override;
   Image<float> chiSquaredDistances(const recognition::ChiSquaredInput& input) override;
@@ -33,6 +40,19 @@ class OpenClBackend final : public Backend {
     std::vector<std::int64_t> slotFrame;
     opencl::BufferHandle intensity, depthCm, depthM;
   };
+  // The response kernels of `in` enqueued (nothing read back): R lies in
+  // response_, `stride` longs a row; the ring holds the region's frames.
+  struct EnqueuedResponse {
+    cl_mem result = nullptr;
+    std::size_t stride = 0;
+    DeviceFrames* ring = nullptr;
+  };
+  EnqueuedResponse enqueueResponse(const saliency::ResponseInput& in, detail::HostStaging& staging);
+  // The local-maxima kernel over R (`stride` longs a row) and a depth image
+  // at `depthOffset` floats, `depthStride` a row, into flags_.
+  cl_mem enqueueMaxima(cl_mem response, int stride, cl_mem depth, int depthOffset, int depthStride,
+                       int width, int height, saliency::PassThroughWindow surface,
+                       std::int64_t threshold, int radius);
   // Makes frames [first, last] of `history` resident; returns the ring.
   DeviceFrames& residentFrames(const saliency::FrameHistory& history, std::int64_t first,
                                std::int64_t last);

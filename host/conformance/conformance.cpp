@@ -7,6 +7,7 @@
 #include "description/hog3d_binning_op.hpp"
 #include "recognition/nearest_word_op.hpp"
 #include "saliency/local_maxima_op.hpp"
+#include "saliency/response_maxima_op.hpp"
 #include "saliency/saliency_response_op.hpp"
 #include "saliency/spatial_filter_op.hpp"
 
@@ -59,9 +60,10 @@ OperationReport runOperation(
 }  // namespace
 
 std::vector<std::string> operationNames() {
-  return {saliency::SpatialFilterOp::kName,  saliency::ResponseOp::kName,
-          saliency::LocalMaximaOp::kName,    description::Hog3dBinningOp::kName,
-          recognition::NearestWordOp::kName, recognition::ChiSquaredOp::kName};
+  return {saliency::SpatialFilterOp::kName,   saliency::ResponseOp::kName,
+          saliency::LocalMaximaOp::kName,     saliency::ResponseMaximaOp::kName,
+          description::Hog3dBinningOp::kName, recognition::NearestWordOp::kName,
+          recognition::ChiSquaredOp::kName};
 }
 
 std::vector<OperationReport> run(
@@ -75,6 +77,7 @@ std::vector<OperationReport> run(
       runOperation<saliency::SpatialFilterOp>(device, options, onCase),
       runOperation<saliency::ResponseOp>(device, options, onCase),
       runOperation<saliency::LocalMaximaOp>(device, options, onCase),
+      runOperation<saliency::ResponseMaximaOp>(device, options, onCase),
       runOperation<description::Hog3dBinningOp>(device, options, onCase),
       runOperation<recognition::NearestWordOp>(device, options, onCase),
       runOperation<recognition::ChiSquaredOp>(device, options, onCase)};

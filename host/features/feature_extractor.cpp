@@ -135,16 +135,13 @@ std::vector<Feature> HumanCenteredFeatures::process(
       windows.push_back(
           saliency::PassThroughWindow::around(nearest(records, t + i).depthM, d.deltaM));
     const saliency::ResponseInput input{history_, t, now->box, windows, temporal_, spatial_, alpha};
-    const Image<std::int64_t> response = backend.saliencyResponse(input);
     // The person's surface: depths inside A_h's depth extent (eq. 7's h(z)).
     const float nearM = float(now->depthM - now->depthSizeM / 2.0);
     const float farM = std::nextafter(float(now->depthM + now->depthSizeM / 2.0), 1e9f);
-    const saliency::LocalMaximaInput maxima{
-        response,  at.depthM,
-        now->box,  {std::max(nearM, float(kMinValidDepthM)), farM},
-        threshold, d.suppressionRadiusPx};
-    if (!(maxima.surface.nearM < maxima.surface.farM)) continue;
-    auto found = collect(backend.localMaxima(maxima), response, at.depthM, now->box, person, t);
+    const saliency::PassThroughWindow surface{std::max(nearM, float(kMinValidDepthM)), farM};
+    if (!(surface.nearM < surface.farM)) continue;
+    const auto r = backend.responseAndMaxima(input, surface, threshold, d.suppressionRadiusPx);
+    auto found = collect(r.maxima, r.response, at.depthM, now->box, person, t);
     for (auto& f : found) {
       // eq. (8) over frames t, t-1, ..., t-tau+1 at the feature's pixel.
       std::vector<float> depths;

@@ -45,6 +45,17 @@ class Backend {
 
   // Sec. 3: 1 at each local maximum of R on the person's surface, else 0.
   virtual Image<std::uint8_t> localMaxima(const saliency::LocalMaximaInput& input) = 0;
+  // The two above in one call, as the features stage makes them: R over the
+  // region, then its local maxima with the depth of R's centre frame. The
+  // same images as saliencyResponse(response) and localMaxima over it; the
+  // OpenCL backend keeps R and the depth on the device between the two.
+  struct ResponseMaxima {
+    Image<std::int64_t> response;
+    Image<std::uint8_t> maxima;
+  };
+  virtual ResponseMaxima responseAndMaxima(const saliency::ResponseInput& response,
+                                           saliency::PassThroughWindow surface,
+                                           std::int64_t threshold, int radius);
 
   // Sec. 4: HOG3D votes and gradient counts, one row per support region.
   virtual Image<std::int64_t> hog3dBinning(const description::Hog3dInput& input) = 0;
