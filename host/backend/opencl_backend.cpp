@@ -304,14 +304,19 @@ Image<std::int64_t> OpenClBackend::saliencyResponse(const saliency::ResponseInpu
   const int w = std::max(in.region.width, 0), h = std::max(in.region.height, 0);
   Image<std::int64_t> out(w, h);
   if (in.region.empty()) return out;
-  const EnqueuedResponse r = enqueueResponse(in, staging);
+  readResponse(enqueueResponse(in, staging), out, CL_TRUE);
+  return out;
+}
+
+void OpenClBackend::readResponse(const EnqueuedResponse& r, Image<std::int64_t>& out,
+                                 cl_bool blocking) {
   const std::array<std::size_t, 3> origin{0, 0, 0};
-  const std::array<std::size_t, 3> extent{std::size_t(w) * sizeof(cl_long), std::size_t(h), 1};
-  check(clEnqueueReadBufferRect(ctx_.queue(), r.result, CL_TRUE, origin.data(), origin.data(),
+  const std::array<std::size_t, 3> extent{std::size_t(out.width()) * sizeof(cl_long),
+                                          std::size_t(out.height()), 1};
+  check(clEnqueueReadBufferRect(ctx_.queue(), r.result, blocking, origin.data(), origin.data(),
                                 extent.data(), r.stride * sizeof(cl_long), 0, extent[0], 0,
                                 out.data(), 0, nullptr, nullptr),
         "clEnqueueReadBufferRect");
-  return out;
 }
 
 cl_mem OpenClBackend::enqueueMaxima(cl_mem response, int stride, cl_mem depth, int depthOffset,
@@ -369,12 +374,7 @@ Backend::ResponseMaxima OpenClBackend::responseAndMaxima(const saliency::Respons
   const int depthOffset = slot * ring.width * ring.height + in.region.y * ring.width + in.region.x;
   cl_mem flags = enqueueMaxima(r.result, int(r.stride), ring.depthM.get(), depthOffset, ring.width,
                                w, h, surface, threshold, radius);
-  const std::array<std::size_t, 3> origin{0, 0, 0};
-  const std::array<std::size_t, 3> extent{std::size_t(w) * sizeof(cl_long), std::size_t(h), 1};
-  check(clEnqueueReadBufferRect(ctx_.queue(), r.result, CL_FALSE, origin.data(), origin.data(),
-                                extent.data(), r.stride * sizeof(cl_long), 0, extent[0], 0,
-                                out.response.data(), 0, nullptr, nullptr),
-        "clEnqueueReadBufferRect");
+  readResponse(r, out.response, CL_FALSE);  // complete once the blocking read below returns
   check(clEnqueueReadBuffer(ctx_.queue(), flags, CL_TRUE, 0, std::size_t(w) * std::size_t(h),
                             out.maxima.data(), 0, nullptr, nullptr),
         "clEnqueueReadBuffer");

@@ -48,6 +48,8 @@ class OpenClBackend final : public Backend {
     DeviceFrames* ring = nullptr;
   };
   EnqueuedResponse enqueueResponse(const saliency::ResponseInput& in, detail::HostStaging& staging);
+  // R of an enqueued response into `out` (region-sized).
+  void readResponse(const EnqueuedResponse& r, Image<std::int64_t>& out, cl_bool blocking);
   // The local-maxima kernel over R (`stride` longs a row) and a depth image
   // at `depthOffset` floats, `depthStride` a row, into flags_.
   cl_mem enqueueMaxima(cl_mem response, int stride, cl_mem depth, int depthOffset, int depthStride,

@@ -18,7 +18,8 @@ std::uint64_t nextGeneration() {
 // The depth channel, eq. (1)'s depth sample: centimetres rounded half up
 // (as lround), capped at ADHUC_MAX_SAMPLE, 0 where there is no reading
 // (zero, negative, infinite or NaN depth). Branch-free so that it
-// vectorizes (0.66 -> 0.31 ms a 640x480 frame): x = z * 100 is exact in
+// vectorizes (about half the time of the branching loop it replaced,
+// docs/experiments/2026-12-22-back-half-speed.md): x = z * 100 is exact in
 // double (24 + 7 bits), and so is x + 0.5 wherever it can reach an integer,
 // so truncating min(x + 0.5, cap) is lround's answer below the cap and the
 // cap above it. Checked against min(cap, lround(z * 100)) for every one of
@@ -58,15 +59,17 @@ ChannelFrame makeChannelFrame(const RgbdFrame& frame) {
 }
 
 void checkChannelsOf(const ChannelFrame& channels, const RgbdFrame& frame) {
+  auto shape = [](std::int64_t index, int w, int h, bool color) {
+    return std::to_string(index) + " (" + std::to_string(w) + "x" + std::to_string(h) +
+           (color ? ", color)" : ", depth only)");
+  };
   if (channels.index != frame.index || channels.width() != frame.depthM.width() ||
       channels.height() != frame.depthM.height() || channels.hasColor() != frame.hasColor())
     throw InvalidArgument(
-        "features: the channels given are of frame " + std::to_string(channels.index) + " (" +
-        std::to_string(channels.width()) + "x" + std::to_string(channels.height()) +
-        (channels.hasColor() ? ", color" : ", depth only") + "), not of frame " +
-        std::to_string(frame.index) + " (" + std::to_string(frame.depthM.width()) + "x" +
-        std::to_string(frame.depthM.height()) + (frame.hasColor() ? ", color" : ", depth only") +
-        ")");
+        "features: the channels given are of frame " +
+        shape(channels.index, channels.width(), channels.height(), channels.hasColor()) +
+        ", not of frame " +
+        shape(frame.index, frame.depthM.width(), frame.depthM.height(), frame.hasColor()));
 }
 
 FrameHistory::FrameHistory(int capacity) : capacity_(capacity), generation_(nextGeneration()) {

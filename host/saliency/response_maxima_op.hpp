@@ -9,7 +9,7 @@
 
 #include "adhuc/backend.hpp"
 #include "adhuc/conformance.hpp"
-#include "saliency/local_maxima_op.hpp"
+#include "adhuc/saliency/local_maxima.hpp"
 #include "saliency/saliency_response_op.hpp"
 
 namespace adhuc::saliency {
